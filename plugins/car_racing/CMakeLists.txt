@@ -1,0 +1,14 @@
+# CarRacing-v3. Static cores (simulation, renderer) with no framework dependency, so they can be
+# tested alone; the plugin library glues them to the framework's Env interface.
+find_package(box2d REQUIRED)
+
+add_subdirectory(render)
+
+# Simulation core: numpy RNG, track generation, Box2D car, contacts, step (spec §3-§7).
+file(GLOB CAR_RACING_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim/*.cpp)
+if(CAR_RACING_SIM_SOURCES)
+  add_library(car_racing_sim STATIC ${CAR_RACING_SIM_SOURCES})
+  target_include_directories(car_racing_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(car_racing_sim PUBLIC box2d::box2d)
+  target_compile_options(car_racing_sim PRIVATE ${IL_WARNINGS})
+endif()

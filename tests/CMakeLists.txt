@@ -1,0 +1,6 @@
+file(GLOB _test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(_d IN LISTS _test_dirs)
+  if(IS_DIRECTORY ${_d} AND EXISTS ${_d}/CMakeLists.txt)
+    add_subdirectory(${_d})
+  endif()
+endforeach()

@@ -1,0 +1,1 @@
+# command-line tools beside the runner (runner itself is in framework/)
