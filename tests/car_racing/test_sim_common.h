@@ -1,0 +1,19 @@
+// Helpers shared by the simulation tests: reading the Gymnasium recordings.
+#pragma once
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace car_racing::test {
+
+inline std::string ref_dir(int seed) {
+  return std::string(IL_SHARED_DIR) + "/reference/car_racing_v3/seed_" + std::to_string(seed);
+}
+
+inline nlohmann::json load_json(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) throw std::runtime_error("cannot open " + path);
+  return nlohmann::json::parse(f);
+}
+
+}  // namespace car_racing::test
