@@ -1,0 +1,529 @@
+#include "sim/car_racing_sim.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "constants.h"
+
+namespace car_racing {
+namespace {
+
+constexpr double DT = 1.0 / FPS;
+constexpr std::array<double, 3> KERB_WHITE{255, 255, 255}, KERB_RED{255, 0, 0};
+
+double sign(double v) { return v > 0 ? 1.0 : (v < 0 ? -1.0 : 0.0); }
+
+b2PolygonShape polygon(const auto& units) {
+  std::array<b2Vec2, 8> v;
+  int n = 0;
+  for (const auto& p : units) v[n++] = b2Vec2(static_cast<float>(p[0] * SIZE), static_cast<float>(p[1] * SIZE));
+  b2PolygonShape shape;
+  shape.Set(v.data(), n);
+  return shape;
+}
+
+// Box2D 2.3's b2PolygonShape::ComputeMass (reference point = vertex average; 2.4 uses vertex 0).
+// pybox2d runs the 2.3 core, so this reproduces its masses and inertias to the last bit.
+b2MassData mass_23(const b2PolygonShape& s, float density) {
+  b2Vec2 center(0.0f, 0.0f);
+  float area = 0.0f, I = 0.0f;
+  b2Vec2 ref(0.0f, 0.0f);
+  for (int i = 0; i < s.m_count; ++i) ref += s.m_vertices[i];
+  ref *= 1.0f / static_cast<float>(s.m_count);
+  const float k_inv3 = 1.0f / 3.0f;
+  for (int i = 0; i < s.m_count; ++i) {
+    const b2Vec2 e1 = s.m_vertices[i] - ref;
+    const b2Vec2 e2 = i + 1 < s.m_count ? s.m_vertices[i + 1] - ref : s.m_vertices[0] - ref;
+    const float D = b2Cross(e1, e2);
+    const float triangleArea = 0.5f * D;
+    area += triangleArea;
+    center += triangleArea * k_inv3 * (e1 + e2);
+    const float ex1 = e1.x, ey1 = e1.y, ex2 = e2.x, ey2 = e2.y;
+    const float intx2 = ex1 * ex1 + ex2 * ex1 + ex2 * ex2;
+    const float inty2 = ey1 * ey1 + ey2 * ey1 + ey2 * ey2;
+    I += (0.25f * k_inv3 * D) * (intx2 + inty2);
+  }
+  b2MassData md;
+  md.mass = density * area;
+  center *= 1.0f / area;
+  md.center = center + ref;
+  md.I = density * I;
+  md.I += md.mass * (b2Dot(md.center, md.center) - b2Dot(center, center));
+  return md;
+}
+
+// Box2D 2.3's b2Body::ResetMassData over the fixture list (newest first), with mass_23.
+void set_mass_23(b2Body* body) {
+  float mass = 0.0f, I = 0.0f;
+  b2Vec2 local_center(0.0f, 0.0f);
+  for (b2Fixture* f = body->GetFixtureList(); f; f = f->GetNext()) {
+    if (f->GetDensity() == 0.0f) continue;
+    const b2MassData md = mass_23(*static_cast<const b2PolygonShape*>(f->GetShape()), f->GetDensity());
+    mass += md.mass;
+    local_center += md.mass * md.center;
+    I += md.I;
+  }
+  const float inv_mass = 1.0f / mass;
+  local_center *= inv_mass;
+  // SetMassData computes m_I = I - mass * dot(center, center) exactly like ResetMassData.
+  b2MassData md;
+  md.mass = mass;
+  md.center = local_center;
+  md.I = I;
+  body->SetMassData(&md);
+}
+
+double wrap_pi(double a) {
+  a = std::fmod(a + M_PI, 2 * M_PI);
+  if (a < 0) a += 2 * M_PI;
+  return a - M_PI;
+}
+
+}  // namespace
+
+const std::array<std::string_view, STATE_DIM>& state_names() {
+  static const std::array<std::string_view, STATE_DIM> names = {
+      "vx_forward", "vy_lateral", "yaw_rate", "omega_fl", "omega_fr", "omega_rl", "omega_rr", "steer_angle",
+      "lateral_offset", "heading_error",
+      "ahead0_right", "ahead0_fwd", "ahead1_right", "ahead1_fwd", "ahead2_right", "ahead2_fwd",
+      "ahead3_right", "ahead3_fwd", "ahead4_right", "ahead4_fwd", "ahead5_right", "ahead5_fwd",
+      "ahead6_right", "ahead6_fwd", "ahead7_right", "ahead7_fwd", "ahead8_right", "ahead8_fwd",
+      "ahead9_right", "ahead9_fwd",
+      "visited_fraction", "on_grass_fl", "on_grass_fr", "on_grass_rl", "on_grass_rr"};
+  return names;
+}
+
+class CarRacingSim::Listener : public b2ContactListener {
+ public:
+  explicit Listener(CarRacingSim* sim) : sim_(sim) {}
+  void BeginContact(b2Contact* c) override { sim_->contact(c, true); }
+  void EndContact(b2Contact* c) override { sim_->contact(c, false); }
+
+ private:
+  CarRacingSim* sim_;
+};
+
+CarRacingSim::CarRacingSim(SimOptions opts)
+    : opts_(opts), world_(b2Vec2(0.0f, 0.0f)), listener_(std::make_unique<Listener>(this)) {
+  world_.SetContactListener(listener_.get());
+  tiles_.reserve(1024);
+  road_.reserve(2048);
+  track_scratch_.reserve(2600);
+  // Gymnasium's constructor draws one DR colour set from an OS-entropy generator.
+  if (opts_.domain_randomize) {
+    rng_.emplace(NumpyRng::from_os_entropy());
+    begin_reset();  // only the colour draw matters here; no bodies exist yet
+  }
+}
+
+CarRacingSim::~CarRacingSim() {
+  listening_ = false;
+  world_.SetContactListener(nullptr);
+}
+
+void CarRacingSim::contact(b2Contact* c, bool begin) {
+  if (!listening_) return;
+  auto* ua = reinterpret_cast<Tag*>(c->GetFixtureA()->GetBody()->GetUserData().pointer);
+  auto* ub = reinterpret_cast<Tag*>(c->GetFixtureB()->GetBody()->GetUserData().pointer);
+  Tag* tile_tag = nullptr;
+  Tag* other = nullptr;
+  if (ua && ua->kind == Kind::Tile) tile_tag = ua, other = ub;
+  if (ub && ub->kind == Kind::Tile) tile_tag = ub, other = ua;
+  if (!tile_tag) return;
+  TileRec& tile = tiles_[tile_tag->index];
+  // Gymnasium recolours in place on begin and end, for the hull too: touched tiles lose their shade.
+  tile.color = road_color_;
+  if (!other || other->kind != Kind::Wheel) return;
+  Wheel& w = wheels_[other->index];
+  if (begin) {
+    w.tile_contacts += 1;
+    if (!tile.visited) visit(tile);
+  } else {
+    w.tile_contacts -= 1;
+  }
+}
+
+void CarRacingSim::visit(TileRec& tile) {
+  tile.visited = true;
+  const double n = static_cast<double>(track_.points.size());
+  reward_ += 1000.0 / n;
+  tile_visited_count_ += 1;
+  if (tile.tag.index == 0 && tile_visited_count_ / n > opts_.lap_complete_percent) new_lap_ = true;
+}
+
+void CarRacingSim::destroy_episode() {
+  listening_ = false;
+  for (TileRec& t : tiles_) world_.DestroyBody(t.body);
+  tiles_.clear();
+  road_.clear();
+  if (hull_) {
+    world_.DestroyBody(hull_);
+    for (Wheel& w : wheels_) world_.DestroyBody(w.body);
+    hull_ = nullptr;
+  }
+}
+
+// Steps 2-4 of Gymnasium's reset (before the track).
+void CarRacingSim::begin_reset() {
+  if (!opts_.domain_randomize) return;
+  // randomize=false keeps the previous colours (and draws nothing).
+  for (double& c : road_color_) c = rng_->uniform(0, 210);
+  for (double& c : bg_color_) c = rng_->uniform(0, 210);
+  grass_color_ = bg_color_;
+  const int64_t idx = rng_->integers(3);
+  grass_color_[idx] += 20;
+}
+
+void CarRacingSim::reset(std::optional<uint64_t> seed, bool randomize) {
+  if (seed) {
+    const auto words = NumpyRng::seed_words(*seed);
+    reset_words(words, randomize);
+    return;
+  }
+  if (!rng_) rng_.emplace(NumpyRng::from_os_entropy());
+  destroy_episode();
+  if (randomize) begin_reset();
+  finish_reset();
+}
+
+void CarRacingSim::reset_words(std::span<const uint32_t> seed_words, bool randomize) {
+  rng_.emplace(seed_words);
+  destroy_episode();
+  if (randomize) begin_reset();
+  finish_reset();
+}
+
+void CarRacingSim::finish_reset() {
+  reward_ = prev_reward_ = hud_score_ = 0;
+  tile_visited_count_ = 0;
+  t_ = 0;
+  new_lap_ = false;
+  elapsed_steps_ = 0;
+  generate_track(*rng_, track_, track_scratch_);
+  create_tiles();
+  const TrackPoint& p0 = track_.points[0];
+  create_car(p0.beta, p0.x, p0.y);
+  update_nearest(true);
+  listening_ = true;
+  physics_step(false);
+}
+
+void CarRacingSim::create_tiles() {
+  const int n = static_cast<int>(track_.points.size());
+  tiles_.resize(n);  // reserve()d: records keep their addresses (Box2D user data, render list)
+  for (int i = 0; i < n; ++i) {
+    TileRec& tile = tiles_[i];
+    tile.tag = {Kind::Tile, i};
+    tile.visited = false;
+    tile.road_friction = 1.0;
+    const double c = 0.01 * (i % 3) * 255;
+    for (int k = 0; k < 3; ++k) tile.color[k] = road_color_[k] + c;
+    b2BodyDef bd;  // static, at the origin
+    bd.userData.pointer = reinterpret_cast<uintptr_t>(&tile.tag);
+    tile.body = world_.CreateBody(&bd);
+    std::array<b2Vec2, 4> v;
+    for (int k = 0; k < 4; ++k)
+      v[k] = b2Vec2(static_cast<float>(track_.tile_quads[i][k][0]), static_cast<float>(track_.tile_quads[i][k][1]));
+    b2PolygonShape shape;
+    shape.Set(v.data(), 4);
+    b2FixtureDef fd;
+    fd.shape = &shape;
+    fd.isSensor = true;
+    tile.body->CreateFixture(&fd);
+    road_.push_back({track_.tile_quads[i], &tile.color});
+    if (track_.border[i]) road_.push_back({track_.kerb_quads[i], i % 2 == 0 ? &KERB_WHITE : &KERB_RED});
+  }
+}
+
+void CarRacingSim::create_car(double angle, double x, double y) {
+  b2BodyDef hd;
+  hd.type = b2_dynamicBody;
+  hd.position = b2Vec2(static_cast<float>(x), static_cast<float>(y));
+  hd.angle = static_cast<float>(angle);
+  hull_ = world_.CreateBody(&hd);
+  const b2PolygonShape hull_shapes[4] = {polygon(HULL_POLY1), polygon(HULL_POLY2), polygon(HULL_POLY3),
+                                         polygon(HULL_POLY4)};
+  for (int k = 0; k < 4; ++k) {
+    b2FixtureDef fd;
+    fd.shape = &hull_shapes[k];
+    fd.density = 1.0f;
+    hull_fixtures_[k] = hull_->CreateFixture(&fd);
+  }
+  set_mass_23(hull_);
+
+  const b2PolygonShape wheel_shape = polygon(WHEEL_POLY);
+  for (int k = 0; k < 4; ++k) {
+    Wheel& w = wheels_[k];
+    w = Wheel{};
+    w.tag = {Kind::Wheel, k};
+    const double wx = WHEELPOS[k][0], wy = WHEELPOS[k][1];
+    b2BodyDef wd;
+    wd.type = b2_dynamicBody;
+    // Quirk copied on purpose: the offset is not rotated by the start angle (spec §5).
+    wd.position = b2Vec2(static_cast<float>(x + wx * SIZE), static_cast<float>(y + wy * SIZE));
+    wd.angle = static_cast<float>(angle);
+    wd.userData.pointer = reinterpret_cast<uintptr_t>(&w.tag);
+    w.body = world_.CreateBody(&wd);
+    b2FixtureDef fd;
+    fd.shape = &wheel_shape;
+    fd.density = 0.1f;
+    fd.filter.categoryBits = 0x0020;
+    fd.filter.maskBits = 0x001;
+    fd.restitution = 0.0f;
+    w.body->CreateFixture(&fd);
+    set_mass_23(w.body);
+
+    b2RevoluteJointDef jd;
+    jd.bodyA = hull_;
+    jd.bodyB = w.body;
+    jd.localAnchorA = b2Vec2(static_cast<float>(wx * SIZE), static_cast<float>(wy * SIZE));
+    jd.localAnchorB = b2Vec2(0.0f, 0.0f);
+    jd.enableMotor = true;
+    jd.enableLimit = true;
+    jd.maxMotorTorque = static_cast<float>(180 * 900 * SIZE * SIZE);
+    jd.motorSpeed = 0.0f;
+    jd.lowerAngle = -0.4f;
+    jd.upperAngle = +0.4f;
+    w.joint = static_cast<b2RevoluteJoint*>(world_.CreateJoint(&jd));
+  }
+}
+
+void CarRacingSim::apply_controls(double steer, double gas, double brake) {
+  wheels_[0].steer = steer;
+  wheels_[1].steer = steer;
+  gas = std::min(std::max(gas, 0.0), 1.0);
+  for (int k = 2; k < 4; ++k) {
+    double diff = gas - wheels_[k].gas;
+    if (diff > 0.1) diff = 0.1;  // gas ramps up by at most 0.1 per step, drops instantly
+    wheels_[k].gas += diff;
+  }
+  for (Wheel& w : wheels_) w.brake = brake;
+}
+
+void CarRacingSim::car_step(double dt) {
+  const double wheel_rad = 1.0 * WHEEL_R * SIZE;
+  const double tyre_k = 205000 * SIZE * SIZE;
+  for (Wheel& w : wheels_) {
+    const double angle = w.joint->GetJointAngle();
+    const double dir = sign(w.steer - angle);
+    const double val = std::abs(w.steer - angle);
+    w.joint->SetMotorSpeed(static_cast<float>(dir * std::min(50.0 * val, 3.0)));
+
+    double friction_limit = FRICTION_LIMIT * 0.6;
+    if (w.tile_contacts > 0) friction_limit = std::max(friction_limit, FRICTION_LIMIT * 1.0);
+
+    const b2Vec2 forw = w.body->GetWorldVector(b2Vec2(0.0f, 1.0f));
+    const b2Vec2 side = w.body->GetWorldVector(b2Vec2(1.0f, 0.0f));
+    const b2Vec2 v = w.body->GetLinearVelocity();
+    const double vf = static_cast<double>(forw.x) * v.x + static_cast<double>(forw.y) * v.y;
+    const double vs = static_cast<double>(side.x) * v.x + static_cast<double>(side.y) * v.y;
+
+    w.omega += dt * ENGINE_POWER * w.gas / WHEEL_MOMENT_OF_INERTIA / (std::abs(w.omega) + 5.0);
+    if (w.brake >= 0.9) {
+      w.omega = 0;
+    } else if (w.brake > 0) {
+      const double brake_dir = -sign(w.omega);
+      double bval = 15 * w.brake;
+      if (std::abs(bval) > std::abs(w.omega)) bval = std::abs(w.omega);
+      w.omega += brake_dir * bval;
+    }
+    w.phase += w.omega * dt;
+
+    const double vr = w.omega * wheel_rad;
+    double f_force = -vf + vr;
+    double p_force = -vs;
+    f_force *= tyre_k;
+    p_force *= tyre_k;
+    double force = std::sqrt(f_force * f_force + p_force * p_force);
+    if (std::abs(force) > friction_limit) {
+      f_force /= force;
+      p_force /= force;
+      force = friction_limit;
+      f_force *= force;
+      p_force *= force;
+    }
+    w.omega -= dt * f_force * wheel_rad / WHEEL_MOMENT_OF_INERTIA;
+    w.body->ApplyForceToCenter(b2Vec2(static_cast<float>(p_force * side.x + f_force * forw.x),
+                                      static_cast<float>(p_force * side.y + f_force * forw.y)),
+                               true);
+  }
+}
+
+StepResult CarRacingSim::physics_step(bool has_action) {
+  car_step(DT);
+  world_.Step(static_cast<float>(DT), 6 * 30, 2 * 30);
+  t_ += 1.0 / FPS;
+  hud_score_ = reward_;  // the frame is rendered here, before this step's -0.1
+  update_nearest(false);
+
+  StepResult r;
+  if (!has_action) return r;
+  reward_ -= 0.1;
+  r.reward = reward_ - prev_reward_;
+  prev_reward_ = reward_;
+  if (tile_visited_count_ == num_tiles() || new_lap_) {
+    r.terminated = true;
+    r.lap_finished = true;
+  }
+  const b2Vec2 p = hull_->GetPosition();
+  if (std::abs(static_cast<double>(p.x)) > PLAYFIELD || std::abs(static_cast<double>(p.y)) > PLAYFIELD) {
+    r.terminated = true;
+    r.lap_finished = false;
+    r.reward = -100;
+  }
+  elapsed_steps_ += 1;
+  if (opts_.time_limit && elapsed_steps_ >= opts_.max_episode_steps) r.truncated = true;
+  return r;
+}
+
+StepResult CarRacingSim::step(float steer, float gas, float brake) {
+  if (!hull_) throw std::logic_error("CarRacingSim::step called before reset");
+  if (!std::isfinite(steer) || !std::isfinite(gas) || !std::isfinite(brake))
+    throw std::invalid_argument("CarRacing action must be finite, got [" + std::to_string(steer) + ", " +
+                                std::to_string(gas) + ", " + std::to_string(brake) + "]");
+  apply_controls(-static_cast<double>(steer), static_cast<double>(gas), static_cast<double>(brake));
+  return physics_step(true);
+}
+
+StepResult CarRacingSim::step_discrete(int a) {
+  if (!hull_) throw std::logic_error("CarRacingSim::step_discrete called before reset");
+  if (a < 0 || a > 4)
+    throw std::invalid_argument("CarRacing discrete action must be in {0,1,2,3,4}, got " + std::to_string(a));
+  apply_controls(-0.6 * (a == 1) + 0.6 * (a == 2), 0.2 * (a == 3), 0.8 * (a == 4));
+  return physics_step(true);
+}
+
+BodyState CarRacingSim::hull() const {
+  BodyState s;
+  const b2Vec2 p = hull_->GetPosition(), v = hull_->GetLinearVelocity();
+  s = {p.x, p.y, hull_->GetAngle(), v.x, v.y, hull_->GetAngularVelocity()};
+  return s;
+}
+
+BodyState CarRacingSim::wheel_body(int i) const {
+  const b2Body* b = wheels_[i].body;
+  const b2Vec2 p = b->GetPosition(), v = b->GetLinearVelocity();
+  return {p.x, p.y, b->GetAngle(), v.x, v.y, b->GetAngularVelocity()};
+}
+
+namespace {
+Transform2f to_tf(const b2Transform& xf) { return {xf.p.x, xf.p.y, xf.q.s, xf.q.c}; }
+FixturePoly to_poly(const b2Fixture* f) {
+  const auto* s = static_cast<const b2PolygonShape*>(f->GetShape());
+  FixturePoly p;
+  p.count = s->m_count;
+  for (int i = 0; i < s->m_count; ++i) p.v[i] = {s->m_vertices[i].x, s->m_vertices[i].y};
+  return p;
+}
+}  // namespace
+
+void CarRacingSim::fill_scene(Scene& scene) const {
+  scene.bg_color = bg_color_;
+  scene.grass_color = grass_color_;
+  scene.road = &road_;
+  scene.t = t_;
+  SceneCar& car = scene.car;
+  car.hull = to_tf(hull_->GetTransform());
+  for (int k = 0; k < 4; ++k) {
+    car.hull_fixtures[k] = to_poly(hull_fixtures_[k]);
+    car.wheel[k] = to_tf(wheels_[k].body->GetTransform());
+    car.wheel_fixture[k] = to_poly(wheels_[k].body->GetFixtureList());
+    car.wheel_phase[k] = wheels_[k].phase;
+    scene.hud.wheel_omega[k] = wheels_[k].omega;
+  }
+  car.hull_angle = hull_->GetAngle();
+  car.hull_x = hull_->GetPosition().x;
+  car.hull_y = hull_->GetPosition().y;
+  const b2Vec2 v = hull_->GetLinearVelocity();
+  const double vx = v.x, vy = v.y;
+  scene.hud.true_speed = std::sqrt(vx * vx + vy * vy);
+  scene.hud.steer_joint_angle = wheels_[0].joint->GetJointAngle();
+  scene.hud.hull_angular_velocity = hull_->GetAngularVelocity();
+  scene.hud.score = hud_score_;
+}
+
+// Nearest track point by hill climbing from the previous one (the car moves < 1 tile per step).
+void CarRacingSim::update_nearest(bool full_search) {
+  const int n = num_tiles();
+  const b2Vec2 p = hull_->GetPosition();
+  auto d2 = [&](int i) {
+    const TrackPoint& q = track_.points[i];
+    const double dx = p.x - q.x, dy = p.y - q.y;
+    return dx * dx + dy * dy;
+  };
+  if (full_search) {
+    int best = 0;
+    for (int i = 1; i < n; ++i)
+      if (d2(i) < d2(best)) best = i;
+    nearest_ = best;
+    return;
+  }
+  int best = nearest_;
+  double bd = d2(best);
+  for (int dir : {1, -1}) {
+    while (true) {
+      const int j = ((best + dir) % n + n) % n;
+      const double dj = d2(j);
+      if (dj >= bd) break;
+      best = j;
+      bd = dj;
+    }
+  }
+  // Far from the previous point (teleport, big shortcut): the local search may be stuck.
+  if (bd > 50.0 * 50.0) {
+    for (int i = 0; i < n; ++i)
+      if (d2(i) < bd) bd = d2(i), best = i;
+  }
+  nearest_ = best;
+}
+
+void CarRacingSim::state(std::span<float, STATE_DIM> out) const {
+  const b2Vec2 p = hull_->GetPosition(), v = hull_->GetLinearVelocity();
+  const double a = hull_->GetAngle();
+  const double ca = std::cos(a), sa = std::sin(a);
+  // right = (cos a, sin a), forward = (-sin a, cos a): Box2D local +x and +y.
+  auto right_of = [&](double dx, double dy) { return dx * ca + dy * sa; };
+  auto fwd_of = [&](double dx, double dy) { return -dx * sa + dy * ca; };
+  out[0] = static_cast<float>(fwd_of(v.x, v.y));
+  out[1] = static_cast<float>(right_of(v.x, v.y));
+  out[2] = hull_->GetAngularVelocity();
+  for (int k = 0; k < 4; ++k) out[3 + k] = static_cast<float>(wheels_[k].omega);
+  out[7] = wheels_[0].joint->GetJointAngle();
+  const int n = num_tiles();
+  const TrackPoint& q = track_.points[nearest_];
+  const double dx = p.x - q.x, dy = p.y - q.y;
+  out[8] = static_cast<float>(dx * std::cos(q.beta) + dy * std::sin(q.beta));
+  out[9] = static_cast<float>(wrap_pi(a - q.beta));
+  for (int k = 0; k < STATE_AHEAD_POINTS; ++k) {
+    const TrackPoint& r = track_.points[(nearest_ + STATE_AHEAD_STRIDE * (k + 1)) % n];
+    const double ex = r.x - p.x, ey = r.y - p.y;
+    out[10 + 2 * k] = static_cast<float>(right_of(ex, ey));
+    out[11 + 2 * k] = static_cast<float>(fwd_of(ex, ey));
+  }
+  out[30] = static_cast<float>(static_cast<double>(tile_visited_count_) / n);
+  for (int k = 0; k < 4; ++k) out[31 + k] = wheels_[k].tile_contacts == 0 ? 1.0f : 0.0f;
+}
+
+void CarRacingSim::debug_translate_car(double dx, double dy) {
+  auto move = [&](b2Body* b) {
+    const b2Vec2 p = b->GetPosition();
+    b->SetTransform(b2Vec2(static_cast<float>(p.x + dx), static_cast<float>(p.y + dy)), b->GetAngle());
+  };
+  move(hull_);
+  for (Wheel& w : wheels_) move(w.body);
+}
+
+void CarRacingSim::debug_visit_tile(int i) {
+  if (!tiles_[i].visited) visit(tiles_[i]);
+}
+
+void CarRacingSim::debug_unvisit_tile(int i) {
+  if (tiles_[i].visited) {
+    tiles_[i].visited = false;
+    tile_visited_count_ -= 1;
+    reward_ -= 1000.0 / num_tiles();
+  }
+}
+
+}  // namespace car_racing

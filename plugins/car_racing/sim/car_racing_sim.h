@@ -1,0 +1,180 @@
+// CarRacing-v3 simulation core (spec §2, §5-§7): one Box2D 2.4.1 world, the track tiles as static
+// sensors, Gymnasium's car with its Python-side wheel model, the contact listener, reward and
+// termination. No rendering and no framework dependency; `fill_scene` hands the renderer what it
+// needs (render/scene.h). Everything Gymnasium computes in double is computed in double here, in
+// the same operation order; Box2D values are float as in pybox2d.
+#pragma once
+#include <box2d/box2d.h>
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "constants.h"
+#include "render/scene.h"
+#include "sim/numpy_rng.h"
+#include "sim/track.h"
+
+namespace car_racing {
+
+struct SimOptions {
+  double lap_complete_percent = 0.95;
+  bool domain_randomize = false;
+  bool continuous = true;  // informational for the wrapper; both step() and step_discrete() work
+  // The registered env is wrapped in TimeLimit(1000); on by default so truncation is testable here.
+  bool time_limit = true;
+  int max_episode_steps = MAX_EPISODE_STEPS;
+};
+
+struct StepResult {
+  double reward = 0;
+  bool terminated = false;
+  bool truncated = false;
+  bool lap_finished = false;  // info["lap_finished"]; meaningful only when terminated
+};
+
+// Box2D body read-out (float, as Box2D stores it).
+struct BodyState {
+  float x = 0, y = 0, angle = 0, vx = 0, vy = 0, angular_velocity = 0;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Privileged `state` observation for experts (float32, STATE_DIM values). Car frame: +forward is
+// the hull's local +y (the driving direction), +right its local +x. Units are SI, unscaled.
+//   0       vx_forward        m/s    hull velocity along its forward axis
+//   1       vy_lateral        m/s    hull velocity along its right axis
+//   2       yaw_rate          rad/s  hull angular velocity (Box2D sign: + = counter-clockwise)
+//   3..6    omega_fl..rr      rad/s  wheel spin of the Python wheel model (FL, FR, RL, RR)
+//   7       steer_angle       rad    front-left revolute joint angle (wheel - hull), in [-0.4, 0.4]
+//   8       lateral_offset    m      signed distance from the centre line of the nearest tile,
+//                                    + = car is right of it (road half-width is 6.667 m)
+//   9       heading_error     rad    hull angle - track direction (beta) of the nearest tile,
+//                                    wrapped to [-pi, pi); + = car points left of the track
+//   10..29  ahead_k_{right,fwd} m    centre-line points track[nearest + 2(k+1)], k = 0..9, in the
+//                                    car frame: (right, forward) pairs
+//   30      visited_fraction  1      tile_visited_count / N
+//   31..34  on_grass_fl..rr   0/1    1 when the wheel touches no tile (grass friction)
+// ---------------------------------------------------------------------------------------------
+inline constexpr int STATE_AHEAD_POINTS = 10;
+inline constexpr int STATE_AHEAD_STRIDE = 2;
+inline constexpr int STATE_DIM = 10 + 2 * STATE_AHEAD_POINTS + 1 + 4;
+// Name per index, for printing the layout.
+const std::array<std::string_view, STATE_DIM>& state_names();
+
+class CarRacingSim {
+ public:
+  explicit CarRacingSim(SimOptions opts = {});
+  ~CarRacingSim();
+  CarRacingSim(const CarRacingSim&) = delete;
+  CarRacingSim& operator=(const CarRacingSim&) = delete;
+
+  // reset(seed, options={"randomize": randomize}): reseed when a seed is given (a missing
+  // generator is created from OS entropy otherwise), draw DR colours, generate the track, build
+  // the car and perform Gymnasium's uncontrolled step(None).
+  void reset(std::optional<uint64_t> seed = std::nullopt, bool randomize = true);
+  // Same, with a seed of any size as 32-bit words, least significant first.
+  void reset_words(std::span<const uint32_t> seed_words, bool randomize = true);
+
+  // Continuous action [steer, gas, brake] (float32 like the action space, widened to double).
+  // Not clipped (Gymnasium does not clip either, except gas inside car.gas). Throws
+  // std::invalid_argument on NaN/inf.
+  StepResult step(float steer, float gas, float brake);
+  // Discrete(5): 0 nothing, 1 right, 2 left, 3 gas, 4 brake. Throws std::invalid_argument otherwise.
+  StepResult step_discrete(int action);
+
+  void fill_scene(Scene& scene) const;
+  void state(std::span<float, STATE_DIM> out) const;
+
+  // Read-outs.
+  const SimOptions& options() const { return opts_; }
+  BodyState hull() const;
+  BodyState wheel_body(int i) const;
+  double wheel_omega(int i) const { return wheels_[i].omega; }
+  double wheel_phase(int i) const { return wheels_[i].phase; }
+  double wheel_gas(int i) const { return wheels_[i].gas; }
+  float joint_angle(int i) const { return wheels_[i].joint->GetJointAngle(); }
+  bool wheel_on_grass(int i) const { return wheels_[i].tile_contacts == 0; }
+  int tile_visited_count() const { return tile_visited_count_; }
+  int num_tiles() const { return static_cast<int>(track_.points.size()); }
+  bool tile_visited(int i) const { return tiles_[i].visited; }
+  const std::array<double, 3>& tile_color(int i) const { return tiles_[i].color; }
+  double reward() const { return reward_; }  // env.reward (accumulated)
+  double t() const { return t_; }
+  int elapsed_steps() const { return elapsed_steps_; }  // step() calls since reset (TimeLimit)
+  bool new_lap() const { return new_lap_; }
+  const Track& track() const { return track_; }
+  int track_attempts() const { return track_.attempts; }
+  const std::vector<RoadQuad>& road() const { return road_; }
+  const std::array<double, 3>& road_color() const { return road_color_; }
+  const std::array<double, 3>& bg_color() const { return bg_color_; }
+  const std::array<double, 3>& grass_color() const { return grass_color_; }
+  const NumpyRng* rng() const { return rng_ ? &*rng_ : nullptr; }
+  int nearest_tile() const { return nearest_; }
+  b2World& world() { return world_; }
+
+  // Test-only hooks (not part of Gymnasium's behaviour).
+  void debug_translate_car(double dx, double dy);  // move hull and wheels rigidly
+  void debug_visit_tile(int i);                    // what a wheel BeginContact does
+  void debug_unvisit_tile(int i);
+
+ private:
+  enum class Kind : uint8_t { Tile, Wheel };
+  struct Tag {
+    Kind kind;
+    int index;
+  };
+  struct TileRec {
+    Tag tag{Kind::Tile, 0};
+    bool visited = false;
+    double road_friction = 1.0;
+    std::array<double, 3> color{};
+    b2Body* body = nullptr;
+  };
+  struct Wheel {
+    Tag tag{Kind::Wheel, 0};
+    b2Body* body = nullptr;
+    b2RevoluteJoint* joint = nullptr;
+    double gas = 0, brake = 0, steer = 0, phase = 0, omega = 0;
+    int tile_contacts = 0;  // |w.tiles|: all tiles have road_friction 1.0, so a count suffices
+  };
+  class Listener;
+
+  void begin_reset();
+  void finish_reset();
+  void destroy_episode();
+  void create_tiles();
+  void create_car(double angle, double x, double y);
+  void apply_controls(double steer, double gas, double brake);
+  void car_step(double dt);
+  StepResult physics_step(bool has_action);
+  void visit(TileRec& tile);
+  void contact(b2Contact* c, bool begin);
+  void update_nearest(bool full_search);
+
+  SimOptions opts_;
+  b2World world_;
+  std::unique_ptr<Listener> listener_;
+  bool listening_ = false;  // off while destroying bodies (EndContact fires from DestroyBody)
+  std::optional<NumpyRng> rng_;
+
+  std::array<double, 3> road_color_{102, 102, 102}, bg_color_{102, 204, 102}, grass_color_{102, 230, 102};
+  Track track_;
+  std::vector<TrackPoint> track_scratch_;
+  std::vector<TileRec> tiles_;
+  std::vector<RoadQuad> road_;
+
+  b2Body* hull_ = nullptr;
+  std::array<b2Fixture*, 4> hull_fixtures_{};  // creation order POLY1..4
+  std::array<Wheel, 4> wheels_{};
+
+  double reward_ = 0, prev_reward_ = 0, hud_score_ = 0, t_ = 0;
+  int tile_visited_count_ = 0, elapsed_steps_ = 0;
+  bool new_lap_ = false;
+  int nearest_ = 0;
+};
+
+}  // namespace car_racing
