@@ -60,10 +60,13 @@ TEST(SimPhysics, AfterResetMatchesReference) {
     // Tile sensors store the same float vertices as pybox2d.
     const json& tfv = ref["tile_fixture_vertices"];
     ASSERT_EQ(static_cast<int>(tfv.size()), sim.num_tiles());
-    for (int i = 0; i < sim.num_tiles(); i += 7) {
-      // Gift wrapping in both versions: compare the vertex sets in stored order.
-      const json& rv = tfv[i];
-      ASSERT_EQ(rv.size(), 4u);
+    for (int i = 0; i < sim.num_tiles(); ++i) {
+      const b2PolygonShape& shape = sim.tile_shape(i);
+      ASSERT_EQ(shape.m_count, static_cast<int>(tfv[i].size())) << i;
+      for (int v = 0; v < shape.m_count; ++v) {
+        ASSERT_EQ(shape.m_vertices[v].x, tfv[i][v][0].get<float>()) << i;
+        ASSERT_EQ(shape.m_vertices[v].y, tfv[i][v][1].get<float>()) << i;
+      }
     }
     // Colours after reset (tiles touched by the reset step lost their shade).
     size_t k = 0;

@@ -124,8 +124,8 @@ CarRacingSim::~CarRacingSim() {
 
 void CarRacingSim::contact(b2Contact* c, bool begin) {
   if (!listening_) return;
-  auto* ua = reinterpret_cast<Tag*>(c->GetFixtureA()->GetBody()->GetUserData().pointer);
-  auto* ub = reinterpret_cast<Tag*>(c->GetFixtureB()->GetBody()->GetUserData().pointer);
+  auto* ua = reinterpret_cast<Tag*>(c->GetFixtureA()->GetUserData().pointer);
+  auto* ub = reinterpret_cast<Tag*>(c->GetFixtureB()->GetUserData().pointer);
   Tag* tile_tag = nullptr;
   Tag* other = nullptr;
   if (ua && ua->kind == Kind::Tile) tile_tag = ua, other = ub;
@@ -154,7 +154,8 @@ void CarRacingSim::visit(TileRec& tile) {
 
 void CarRacingSim::destroy_episode() {
   listening_ = false;
-  for (TileRec& t : tiles_) world_.DestroyBody(t.body);
+  if (road_body_) world_.DestroyBody(road_body_);
+  road_body_ = nullptr;
   tiles_.clear();
   road_.clear();
   if (hull_) {
@@ -212,6 +213,8 @@ void CarRacingSim::finish_reset() {
 void CarRacingSim::create_tiles() {
   const int n = static_cast<int>(track_.points.size());
   tiles_.resize(n);  // reserve()d: records keep their addresses (Box2D user data, render list)
+  b2BodyDef bd;       // static, at the origin
+  road_body_ = world_.CreateBody(&bd);
   for (int i = 0; i < n; ++i) {
     TileRec& tile = tiles_[i];
     tile.tag = {Kind::Tile, i};
@@ -219,9 +222,6 @@ void CarRacingSim::create_tiles() {
     tile.road_friction = 1.0;
     const double c = 0.01 * (i % 3) * 255;
     for (int k = 0; k < 3; ++k) tile.color[k] = road_color_[k] + c;
-    b2BodyDef bd;  // static, at the origin
-    bd.userData.pointer = reinterpret_cast<uintptr_t>(&tile.tag);
-    tile.body = world_.CreateBody(&bd);
     std::array<b2Vec2, 4> v;
     for (int k = 0; k < 4; ++k)
       v[k] = b2Vec2(static_cast<float>(track_.tile_quads[i][k][0]), static_cast<float>(track_.tile_quads[i][k][1]));
@@ -230,7 +230,8 @@ void CarRacingSim::create_tiles() {
     b2FixtureDef fd;
     fd.shape = &shape;
     fd.isSensor = true;
-    tile.body->CreateFixture(&fd);
+    fd.userData.pointer = reinterpret_cast<uintptr_t>(&tile.tag);
+    tile.fixture = road_body_->CreateFixture(&fd);
     road_.push_back({track_.tile_quads[i], &tile.color});
     if (track_.border[i]) road_.push_back({track_.kerb_quads[i], i % 2 == 0 ? &KERB_WHITE : &KERB_RED});
   }
@@ -263,7 +264,6 @@ void CarRacingSim::create_car(double angle, double x, double y) {
     // Quirk copied on purpose: the offset is not rotated by the start angle (spec §5).
     wd.position = b2Vec2(static_cast<float>(x + wx * SIZE), static_cast<float>(y + wy * SIZE));
     wd.angle = static_cast<float>(angle);
-    wd.userData.pointer = reinterpret_cast<uintptr_t>(&w.tag);
     w.body = world_.CreateBody(&wd);
     b2FixtureDef fd;
     fd.shape = &wheel_shape;
@@ -271,6 +271,7 @@ void CarRacingSim::create_car(double angle, double x, double y) {
     fd.filter.categoryBits = 0x0020;
     fd.filter.maskBits = 0x001;
     fd.restitution = 0.0f;
+    fd.userData.pointer = reinterpret_cast<uintptr_t>(&w.tag);
     w.body->CreateFixture(&fd);
     set_mass_23(w.body);
 

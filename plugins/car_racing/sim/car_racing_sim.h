@@ -102,6 +102,9 @@ class CarRacingSim {
   int num_tiles() const { return static_cast<int>(track_.points.size()); }
   bool tile_visited(int i) const { return tiles_[i].visited; }
   const std::array<double, 3>& tile_color(int i) const { return tiles_[i].color; }
+  const b2PolygonShape& tile_shape(int i) const {
+    return *static_cast<const b2PolygonShape*>(tiles_[i].fixture->GetShape());
+  }
   double reward() const { return reward_; }  // env.reward (accumulated)
   double t() const { return t_; }
   int elapsed_steps() const { return elapsed_steps_; }  // step() calls since reset (TimeLimit)
@@ -132,7 +135,7 @@ class CarRacingSim {
     bool visited = false;
     double road_friction = 1.0;
     std::array<double, 3> color{};
-    b2Body* body = nullptr;
+    b2Fixture* fixture = nullptr;
   };
   struct Wheel {
     Tag tag{Kind::Wheel, 0};
@@ -165,6 +168,10 @@ class CarRacingSim {
   Track track_;
   std::vector<TrackPoint> track_scratch_;
   std::vector<TileRec> tiles_;
+  // All tile sensors are fixtures of this one static body (pybox2d: one body per tile). Sensors
+  // never reach the solver, so physics and callbacks are unchanged, but Box2D no longer walks
+  // ~300 static bodies several times per step (~10% of the step time).
+  b2Body* road_body_ = nullptr;
   std::vector<RoadQuad> road_;
 
   b2Body* hull_ = nullptr;
