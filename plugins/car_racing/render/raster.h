@@ -1,0 +1,150 @@
+// pygame / SDL_gfx rasterisers and smoothscale, copied rule for rule (spec §8.1, §8.6-8.8).
+// Every quirk here is deliberate: the observation must match the Python env pixel for pixel.
+#pragma once
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace car_racing {
+
+// Pixels packed as R | G << 8 | B << 16 (the top byte is unused and kept 0).
+inline constexpr uint32_t rgb(int r, int g, int b) {
+  return uint32_t(r & 255) | uint32_t(g & 255) << 8 | uint32_t(b & 255) << 16;
+}
+
+// A w x h canvas. With `flipped`, row y is stored at h-1-y: drawing the scene in pre-flip
+// coordinates into a flipped canvas is exactly pygame's draw-then-flip (§8.3) without a copy.
+struct Canvas {
+  int w = 0, h = 0;
+  bool flipped = false;
+  std::vector<uint32_t> px;
+
+  Canvas() = default;
+  Canvas(int w_, int h_) : w(w_), h(h_), px(size_t(w_) * h_, 0) {}
+  uint32_t* row(int y) { return px.data() + size_t(flipped ? h - 1 - y : y) * w; }
+  const uint32_t* row(int y) const { return px.data() + size_t(flipped ? h - 1 - y : y) * w; }
+  // Memory row (after any flip); this is what smoothscale reads.
+  const uint32_t* mem_row(int r) const { return px.data() + size_t(r) * w; }
+  void clear(uint32_t c) { std::fill(px.begin(), px.end(), c); }
+};
+
+// pygame Vector2.rotate_rad: the angle is normalised to [0, 2pi) and multiples of pi/2 are exact.
+struct Rotation {
+  int quadrant = -1;  // 0..3 for an exact quarter turn, -1 for the general case
+  double s = 0, c = 1;
+  explicit Rotation(double a);
+  void apply(double x, double y, double& ox, double& oy) const {
+    switch (quadrant) {
+      case 0: ox = x; oy = y; return;
+      case 1: ox = -y; oy = x; return;
+      case 2: ox = -x; oy = -y; return;
+      case 3: ox = y; oy = -x; return;
+      default: ox = c * x - s * y; oy = s * x + c * y; return;
+    }
+  }
+};
+
+// gfxdraw converts coordinates with a C cast to int, then to Sint16.
+int16_t gfx_coord(double v);
+// pygame.draw.polygon converts with (int).
+int pg_coord(double v);
+
+// One pixel op of the AA outline; `a` = 255 means an opaque store.
+inline uint32_t blend_pixel(uint32_t d, uint32_t c, int a) {
+  if (a == 255) return c;
+  uint32_t out = 0;
+  for (int sh = 0; sh < 24; sh += 8) {
+    int dc = int(d >> sh & 255), cc = int(c >> sh & 255);
+    dc += (cc - dc) * a >> 8;  // arithmetic shift = floor, as SDL_gfx's int math on x86
+    out |= uint32_t(dc) << sh;
+  }
+  return out;
+}
+
+// SDL_gfx _aalineColor(..., draw_endpoint = 0) after its Cohen-Sutherland clip, reported as pixel
+// ops: opaque runs (a = 255, x0..x1 on row y) and single blended pixels (x0 == x1). Unclipped to
+// the canvas otherwise (the caller skips pixels outside).
+template <class Sink>
+void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op);
+
+// gfxdraw.aapolygon / gfxdraw.filled_polygon / pygame.draw.polygon (2.1.2 integer variant).
+void gfx_aapolygon(Canvas& cv, const int16_t* vx, const int16_t* vy, int n, uint32_t c);
+void gfx_filled_polygon(Canvas& cv, const int16_t* vx, const int16_t* vy, int n, uint32_t c);
+void pg_polygon(Canvas& cv, const int* vx, const int* vy, int n, uint32_t c);
+
+// SDL_gfx fill spans for one row (sorted pairs, not clipped); returns the number of spans.
+int gfx_fill_row_spans(const int16_t* vx, const int16_t* vy, int n, int miny, int maxy, int y,
+                       int* left, int* right);
+
+// Straightforward smoothscale (SSE 14-bit rules), whole canvas -> dw x dh RGB bytes.
+void smoothscale_reference(const Canvas& cv, uint8_t* out, int dw, int dh);
+
+// Per-axis constants of the smoothscale shrink: which samples feed which output.
+struct ShrinkAxis {
+  int n_src = 0, n_dst = 0, recip = 0;
+  // Output k = sum of samples [full0[k], full1[k]) + (4 s[first-1] frac_in[k]) >> 16 (k > 0)
+  // + (4 s[last[k]] cnt[k]) >> 16, times recip >> 16, capped at 255.
+  std::vector<int> full0, full1, last, cnt, frac_in;
+  ShrinkAxis() = default;
+  ShrinkAxis(int n_src, int n_dst);
+};
+
+// Clip the 16.16 / float quirks of the SDL_gfx line clipper exactly; false when nothing remains.
+bool gfx_clip_line(int& x1, int& y1, int& x2, int& y2, int w, int h);
+
+template <class Sink>
+void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op) {
+  if (!gfx_clip_line(x1, y1, x2, y2, w, h)) return;
+  int xx0 = x1, yy0 = y1, xx1 = x2, yy1 = y2;
+  if (yy0 > yy1) {
+    int t = yy0; yy0 = yy1; yy1 = t;
+    t = xx0; xx0 = xx1; xx1 = t;
+  }
+  int dx = xx1 - xx0, dy = yy1 - yy0;
+  int xdir = 1;
+  if (dx < 0) { xdir = -1; dx = -dx; }
+  if (dx == 0) {
+    if (dy > 0) {
+      for (int y = yy0; y <= yy0 + dy; ++y) op(x1, x1, y, 255);
+    } else {
+      op(x1, x1, y1, 255);
+    }
+    return;
+  }
+  if (dy == 0) {
+    int a = xx0, b = xx0 + xdir * dx;
+    if (a > b) { int t = a; a = b; b = t; }
+    op(a, b, y1, 255);
+    return;
+  }
+  uint32_t acc = 0;
+  op(x1, x1, y1, 255);  // SDL_gfx plots the (clipped, maybe swapped) first endpoint, not the top one
+  if (dy > dx) {
+    uint32_t adj = (uint32_t(dx) << 16) / uint32_t(dy) << 16;
+    int x = xx0, xn = xx0 + xdir;
+    for (int k = dy - 1; k > 0; --k) {
+      uint32_t old = acc;
+      acc += adj;
+      if (acc <= old) { x = xn; xn += xdir; }
+      yy0 += 1;
+      int wgt = int(acc >> 24);
+      op(x, x, yy0, (255 * (255 - wgt)) >> 8);
+      op(xn, xn, yy0, (255 * wgt) >> 8);
+    }
+  } else {
+    uint32_t adj = (uint32_t(dy) << 16) / uint32_t(dx) << 16;
+    int y = yy0, yn = yy0 + 1;
+    for (int k = dx - 1; k > 0; --k) {
+      uint32_t old = acc;
+      acc += adj;
+      if (acc <= old) { y = yn; yn += 1; }
+      xx0 += xdir;
+      int wgt = int(acc >> 24);
+      op(xx0, xx0, y, (255 * (255 - wgt)) >> 8);
+      op(xx0, xx0, yn, (255 * wgt) >> 8);
+    }
+  }
+}
+
+}  // namespace car_racing

@@ -1,0 +1,361 @@
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "constants.h"
+
+namespace car_racing {
+
+std::string score_string(double reward) {
+  // Python's format rounds half to even (the default FP rounding mode) and keeps "-" for -0.
+  double r = std::nearbyint(reward);
+  bool neg = std::signbit(r);
+  char digits[32];
+  std::snprintf(digits, sizeof digits, "%.0f", std::fabs(r));
+  std::string s = digits;
+  size_t width = neg ? 3 : 4;
+  if (s.size() < width) s.insert(0, width - s.size(), '0');
+  return neg ? "-" + s : s;
+}
+
+namespace {
+
+struct Camera {
+  Rotation rot;
+  double zoom, tx, ty;
+  explicit Camera(const Scene& sc)
+      : rot(-double(sc.car.hull_angle)),
+        zoom(0.1 * SCALE * std::max(1 - sc.t, 0.0) + ZOOM * SCALE * std::min(sc.t, 1.0)) {
+    double sx = -double(sc.car.hull_x) * zoom, sy = -double(sc.car.hull_y) * zoom;
+    double rx, ry;
+    rot.apply(sx, sy, rx, ry);
+    tx = WINDOW_W / 2 + rx;
+    ty = WINDOW_H / 4 + ry;
+  }
+  void map(double x, double y, double& ox, double& oy) const {
+    double qx, qy;
+    rot.apply(x, y, qx, qy);
+    ox = qx * zoom + tx;
+    oy = qy * zoom + ty;
+  }
+};
+
+uint32_t color_of(const std::array<double, 3>& c) { return rgb(int(c[0]), int(c[1]), int(c[2])); }
+
+bool visible(const double* x, const double* y, int n) {
+  for (int i = 0; i < n; ++i)
+    if (-MAX_SHAPE_DIM <= x[i] && x[i] <= WINDOW_W + MAX_SHAPE_DIM && -MAX_SHAPE_DIM <= y[i] &&
+        y[i] <= WINDOW_H + MAX_SHAPE_DIM)
+      return true;
+  return false;
+}
+
+// car_racing._draw_colored_polygon: aapolygon then filled_polygon on the same Sint16 vertices.
+void gfx_poly(Canvas& cv, const Camera& cam, const double (*p)[2], int n, uint32_t c, bool clip) {
+  double x[8], y[8];
+  for (int i = 0; i < n; ++i) cam.map(p[i][0], p[i][1], x[i], y[i]);
+  if (clip && !visible(x, y, n)) return;
+  int16_t ix[8], iy[8];
+  for (int i = 0; i < n; ++i) {
+    ix[i] = gfx_coord(x[i]);
+    iy[i] = gfx_coord(y[i]);
+  }
+  gfx_aapolygon(cv, ix, iy, n, c);
+  gfx_filled_polygon(cv, ix, iy, n, c);
+}
+
+// The background square without a separate black clear: rows the fill covers completely need
+// neither the clear nor the outline (the fill overwrites both); other rows get both, exactly.
+void background_fast(Canvas& cv, const Camera& cam, const double (*p)[2], uint32_t c) {
+  double x[4], y[4];
+  int16_t ix[4], iy[4];
+  for (int i = 0; i < 4; ++i) {
+    cam.map(p[i][0], p[i][1], x[i], y[i]);
+    ix[i] = gfx_coord(x[i]);
+    iy[i] = gfx_coord(y[i]);
+  }
+  int miny = iy[0], maxy = iy[0];
+  for (int i = 1; i < 4; ++i) {
+    miny = std::min<int>(miny, iy[i]);
+    maxy = std::max<int>(maxy, iy[i]);
+  }
+  bool all_full = true;
+  int l[8], r[8];
+  for (int y = 0; y < cv.h && all_full; ++y) {
+    int m = (y >= miny && y <= maxy) ? gfx_fill_row_spans(ix, iy, 4, miny, maxy, y, l, r) : 0;
+    all_full = m >= 1 && std::min(l[0], r[0]) <= 0 && std::max(l[0], r[0]) >= cv.w - 1;
+  }
+  if (all_full) {
+    std::fill(cv.px.begin(), cv.px.end(), c);
+    return;
+  }
+  cv.clear(0);
+  gfx_aapolygon(cv, ix, iy, 4, c);
+  gfx_filled_polygon(cv, ix, iy, 4, c);
+}
+
+// b2Mul(transform, v) in float, as Box2D computes it.
+void b2mul(const Transform2f& t, float vx, float vy, double& ox, double& oy) {
+  float x = (t.c * vx - t.s * vy) + t.px;
+  float y = (t.s * vx + t.c * vy) + t.py;
+  ox = x;
+  oy = y;
+}
+
+void pg_world_poly(Canvas& cv, const Camera& cam, const Transform2f& t, const float (*v)[2], int n,
+                   uint32_t c) {
+  int ix[8], iy[8];
+  for (int i = 0; i < n; ++i) {
+    double wx, wy, sx, sy;
+    b2mul(t, v[i][0], v[i][1], wx, wy);
+    cam.map(wx, wy, sx, sy);
+    ix[i] = pg_coord(sx);
+    iy[i] = pg_coord(sy);
+  }
+  pg_polygon(cv, ix, iy, n, c);
+}
+
+double np_sign(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : v; }
+
+void draw_car(Canvas& cv, const Camera& cam, const SceneCar& car) {
+  const uint32_t hull_color = rgb(int(0.8 * 255), 0, 0), wheel_color = rgb(0, 0, 0);
+  const uint32_t wheel_white = rgb(77, 77, 77);
+  for (int k = 0; k < 4; ++k) {
+    const FixturePoly& f = car.wheel_fixture[k];
+    float v[8][2];
+    for (int i = 0; i < f.count; ++i) {
+      v[i][0] = f.v[i][0];
+      v[i][1] = f.v[i][1];
+    }
+    pg_world_poly(cv, cam, car.wheel[k], v, f.count, wheel_color);
+    double a1 = car.wheel_phase[k], a2 = car.wheel_phase[k] + 1.2;
+    double s1 = std::sin(a1), s2 = std::sin(a2), c1 = std::cos(a1), c2 = std::cos(a2);
+    if (s1 > 0 && s2 > 0) continue;
+    if (s1 > 0) c1 = np_sign(c1);
+    if (s2 > 0) c2 = np_sign(c2);
+    const double w = WHEEL_W * SIZE;
+    const float stripe[4][2] = {{float(-WHEEL_W * SIZE), float(+WHEEL_R * c1 * SIZE)},
+                                {float(w), float(+WHEEL_R * c1 * SIZE)},
+                                {float(w), float(+WHEEL_R * c2 * SIZE)},
+                                {float(-WHEEL_W * SIZE), float(+WHEEL_R * c2 * SIZE)}};
+    pg_world_poly(cv, cam, car.wheel[k], stripe, 4, wheel_white);
+  }
+  for (const FixturePoly& f : car.hull_fixtures) {
+    float v[8][2];
+    for (int i = 0; i < f.count; ++i) {
+      v[i][0] = f.v[i][0];
+      v[i][1] = f.v[i][1];
+    }
+    pg_world_poly(cv, cam, car.hull, v, f.count, hull_color);
+  }
+}
+
+void pg_rect_poly(Canvas& cv, const double (*p)[2], uint32_t c) {
+  int ix[4], iy[4];
+  for (int i = 0; i < 4; ++i) {
+    ix[i] = pg_coord(p[i][0]);
+    iy[i] = pg_coord(p[i][1]);
+  }
+  pg_polygon(cv, ix, iy, 4, c);
+}
+
+// Stand-in for FreeSansBold 42 px digits (the real glyphs need the reference font and FreeType):
+// same box metrics (digit advance 23, '-' 14, height 42), blocky 7-segment strokes in white.
+void draw_score_text(Canvas& cv, const std::string& s) {
+  int w = 0;
+  for (char ch : s) w += ch == '-' ? 14 : 23;
+  const int h = 42, left = 60 - w / 2, top = 750 - h / 2;
+  auto rect = [&](int x0, int y0, int x1, int y1, uint32_t c) {
+    for (int y = std::max(y0, 0); y <= std::min(y1, cv.h - 1); ++y) {
+      uint32_t* row = cv.row(y);
+      for (int x = std::max(x0, 0); x <= std::min(x1, cv.w - 1); ++x) row[x] = c;
+    }
+  };
+  rect(left, top, left + w - 1, top + h - 1, 0);
+  // Segment bits: a b c d e f g (top, top-right, bottom-right, bottom, bottom-left, top-left, mid).
+  static const uint8_t seg[10] = {0x3f, 0x06, 0x5b, 0x4f, 0x66, 0x6d, 0x7d, 0x07, 0x7f, 0x6f};
+  const uint32_t white = rgb(255, 255, 255);
+  int x = left;
+  for (char ch : s) {
+    if (ch == '-') {
+      rect(x + 2, top + 19, x + 11, top + 23, white);
+      x += 14;
+      continue;
+    }
+    if (ch >= '0' && ch <= '9') {
+      uint8_t m = seg[ch - '0'];
+      const int x0 = x + 2, x1 = x + 20, y0 = top + 5, ym = top + 19, y1 = top + 34, t = 4;
+      if (m & 0x01) rect(x0, y0, x1, y0 + t, white);
+      if (m & 0x02) rect(x1 - t, y0, x1, ym, white);
+      if (m & 0x04) rect(x1 - t, ym, x1, y1, white);
+      if (m & 0x08) rect(x0, y1 - t, x1, y1, white);
+      if (m & 0x10) rect(x0, ym, x0 + t, y1, white);
+      if (m & 0x20) rect(x0, y0, x0 + t, ym, white);
+      if (m & 0x40) rect(x0, ym - 2, x1, ym + 2, white);
+    }
+    x += 23;
+  }
+}
+
+}  // namespace
+
+Renderer::Renderer()
+    : canvas_(WINDOW_W, WINDOW_H),
+      sx96_(WINDOW_W, STATE_W),
+      sy96_(WINDOW_H, STATE_H),
+      sx600_(WINDOW_W, VIDEO_W),
+      sy400_(WINDOW_H, VIDEO_H),
+      tmp_(size_t(WINDOW_H) * VIDEO_W * 3),
+      cache_c_(VIDEO_W),
+      cache_v_(VIDEO_W) {}
+
+void Renderer::draw_canvas(const Scene& sc, bool fast) {
+  Canvas& cv = canvas_;
+  const Camera cam(sc);
+  cv.flipped = true;
+  const double P = PLAYFIELD;
+  const double bg[4][2] = {{P, P}, {P, -P}, {-P, -P}, {-P, P}};
+  if (fast) {
+    background_fast(cv, cam, bg, color_of(sc.bg_color));
+  } else {
+    cv.clear(0);
+    gfx_poly(cv, cam, bg, 4, color_of(sc.bg_color), false);
+  }
+  const uint32_t grass = color_of(sc.grass_color);
+  const double G = GRASS_DIM;
+  for (int gx = -20; gx < 20; gx += 2) {
+    for (int gy = -20; gy < 20; gy += 2) {
+      const double q[4][2] = {{G * gx + G, G * gy + 0},
+                              {G * gx + 0, G * gy + 0},
+                              {G * gx + 0, G * gy + G},
+                              {G * gx + G, G * gy + G}};
+      gfx_poly(cv, cam, q, 4, grass, true);
+    }
+  }
+  if (sc.road) {
+    for (const RoadQuad& r : *sc.road) {
+      const double q[4][2] = {{r.v[0][0], r.v[0][1]}, {r.v[1][0], r.v[1][1]},
+                              {r.v[2][0], r.v[2][1]}, {r.v[3][0], r.v[3][1]}};
+      gfx_poly(cv, cam, q, 4, color_of(*r.color), true);
+    }
+  }
+  draw_car(cv, cam, sc.car);
+  cv.flipped = false;
+  draw_hud(sc);
+}
+
+void Renderer::draw_hud(const Scene& sc) {
+  Canvas& cv = canvas_;
+  const double W = WINDOW_W, H = WINDOW_H;
+  const double s = W / 40.0, h = H / 40.0;
+  const double bar[4][2] = {{W, H}, {W, H - 5 * h}, {0, H - 5 * h}, {0, H}};
+  pg_rect_poly(cv, bar, rgb(0, 0, 0));
+  auto vertical = [&](int place, double val, double raw, uint32_t c) {
+    if (!(std::fabs(raw) > 1e-4)) return;
+    const double p[4][2] = {{place * s, H - (h + h * val)},
+                            {(place + 1) * s, H - (h + h * val)},
+                            {(place + 1) * s, H - h},
+                            {place * s, H - h}};
+    pg_rect_poly(cv, p, c);
+  };
+  auto horiz = [&](int place, double val, double raw, uint32_t c) {
+    if (!(std::fabs(raw) > 1e-4)) return;
+    const double p[4][2] = {{place * s, H - 4 * h},
+                            {(place + val) * s, H - 4 * h},
+                            {(place + val) * s, H - 2 * h},
+                            {place * s, H - 2 * h}};
+    pg_rect_poly(cv, p, c);
+  };
+  const SceneHud& hud = sc.hud;
+  vertical(5, 0.02 * hud.true_speed, hud.true_speed, rgb(255, 255, 255));
+  vertical(7, 0.01 * hud.wheel_omega[0], hud.wheel_omega[0], rgb(0, 0, 255));
+  vertical(8, 0.01 * hud.wheel_omega[1], hud.wheel_omega[1], rgb(0, 0, 255));
+  vertical(9, 0.01 * hud.wheel_omega[2], hud.wheel_omega[2], rgb(51, 0, 255));
+  vertical(10, 0.01 * hud.wheel_omega[3], hud.wheel_omega[3], rgb(51, 0, 255));
+  horiz(20, -10.0 * hud.steer_joint_angle, hud.steer_joint_angle, rgb(0, 255, 0));
+  horiz(30, -0.8 * hud.hull_angular_velocity, hud.hull_angular_velocity, rgb(255, 0, 0));
+  draw_score_text(cv, score_string(hud.score));
+}
+
+void Renderer::render_state_pixels_reference(const Scene& sc, uint8_t* out) {
+  draw_canvas(sc, false);
+  smoothscale_reference(canvas_, out, STATE_W, STATE_H);
+}
+
+void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
+  draw_canvas(sc, true);
+  downscale(sx96_, sy96_, out);
+}
+
+void Renderer::render_rgb_array(const Scene& sc, uint8_t* out) {
+  draw_canvas(sc, true);
+  downscale(sx600_, sy400_, out);
+}
+
+namespace {
+
+inline uint32_t shrink_value(uint32_t sum, uint32_t s_in, int frac_in, uint32_t s_last, int cnt,
+                             int recip) {
+  uint32_t out = (((4 * s_last * uint32_t(cnt)) >> 16) + ((4 * s_in * uint32_t(frac_in)) >> 16) + sum) & 0xffff;
+  return std::min<uint32_t>((out * uint32_t(recip)) >> 16, 255);
+}
+
+}  // namespace
+
+// smoothscale from the precomputed sample/weight tables; uniform runs of a row reuse the last
+// value computed for the same colour in that output column (the arithmetic depends only on it).
+void Renderer::downscale(const ShrinkAxis& ax, const ShrinkAxis& ay, uint8_t* out) {
+  const Canvas& cv = canvas_;
+  const int dw = ax.n_dst, dh = ay.n_dst;
+  std::fill(cache_c_.begin(), cache_c_.begin() + dw, 0xffffffffu);
+  for (int r = 0; r < cv.h; ++r) {
+    const uint32_t* src = cv.mem_row(r);
+    uint8_t* dst = &tmp_[size_t(r) * dw * 3];
+    for (int j = 0; j < dw; ++j) {
+      const int lo = j ? ax.full0[j] - 1 : 0, hi = ax.last[j];
+      const uint32_t c0 = src[lo];
+      bool uniform = true;
+      for (int x = lo + 1; x <= hi; ++x) uniform &= src[x] == c0;
+      uint32_t v;
+      if (uniform && cache_c_[j] == c0) {
+        v = cache_v_[j];
+      } else {
+        v = 0;
+        const uint32_t p_in = j ? src[lo] : 0, p_last = src[hi];
+        for (int ch = 0; ch < 24; ch += 8) {
+          uint32_t sum = 0;
+          for (int x = ax.full0[j]; x < ax.full1[j]; ++x) sum += src[x] >> ch & 255;
+          v |= shrink_value(sum, p_in >> ch & 255, ax.frac_in[j], p_last >> ch & 255, ax.cnt[j],
+                            ax.recip)
+               << ch;
+        }
+        if (uniform) {
+          cache_c_[j] = c0;
+          cache_v_[j] = v;
+        }
+      }
+      dst[3 * j] = uint8_t(v);
+      dst[3 * j + 1] = uint8_t(v >> 8);
+      dst[3 * j + 2] = uint8_t(v >> 16);
+    }
+  }
+  const int n = dw * 3;
+  for (int i = 0; i < dh; ++i) {
+    uint8_t* o = out + size_t(i) * n;
+    const uint8_t* in = i ? &tmp_[size_t(ay.full0[i] - 1) * n] : nullptr;
+    const uint8_t* last = &tmp_[size_t(ay.last[i]) * n];
+    const int f0 = ay.full0[i], f1 = ay.full1[i];
+    const uint32_t fin = uint32_t(ay.frac_in[i]), cnt = uint32_t(ay.cnt[i]), recip = uint32_t(ay.recip);
+    for (int k = 0; k < n; ++k) {
+      uint32_t sum = 0;
+      for (int y = f0; y < f1; ++y) sum += tmp_[size_t(y) * n + k];
+      if (in) sum += (4 * uint32_t(in[k]) * fin) >> 16;
+      sum = (sum + ((4 * uint32_t(last[k]) * cnt) >> 16)) & 0xffff;
+      o[k] = uint8_t(std::min<uint32_t>((sum * recip) >> 16, 255));
+    }
+  }
+}
+
+}  // namespace car_racing
