@@ -96,6 +96,8 @@ class CarRacingSim {
   double wheel_omega(int i) const { return wheels_[i].omega; }
   double wheel_phase(int i) const { return wheels_[i].phase; }
   double wheel_gas(int i) const { return wheels_[i].gas; }
+  double wheel_steer(int i) const { return wheels_[i].steer; }  // steering target (front wheels)
+  double wheel_brake(int i) const { return wheels_[i].brake; }
   float joint_angle(int i) const { return wheels_[i].joint->GetJointAngle(); }
   bool wheel_on_grass(int i) const { return wheels_[i].tile_contacts == 0; }
   int tile_visited_count() const { return tile_visited_count_; }
