@@ -5,3 +5,17 @@ if(CAR_RACING_RENDER_SOURCES)
   target_include_directories(car_racing_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
   target_compile_options(car_racing_render PRIVATE ${IL_WARNINGS})
 endif()
+
+# car_racing_render_bench: frames/s of the oracle and the fast path on a recorded track.
+find_package(box2d QUIET)
+find_package(nlohmann_json QUIET)
+find_package(OpenCV QUIET COMPONENTS core imgcodecs)
+if(TARGET car_racing_render AND box2d_FOUND AND nlohmann_json_FOUND AND OpenCV_FOUND)
+  get_filename_component(_render_shared_dir ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
+  add_executable(car_racing_render_bench ${CMAKE_CURRENT_SOURCE_DIR}/bench/render_bench.cpp)
+  target_link_libraries(car_racing_render_bench PRIVATE car_racing_render box2d::box2d
+                        nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+  target_include_directories(car_racing_render_bench PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_options(car_racing_render_bench PRIVATE ${IL_WARNINGS})
+  target_compile_definitions(car_racing_render_bench PRIVATE IL_SHARED_DIR="${_render_shared_dir}")
+endif()
