@@ -85,7 +85,8 @@ TEST(SimPhysics, TrajectoriesMatchReference) {
     const json traj = test::load_json(test::ref_dir(seed) + "/trajectory.json");
     sim.reset(static_cast<uint64_t>(seed));
     const json& steps = traj["steps"];
-    double max_early = 0, d49 = 0, d99 = 0, d299 = 0, max_all = 0;
+    double max_early = 0, d49 = 0, d99 = 0, d299 = 0, max_all = 0, a99 = 0, a299 = 0;
+    int first_diff = -1;
     for (int k = 0; k < static_cast<int>(steps.size()); ++k) {
       const Action a = scheduled(traj, k);
       const StepResult r = sim.step(a.steer, a.gas, a.brake);
@@ -117,12 +118,22 @@ TEST(SimPhysics, TrajectoriesMatchReference) {
         for (int w = 0; w < 4; ++w)
           EXPECT_NEAR(sim.wheel_omega(w), rec["wheel_omega"][w].get<double>(), 1e-3) << "step " << k;
       }
+      const BodyState h = sim.hull();
+      const bool exact = h.x == rec["hull_position"][0].get<float>() && h.y == rec["hull_position"][1].get<float>() &&
+                         h.angle == rec["hull_angle"].get<float>() &&
+                         h.vx == rec["hull_linear_velocity"][0].get<float>() &&
+                         h.vy == rec["hull_linear_velocity"][1].get<float>() &&
+                         h.angular_velocity == rec["hull_angular_velocity"].get<float>();
+      if (!exact && first_diff < 0) first_diff = k;
+      const double da = std::abs(h.angle - rec["hull_angle"].get<double>());
       if (k == 49) d49 = d;
-      if (k == 99) d99 = d;
-      if (k == 299) d299 = d;
+      if (k == 99) d99 = d, a99 = da;
+      if (k == 299) d299 = d, a299 = da;
     }
-    std::printf("seed %d hull drift: max(0..9) %.3g  @49 %.3g  @99 %.3g  @299 %.3g  max %.3g m\n", seed, max_early,
-                d49, d99, d299, max_all);
+    std::printf(
+        "seed %d: first inexact hull step %d; hull drift max(0..9) %.3g, @49 %.3g, @99 %.3g (%.3g rad), "
+        "@299 %.3g m (%.3g rad), max %.3g m\n",
+        seed, first_diff, max_early, d49, d99, a99, d299, a299, max_all);
     EXPECT_LT(max_early, 1e-4);
     EXPECT_LT(d49, 1e-3);
     EXPECT_LT(d299, 3.0);

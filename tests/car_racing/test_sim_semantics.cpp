@@ -328,3 +328,19 @@ TEST(SimSemantics, StateVector) {
   EXPECT_NEAR(s[8], 20.0f, 1.0f);
   for (int k = 0; k < 4; ++k) EXPECT_EQ(s[31 + k], 1.0f);
 }
+
+TEST(SimSemantics, SkidParticlesWhenLockingTheWheels) {
+  CarRacingSim sim;
+  sim.reset(0);
+  for (int k = 0; k < 60; ++k) sim.step(0, 1, 0);
+  for (int k = 0; k < 40; ++k) sim.step(0, 0, 1);
+  ASSERT_GT(sim.num_particles(), 0);
+  EXPECT_LE(sim.num_particles(), MAX_PARTICLES);
+  const SkidParticle& p = sim.particle(0);
+  EXPECT_GE(p.count, 2);
+  // A new particle starts with two coincident points (pybox2d's live position reference).
+  EXPECT_EQ(p.poly[0], p.poly[1]);
+  EXPECT_EQ(p.color, p.grass ? (std::array<double, 3>{102, 102, 0}) : (std::array<double, 3>{0, 0, 0}));
+  sim.reset(0);
+  EXPECT_EQ(sim.num_particles(), 0);
+}

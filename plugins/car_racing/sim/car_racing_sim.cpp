@@ -178,8 +178,9 @@ void CarRacingSim::begin_reset() {
 
 void CarRacingSim::reset(std::optional<uint64_t> seed, bool randomize) {
   if (seed) {
-    const auto words = NumpyRng::seed_words(*seed);
-    reset_words(words, randomize);
+    // SeedSequence entropy words, least significant first, without a heap vector.
+    const std::array<uint32_t, 2> words{static_cast<uint32_t>(*seed), static_cast<uint32_t>(*seed >> 32)};
+    reset_words(std::span<const uint32_t>(words.data(), words[1] != 0 ? 2 : 1), randomize);
     return;
   }
   if (!rng_) rng_.emplace(NumpyRng::from_os_entropy());
@@ -201,6 +202,8 @@ void CarRacingSim::finish_reset() {
   t_ = 0;
   new_lap_ = false;
   elapsed_steps_ = 0;
+  particle_count_ = 0;  // particles belong to the (new) Car
+  particle_head_ = static_cast<int>(next_serial_ % MAX_PARTICLES);
   generate_track(*rng_, track_, track_scratch_);
   create_tiles();
   const TrackPoint& p0 = track_.points[0];
@@ -337,6 +340,12 @@ void CarRacingSim::car_step(double dt) {
     f_force *= tyre_k;
     p_force *= tyre_k;
     double force = std::sqrt(f_force * f_force + p_force * p_force);
+    if (std::abs(force) > 2.0 * friction_limit) {
+      skid(w, w.tile_contacts == 0);
+    } else {
+      w.skid_start = false;
+      w.skid_serial = 0;
+    }
     if (std::abs(force) > friction_limit) {
       f_force /= force;
       p_force /= force;
@@ -348,6 +357,40 @@ void CarRacingSim::car_step(double dt) {
     w.body->ApplyForceToCenter(b2Vec2(static_cast<float>(p_force * side.x + f_force * forw.x),
                                       static_cast<float>(p_force * side.y + f_force * forw.y)),
                                true);
+  }
+}
+
+void CarRacingSim::skid(Wheel& w, bool grass) {
+  const b2Vec2 pos = w.body->GetPosition();
+  if (w.skid_serial != 0 && w.skid_grass == grass && w.skid_len < MAX_PARTICLE_POINTS) {
+    const int slot = static_cast<int>(w.skid_serial % MAX_PARTICLES);
+    if (particle_serial_[slot] == w.skid_serial) {
+      SkidParticle& p = particles_[slot];
+      p.poly[p.count++] = {pos.x, pos.y};
+    }
+    w.skid_len += 1;
+  } else if (!w.skid_start) {
+    w.skid_start = true;
+  } else {
+    // pybox2d's skid_start is a live reference to the wheel position: both points are "now".
+    if (particle_count_ == MAX_PARTICLES) {
+      particle_head_ = (particle_head_ + 1) % MAX_PARTICLES;
+      particle_count_ -= 1;
+    }
+    const uint64_t serial = next_serial_++;
+    const int slot = static_cast<int>(serial % MAX_PARTICLES);
+    // Slots are used round-robin, so the new slot is always the one just freed or unused.
+    particle_serial_[slot] = serial;
+    SkidParticle& p = particles_[slot];
+    p.count = 2;
+    p.poly[0] = p.poly[1] = {pos.x, pos.y};
+    p.grass = grass;
+    p.color = grass ? std::array<double, 3>{102, 102, 0} : std::array<double, 3>{0, 0, 0};
+    particle_count_ += 1;
+    w.skid_serial = serial;
+    w.skid_len = 2;
+    w.skid_grass = grass;
+    w.skid_start = false;
   }
 }
 

@@ -38,6 +38,15 @@ struct StepResult {
 };
 
 // Box2D body read-out (float, as Box2D stores it).
+// A skid mark (spec §9; drawn only in the human / rgb_array views, never in observations).
+inline constexpr int MAX_PARTICLES = 30, MAX_PARTICLE_POINTS = 30;
+struct SkidParticle {
+  std::array<std::array<double, 2>, MAX_PARTICLE_POINTS> poly{};  // world points, drawn as a 2-px polyline
+  int count = 0;
+  bool grass = false;
+  std::array<double, 3> color{};  // (0,0,0) on road, MUD_COLOR (102,102,0) on grass
+};
+
 struct BodyState {
   float x = 0, y = 0, angle = 0, vx = 0, vy = 0, angular_velocity = 0;
 };
@@ -87,6 +96,9 @@ class CarRacingSim {
   StepResult step_discrete(int action);
 
   void fill_scene(Scene& scene) const;
+  // Skid marks, oldest first (scene.h has no slot for them; the human view reads them here).
+  int num_particles() const { return particle_count_; }
+  const SkidParticle& particle(int i) const { return particles_[(particle_head_ + i) % MAX_PARTICLES]; }
   void state(std::span<float, STATE_DIM> out) const;
 
   // Read-outs.
@@ -145,6 +157,12 @@ class CarRacingSim {
     b2RevoluteJoint* joint = nullptr;
     double gas = 0, brake = 0, steer = 0, phase = 0, omega = 0;
     int tile_contacts = 0;  // |w.tiles|: all tiles have road_friction 1.0, so a count suffices
+    // w.skid_particle: serial of the particle (0 = none) plus its length and grass flag, kept here
+    // because Python keeps extending a particle even after it was dropped from the list.
+    uint64_t skid_serial = 0;
+    int skid_len = 0;
+    bool skid_grass = false;
+    bool skid_start = false;  // w.skid_start is not None
   };
   class Listener;
 
@@ -159,6 +177,7 @@ class CarRacingSim {
   void visit(TileRec& tile);
   void contact(b2Contact* c, bool begin);
   void update_nearest(bool full_search);
+  void skid(Wheel& w, bool grass);
 
   SimOptions opts_;
   b2World world_;
@@ -184,6 +203,11 @@ class CarRacingSim {
   int tile_visited_count_ = 0, elapsed_steps_ = 0;
   bool new_lap_ = false;
   int nearest_ = 0;
+
+  std::array<SkidParticle, MAX_PARTICLES> particles_{};
+  std::array<uint64_t, MAX_PARTICLES> particle_serial_{};
+  int particle_head_ = 0, particle_count_ = 0;
+  uint64_t next_serial_ = 1;
 };
 
 }  // namespace car_racing
