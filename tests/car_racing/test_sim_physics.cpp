@@ -30,6 +30,16 @@ double hull_dist(const CarRacingSim& sim, const json& rec) {
   return std::sqrt(dx * dx + dy * dy);
 }
 
+// Python's hex(): no leading zeros.
+std::string hex(uint128 v) {
+  std::string digits;
+  do {
+    digits.insert(digits.begin(), "0123456789abcdef"[static_cast<unsigned>(v & 15)]);
+    v >>= 4;
+  } while (v != 0);
+  return "0x" + digits;
+}
+
 }  // namespace
 
 TEST(SimPhysics, AfterResetMatchesReference) {
@@ -55,6 +65,11 @@ TEST(SimPhysics, AfterResetMatchesReference) {
       EXPECT_EQ(sim.wheel_omega(k), w["omega"].get<double>());
     }
     EXPECT_EQ(sim.t(), 0.02);
+    EXPECT_EQ(sim.track_attempts(), ref["track_generation_attempts"].get<int>());
+    // Nothing but the track draws from the stream: the PCG64 state equals Gymnasium's.
+    const auto& rs = ref["rng_after_reset"];
+    EXPECT_EQ(hex(sim.rng()->state()), rs["state_hex"].get<std::string>());
+    EXPECT_EQ(hex(sim.rng()->inc()), rs["inc_hex"].get<std::string>());
     EXPECT_EQ(sim.tile_visited_count(), 2);
     EXPECT_EQ(sim.reward(), 2000.0 / sim.num_tiles());
     // Tile sensors store the same float vertices as pybox2d.

@@ -199,6 +199,8 @@ TEST(SimSemantics, DiscreteMapping) {
 TEST(SimSemantics, InvalidActionsThrow) {
   CarRacingSim sim;
   EXPECT_THROW(sim.step(0, 0, 0), std::logic_error);  // before reset
+  Scene scene;
+  EXPECT_THROW(sim.fill_scene(scene), std::logic_error);
   sim.reset(0);
   EXPECT_THROW(sim.step(NAN, 0, 0), std::invalid_argument);
   EXPECT_THROW(sim.step(0, INFINITY, 0), std::invalid_argument);

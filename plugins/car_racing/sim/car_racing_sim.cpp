@@ -463,6 +463,7 @@ FixturePoly to_poly(const b2Fixture* f) {
 }  // namespace
 
 void CarRacingSim::fill_scene(Scene& scene) const {
+  if (!hull_) throw std::logic_error("CarRacingSim::fill_scene called before reset");
   scene.bg_color = bg_color_;
   scene.grass_color = grass_color_;
   scene.road = &road_;
@@ -523,6 +524,7 @@ void CarRacingSim::update_nearest(bool full_search) {
 }
 
 void CarRacingSim::state(std::span<float, STATE_DIM> out) const {
+  if (!hull_) throw std::logic_error("CarRacingSim::state called before reset");
   const b2Vec2 p = hull_->GetPosition(), v = hull_->GetLinearVelocity();
   const double a = hull_->GetAngle();
   const double ca = std::cos(a), sa = std::sin(a);

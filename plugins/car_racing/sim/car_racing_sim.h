@@ -101,7 +101,8 @@ class CarRacingSim {
   const SkidParticle& particle(int i) const { return particles_[(particle_head_ + i) % MAX_PARTICLES]; }
   void state(std::span<float, STATE_DIM> out) const;
 
-  // Read-outs.
+  // Read-outs (body read-outs require a reset first).
+  bool has_episode() const { return hull_ != nullptr; }
   const SimOptions& options() const { return opts_; }
   BodyState hull() const;
   BodyState wheel_body(int i) const;
