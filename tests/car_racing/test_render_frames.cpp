@@ -113,6 +113,8 @@ TEST(RenderFrames, FastEqualsReferenceRandomScenes) {
     r.render_state_pixels_reference(sc, ref.data());
     r.render_state_pixels(sc, fast.data());
     ASSERT_EQ(ref, fast) << "scene " << it;
+    r.render_state_pixels_canvas(sc, fast.data());
+    ASSERT_EQ(ref, fast) << "canvas variant, scene " << it;
     if (it < 8) {  // rgb_array fast downscale against the literal smoothscale of the same canvas
       r.render_rgb_array(sc, vfast.data());
       smoothscale_reference(r.canvas(), vref.data(), 600, 400);

@@ -168,3 +168,18 @@ TEST(SimTrack, SpecCheckValues) {
     EXPECT_EQ(t.attempts, 2) << seed;
   }
 }
+
+TEST(SimTrack, RetrySeedsOfTheFirst300) {
+  // Spec §4.4: in seeds 0..299 exactly these need a second attempt (all for the glue check).
+  const std::vector<int> retry = {36, 100, 105, 118, 128, 133, 136, 152, 166, 172, 176, 221, 225, 231, 242, 265};
+  Track t;
+  std::vector<TrackPoint> scratch;
+  std::vector<int> found;
+  for (int seed = 0; seed < 300; ++seed) {
+    NumpyRng rng(static_cast<uint64_t>(seed));
+    generate_track(rng, t, scratch);
+    ASSERT_LE(t.attempts, 2) << seed;
+    if (t.attempts == 2) found.push_back(seed);
+  }
+  EXPECT_EQ(found, retry);
+}

@@ -346,3 +346,13 @@ TEST(SimSemantics, SkidParticlesWhenLockingTheWheels) {
   sim.reset(0);
   EXPECT_EQ(sim.num_particles(), 0);
 }
+
+TEST(SimSemantics, ResetVisitsTilesZeroAndOne) {
+  CarRacingSim sim;
+  for (uint64_t seed = 0; seed < 30; ++seed) {
+    sim.reset(seed);
+    EXPECT_EQ(sim.tile_visited_count(), 2) << seed;
+    EXPECT_TRUE(sim.tile_visited(0) && sim.tile_visited(1)) << seed;
+    EXPECT_EQ(sim.reward(), 2000.0 / sim.num_tiles()) << seed;
+  }
+}
