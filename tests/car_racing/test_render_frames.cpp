@@ -48,8 +48,9 @@ TEST(RenderFrames, FullZoomCarPosition) {
   rs->scene.t = 1.5;
   Renderer r;
   std::vector<uint8_t> out(96 * 96 * 3);
-  r.render_state_pixels(rs->scene, out.data());
+  r.render_state_pixels_canvas(rs->scene, out.data());
   EXPECT_EQ(r.canvas().mem_row(599)[500], rgb(204, 0, 0));
+  r.render_state_pixels(rs->scene, out.data());
   const uint8_t* p = &out[(72 * 96 + 48) * 3];
   EXPECT_GT(p[0], 150);
   EXPECT_LT(p[1], 60);

@@ -108,8 +108,8 @@ TEST(SimPhysics, TrajectoriesMatchReference) {
       const json& rec = steps[k];
       ASSERT_EQ(sim.tile_visited_count(), rec["tile_visited_count"].get<int>()) << "step " << k;
       ASSERT_EQ(r.terminated, rec["terminated"].get<bool>()) << "step " << k;
-      EXPECT_NEAR(r.reward, rec["reward"].get<double>(), 1e-9) << "step " << k;
-      EXPECT_NEAR(sim.reward(), rec["reward_accumulated"].get<double>(), 1e-9) << "step " << k;
+      EXPECT_EQ(r.reward, rec["reward"].get<double>()) << "step " << k;
+      EXPECT_EQ(sim.reward(), rec["reward_accumulated"].get<double>()) << "step " << k;
       const double d = hull_dist(sim, rec);
       max_all = std::max(max_all, d);
       if (k == 0) {

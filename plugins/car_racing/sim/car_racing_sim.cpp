@@ -215,7 +215,8 @@ void CarRacingSim::finish_reset() {
 
 void CarRacingSim::create_tiles() {
   const int n = static_cast<int>(track_.points.size());
-  tiles_.resize(n);  // reserve()d: records keep their addresses (Box2D user data, render list)
+  // Sized before any address is taken: fixture user data and render-list colours point into it.
+  tiles_.resize(n);
   b2BodyDef bd;       // static, at the origin
   road_body_ = world_.CreateBody(&bd);
   for (int i = 0; i < n; ++i) {
