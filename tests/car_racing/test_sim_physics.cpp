@@ -154,3 +154,39 @@ TEST(SimPhysics, TrajectoriesMatchReference) {
     EXPECT_LT(d299, 3.0);
   }
 }
+
+TEST(SimPhysics, MassDataLikePybox2d) {
+  CarRacingSim sim;
+  sim.reset(0);
+  const b2Body* h = sim.hull_b2();
+  EXPECT_FLOAT_EQ(h->GetMass(), 7.0599999f);
+  EXPECT_FLOAT_EQ(h->GetInertia(), 18.260365f);  // pybox2d `inertia`: about the body origin
+  EXPECT_NEAR(h->GetLocalCenter().x, 1.477e-9, 1e-11);
+  EXPECT_FLOAT_EQ(h->GetLocalCenter().y, -0.0825309f);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_FLOAT_EQ(sim.wheel_b2(k)->GetMass(), 0.06048f);
+    EXPECT_FLOAT_EQ(sim.wheel_b2(k)->GetInertia(), 0.0074592f);
+  }
+}
+
+TEST(SimPhysics, TileShapesAreNeverWelded) {
+  // Box2D 2.4 welds vertices closer than 2.5 mm (2.3 does not); no tile comes close.
+  CarRacingSim sim;
+  for (uint64_t seed = 0; seed < 60; ++seed) {
+    sim.reset(seed);
+    for (int i = 0; i < sim.num_tiles(); ++i) ASSERT_EQ(sim.tile_shape(i).m_count, 4) << seed << " " << i;
+  }
+}
+
+TEST(SimPhysics, RecordMatchesReadOuts) {
+  CarRacingSim sim;
+  sim.reset(1);
+  sim.step(0.2f, 0.7f, 0.0f);
+  const SimRecord r = sim.record();
+  EXPECT_EQ(r.hull.x, sim.hull().x);
+  EXPECT_EQ(r.wheel_omega[2], sim.wheel_omega(2));
+  EXPECT_EQ(r.joint_angle[0], sim.joint_angle(0));
+  EXPECT_EQ(r.wheels[3].y, sim.wheel_body(3).y);
+  EXPECT_EQ(r.elapsed_steps, 1);
+  EXPECT_EQ(r.t, sim.t());
+}

@@ -446,6 +446,23 @@ BodyState CarRacingSim::hull() const {
   return s;
 }
 
+SimRecord CarRacingSim::record() const {
+  if (!hull_) throw std::logic_error("CarRacingSim::record called before reset");
+  SimRecord r;
+  r.hull = hull();
+  for (int k = 0; k < 4; ++k) {
+    r.wheels[k] = wheel_body(k);
+    r.wheel_omega[k] = wheels_[k].omega;
+    r.wheel_phase[k] = wheels_[k].phase;
+    r.joint_angle[k] = wheels_[k].joint->GetJointAngle();
+  }
+  r.tile_visited_count = tile_visited_count_;
+  r.reward_accumulated = reward_;
+  r.t = t_;
+  r.elapsed_steps = elapsed_steps_;
+  return r;
+}
+
 BodyState CarRacingSim::wheel_body(int i) const {
   const b2Body* b = wheels_[i].body;
   const b2Vec2 p = b->GetPosition(), v = b->GetLinearVelocity();

@@ -51,6 +51,18 @@ struct BodyState {
   float x = 0, y = 0, angle = 0, vx = 0, vy = 0, angular_velocity = 0;
 };
 
+// Everything a trace line needs after a step (the fields of the reference trajectory.json).
+struct SimRecord {
+  BodyState hull;
+  std::array<BodyState, 4> wheels;  // FL, FR, RL, RR
+  std::array<double, 4> wheel_omega{}, wheel_phase{};
+  std::array<float, 4> joint_angle{};
+  int tile_visited_count = 0;
+  double reward_accumulated = 0;
+  double t = 0;
+  int elapsed_steps = 0;
+};
+
 // ---------------------------------------------------------------------------------------------
 // Privileged `state` observation for experts (float32, STATE_DIM values). Car frame: +forward is
 // the hull's local +y (the driving direction), +right its local +x. Units are SI, unscaled.
@@ -105,6 +117,9 @@ class CarRacingSim {
   bool has_episode() const { return hull_ != nullptr; }
   const SimOptions& options() const { return opts_; }
   BodyState hull() const;
+  SimRecord record() const;
+  const b2Body* hull_b2() const { return hull_; }
+  const b2Body* wheel_b2(int i) const { return wheels_[i].body; }
   BodyState wheel_body(int i) const;
   double wheel_omega(int i) const { return wheels_[i].omega; }
   double wheel_phase(int i) const { return wheels_[i].phase; }
