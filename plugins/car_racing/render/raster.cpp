@@ -149,6 +149,33 @@ static void hline_clip(Canvas& cv, int x0, int x1, int y, uint32_t c) {
   std::fill(row + x0, row + x1 + 1, c);
 }
 
+int pg_fill_row_spans(const int* vx, const int* vy, int n, int maxy, int y, int* left, int* right) {
+  int xs[16];
+  int k = 0;
+  for (int i = 0; i < n; ++i) {
+    int j = i ? i - 1 : n - 1;
+    int ya = vy[j], yb = vy[i], xa, xb;
+    if (ya < yb) {
+      xa = vx[j]; xb = vx[i];
+    } else if (ya > yb) {
+      ya = vy[i]; yb = vy[j];
+      xa = vx[i]; xb = vx[j];
+    } else {
+      continue;
+    }
+    if ((y >= ya && y < yb) || (y == maxy && yb == maxy))
+      xs[k++] = int((int64_t(y - ya) * (xb - xa)) / (yb - ya)) + xa;
+  }
+  std::sort(xs, xs + k);
+  int m = 0;
+  for (int i = 0; i + 1 < k; i += 2) {
+    left[m] = xs[i];
+    right[m] = xs[i + 1];
+    ++m;
+  }
+  return m;
+}
+
 void pg_polygon(Canvas& cv, const int* vx, const int* vy, int n, uint32_t c) {
   if (n < 1 || n > 16) return;
   int miny = vy[0], maxy = vy[0];
@@ -165,25 +192,10 @@ void pg_polygon(Canvas& cv, const int* vx, const int* vy, int n, uint32_t c) {
     hline_clip(cv, minx, maxx, miny, c);
     return;
   }
-  int xs[16];
+  int l[8], r[8];
   for (int y = std::max(miny, 0); y <= std::min(maxy, cv.h - 1); ++y) {
-    int k = 0;
-    for (int i = 0; i < n; ++i) {
-      int j = i ? i - 1 : n - 1;
-      int ya = vy[j], yb = vy[i], xa, xb;
-      if (ya < yb) {
-        xa = vx[j]; xb = vx[i];
-      } else if (ya > yb) {
-        ya = vy[i]; yb = vy[j];
-        xa = vx[i]; xb = vx[j];
-      } else {
-        continue;
-      }
-      if ((y >= ya && y < yb) || (y == maxy && yb == maxy))
-        xs[k++] = int((int64_t(y - ya) * (xb - xa)) / (yb - ya)) + xa;
-    }
-    std::sort(xs, xs + k);
-    for (int i = 0; i + 1 < k; i += 2) hline_clip(cv, xs[i], xs[i + 1], y, c);
+    int m = pg_fill_row_spans(vx, vy, n, maxy, y, l, r);
+    for (int i = 0; i < m; ++i) hline_clip(cv, l[i], r[i], y, c);
   }
   // pygame draws the horizontal edges strictly between miny and maxy last.
   for (int i = 0; i < n; ++i) {

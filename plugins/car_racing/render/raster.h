@@ -77,6 +77,10 @@ void pg_polygon(Canvas& cv, const int* vx, const int* vy, int n, uint32_t c);
 int gfx_fill_row_spans(const int16_t* vx, const int16_t* vy, int n, int miny, int maxy, int y,
                        int* left, int* right);
 
+// pygame.draw.polygon scanline spans for one row (miny < maxy; without the final horizontal-edge
+// pass, which the caller draws after all rows of the polygon).
+int pg_fill_row_spans(const int* vx, const int* vy, int n, int maxy, int y, int* left, int* right);
+
 // Straightforward smoothscale (SSE 14-bit rules), whole canvas -> dw x dh RGB bytes.
 void smoothscale_reference(const Canvas& cv, uint8_t* out, int dw, int dh);
 

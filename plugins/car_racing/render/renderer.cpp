@@ -52,30 +52,166 @@ bool visible(const double* x, const double* y, int n) {
   return false;
 }
 
-// car_racing._draw_colored_polygon: aapolygon then filled_polygon on the same Sint16 vertices.
-void gfx_poly(Canvas& cv, const Camera& cam, const double (*p)[2], int n, uint32_t c, bool clip) {
-  double x[8], y[8];
-  for (int i = 0; i < n; ++i) cam.map(p[i][0], p[i][1], x[i], y[i]);
-  if (clip && !visible(x, y, n)) return;
-  int16_t ix[8], iy[8];
-  for (int i = 0; i < n; ++i) {
-    ix[i] = gfx_coord(x[i]);
-    iy[i] = gfx_coord(y[i]);
-  }
-  gfx_aapolygon(cv, ix, iy, n, c);
-  gfx_filled_polygon(cv, ix, iy, n, c);
+// b2Mul(transform, v) in float, as Box2D computes it.
+void b2mul(const Transform2f& t, float vx, float vy, double& ox, double& oy) {
+  float x = (t.c * vx - t.s * vy) + t.px;
+  float y = (t.s * vx + t.c * vy) + t.py;
+  ox = x;
+  oy = y;
 }
 
-// The background square without a separate black clear: rows the fill covers completely need
-// neither the clear nor the outline (the fill overwrites both); other rows get both, exactly.
-void background_fast(Canvas& cv, const Camera& cam, const double (*p)[2], uint32_t c) {
-  double x[4], y[4];
-  int16_t ix[4], iy[4];
-  for (int i = 0; i < 4; ++i) {
-    cam.map(p[i][0], p[i][1], x[i], y[i]);
-    ix[i] = gfx_coord(x[i]);
-    iy[i] = gfx_coord(y[i]);
+double np_sign(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : v; }
+
+// The whole frame as a sequence of primitive calls on a backend B (a canvas, or the row-op
+// recorder of the fast path): B::background / B::gfx take Sint16 vertices (gfxdraw), B::pg int
+// vertices (pygame.draw.polygon), B::rect an opaque text rectangle; B::hud() marks the flip.
+template <class B>
+void draw_frame(B& b, const Scene& sc) {
+  const Camera cam(sc);
+  auto gfx_poly = [&](const double (*p)[2], int n, uint32_t c, bool clip, bool bg) {
+    double x[8], y[8];
+    for (int i = 0; i < n; ++i) cam.map(p[i][0], p[i][1], x[i], y[i]);
+    if (clip && !visible(x, y, n)) return;
+    int16_t ix[8], iy[8];
+    for (int i = 0; i < n; ++i) {
+      ix[i] = gfx_coord(x[i]);
+      iy[i] = gfx_coord(y[i]);
+    }
+    if (bg) b.background(ix, iy, c);
+    else b.gfx(ix, iy, n, c);
+  };
+  const double P = PLAYFIELD;
+  const double bg[4][2] = {{P, P}, {P, -P}, {-P, -P}, {-P, P}};
+  gfx_poly(bg, 4, color_of(sc.bg_color), false, true);
+  const uint32_t grass = color_of(sc.grass_color);
+  const double G = GRASS_DIM;
+  for (int gx = -20; gx < 20; gx += 2) {
+    for (int gy = -20; gy < 20; gy += 2) {
+      const double q[4][2] = {{G * gx + G, G * gy + 0},
+                              {G * gx + 0, G * gy + 0},
+                              {G * gx + 0, G * gy + G},
+                              {G * gx + G, G * gy + G}};
+      gfx_poly(q, 4, grass, true, false);
+    }
   }
+  if (sc.road) {
+    for (const RoadQuad& r : *sc.road) {
+      const double q[4][2] = {{r.v[0][0], r.v[0][1]}, {r.v[1][0], r.v[1][1]},
+                              {r.v[2][0], r.v[2][1]}, {r.v[3][0], r.v[3][1]}};
+      gfx_poly(q, 4, color_of(*r.color), true, false);
+    }
+  }
+
+  auto world_poly = [&](const Transform2f& t, const float (*v)[2], int n, uint32_t c) {
+    int ix[8], iy[8];
+    for (int i = 0; i < n; ++i) {
+      double wx, wy, sx, sy;
+      b2mul(t, v[i][0], v[i][1], wx, wy);
+      cam.map(wx, wy, sx, sy);
+      ix[i] = pg_coord(sx);
+      iy[i] = pg_coord(sy);
+    }
+    b.pg(ix, iy, n, c);
+  };
+  const SceneCar& car = sc.car;
+  const uint32_t hull_color = rgb(int(0.8 * 255), 0, 0), wheel_color = rgb(0, 0, 0);
+  const uint32_t wheel_white = rgb(77, 77, 77);
+  auto fixture = [&](const Transform2f& t, const FixturePoly& f, uint32_t c) {
+    float v[8][2];
+    for (int i = 0; i < f.count; ++i) {
+      v[i][0] = f.v[i][0];
+      v[i][1] = f.v[i][1];
+    }
+    world_poly(t, v, f.count, c);
+  };
+  for (int k = 0; k < 4; ++k) {
+    fixture(car.wheel[k], car.wheel_fixture[k], wheel_color);
+    double a1 = car.wheel_phase[k], a2 = car.wheel_phase[k] + 1.2;
+    double s1 = std::sin(a1), s2 = std::sin(a2), c1 = std::cos(a1), c2 = std::cos(a2);
+    if (s1 > 0 && s2 > 0) continue;
+    if (s1 > 0) c1 = np_sign(c1);
+    if (s2 > 0) c2 = np_sign(c2);
+    const float stripe[4][2] = {{float(-WHEEL_W * SIZE), float(+WHEEL_R * c1 * SIZE)},
+                                {float(+WHEEL_W * SIZE), float(+WHEEL_R * c1 * SIZE)},
+                                {float(+WHEEL_W * SIZE), float(+WHEEL_R * c2 * SIZE)},
+                                {float(-WHEEL_W * SIZE), float(+WHEEL_R * c2 * SIZE)}};
+    world_poly(car.wheel[k], stripe, 4, wheel_white);
+  }
+  for (const FixturePoly& f : car.hull_fixtures) fixture(car.hull, f, hull_color);
+
+  b.hud();
+  const double W = WINDOW_W, H = WINDOW_H;
+  const double s = W / 40.0, h = H / 40.0;
+  auto pg_rect = [&](const double (*p)[2], uint32_t c) {
+    int ix[4], iy[4];
+    for (int i = 0; i < 4; ++i) {
+      ix[i] = pg_coord(p[i][0]);
+      iy[i] = pg_coord(p[i][1]);
+    }
+    b.pg(ix, iy, 4, c);
+  };
+  const double bar[4][2] = {{W, H}, {W, H - 5 * h}, {0, H - 5 * h}, {0, H}};
+  pg_rect(bar, rgb(0, 0, 0));
+  auto vertical = [&](int place, double val, double raw, uint32_t c) {
+    if (!(std::fabs(raw) > 1e-4)) return;
+    const double p[4][2] = {{place * s, H - (h + h * val)},
+                            {(place + 1) * s, H - (h + h * val)},
+                            {(place + 1) * s, H - h},
+                            {place * s, H - h}};
+    pg_rect(p, c);
+  };
+  auto horiz = [&](int place, double val, double raw, uint32_t c) {
+    if (!(std::fabs(raw) > 1e-4)) return;
+    const double p[4][2] = {{place * s, H - 4 * h},
+                            {(place + val) * s, H - 4 * h},
+                            {(place + val) * s, H - 2 * h},
+                            {place * s, H - 2 * h}};
+    pg_rect(p, c);
+  };
+  const SceneHud& hud = sc.hud;
+  vertical(5, 0.02 * hud.true_speed, hud.true_speed, rgb(255, 255, 255));
+  vertical(7, 0.01 * hud.wheel_omega[0], hud.wheel_omega[0], rgb(0, 0, 255));
+  vertical(8, 0.01 * hud.wheel_omega[1], hud.wheel_omega[1], rgb(0, 0, 255));
+  vertical(9, 0.01 * hud.wheel_omega[2], hud.wheel_omega[2], rgb(51, 0, 255));
+  vertical(10, 0.01 * hud.wheel_omega[3], hud.wheel_omega[3], rgb(51, 0, 255));
+  horiz(20, -10.0 * hud.steer_joint_angle, hud.steer_joint_angle, rgb(0, 255, 0));
+  horiz(30, -0.8 * hud.hull_angular_velocity, hud.hull_angular_velocity, rgb(255, 0, 0));
+
+  // Stand-in for FreeSansBold 42 px digits (the real glyphs need the reference font and
+  // FreeType): same box metrics (digit advance 23, '-' 14, height 42), blocky 7-segment strokes.
+  const std::string str = score_string(hud.score);
+  int w = 0;
+  for (char ch : str) w += ch == '-' ? 14 : 23;
+  const int th = 42, left = 60 - w / 2, top = 750 - th / 2;
+  b.rect(left, top, left + w - 1, top + th - 1, 0);
+  // Segment bits: a b c d e f g (top, top-right, bottom-right, bottom, bottom-left, top-left, mid).
+  static const uint8_t seg[10] = {0x3f, 0x06, 0x5b, 0x4f, 0x66, 0x6d, 0x7d, 0x07, 0x7f, 0x6f};
+  const uint32_t white = rgb(255, 255, 255);
+  int x = left;
+  for (char ch : str) {
+    if (ch == '-') {
+      b.rect(x + 2, top + 19, x + 11, top + 23, white);
+      x += 14;
+      continue;
+    }
+    if (ch >= '0' && ch <= '9') {
+      uint8_t m = seg[ch - '0'];
+      const int x0 = x + 2, x1 = x + 20, y0 = top + 5, ym = top + 19, y1 = top + 34, t = 4;
+      if (m & 0x01) b.rect(x0, y0, x1, y0 + t, white);
+      if (m & 0x02) b.rect(x1 - t, y0, x1, ym, white);
+      if (m & 0x04) b.rect(x1 - t, ym, x1, y1, white);
+      if (m & 0x08) b.rect(x0, y1 - t, x1, y1, white);
+      if (m & 0x10) b.rect(x0, ym, x0 + t, y1, white);
+      if (m & 0x20) b.rect(x0, y0, x0 + t, ym, white);
+      if (m & 0x40) b.rect(x0, ym - 2, x1, ym + 2, white);
+    }
+    x += 23;
+  }
+}
+
+// The background square without a separate black clear: when the fill covers every row
+// completely, neither the clear nor the outline can show (the fill overwrites both).
+void background_fast(Canvas& cv, const int16_t* ix, const int16_t* iy, uint32_t c) {
   int miny = iy[0], maxy = iy[0];
   for (int i = 1; i < 4; ++i) {
     miny = std::min<int>(miny, iy[i]);
@@ -85,7 +221,7 @@ void background_fast(Canvas& cv, const Camera& cam, const double (*p)[2], uint32
   int l[8], r[8];
   for (int y = 0; y < cv.h && all_full; ++y) {
     int m = (y >= miny && y <= maxy) ? gfx_fill_row_spans(ix, iy, 4, miny, maxy, y, l, r) : 0;
-    all_full = m >= 1 && std::min(l[0], r[0]) <= 0 && std::max(l[0], r[0]) >= cv.w - 1;
+    all_full = m >= 1 && l[0] <= 0 && r[0] >= cv.w - 1;
   }
   if (all_full) {
     std::fill(cv.px.begin(), cv.px.end(), c);
@@ -96,205 +232,32 @@ void background_fast(Canvas& cv, const Camera& cam, const double (*p)[2], uint32
   gfx_filled_polygon(cv, ix, iy, 4, c);
 }
 
-// b2Mul(transform, v) in float, as Box2D computes it.
-void b2mul(const Transform2f& t, float vx, float vy, double& ox, double& oy) {
-  float x = (t.c * vx - t.s * vy) + t.px;
-  float y = (t.s * vx + t.c * vy) + t.py;
-  ox = x;
-  oy = y;
-}
-
-void pg_world_poly(Canvas& cv, const Camera& cam, const Transform2f& t, const float (*v)[2], int n,
-                   uint32_t c) {
-  int ix[8], iy[8];
-  for (int i = 0; i < n; ++i) {
-    double wx, wy, sx, sy;
-    b2mul(t, v[i][0], v[i][1], wx, wy);
-    cam.map(wx, wy, sx, sy);
-    ix[i] = pg_coord(sx);
-    iy[i] = pg_coord(sy);
-  }
-  pg_polygon(cv, ix, iy, n, c);
-}
-
-double np_sign(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : v; }
-
-void draw_car(Canvas& cv, const Camera& cam, const SceneCar& car) {
-  const uint32_t hull_color = rgb(int(0.8 * 255), 0, 0), wheel_color = rgb(0, 0, 0);
-  const uint32_t wheel_white = rgb(77, 77, 77);
-  for (int k = 0; k < 4; ++k) {
-    const FixturePoly& f = car.wheel_fixture[k];
-    float v[8][2];
-    for (int i = 0; i < f.count; ++i) {
-      v[i][0] = f.v[i][0];
-      v[i][1] = f.v[i][1];
+// Draws straight onto a full canvas (the oracle, and the rgb_array view).
+struct CanvasBackend {
+  Canvas& cv;
+  bool fast_bg;
+  void background(const int16_t* ix, const int16_t* iy, uint32_t c) {
+    cv.flipped = true;
+    if (fast_bg) {
+      background_fast(cv, ix, iy, c);
+    } else {
+      cv.clear(0);
+      gfx(ix, iy, 4, c);
     }
-    pg_world_poly(cv, cam, car.wheel[k], v, f.count, wheel_color);
-    double a1 = car.wheel_phase[k], a2 = car.wheel_phase[k] + 1.2;
-    double s1 = std::sin(a1), s2 = std::sin(a2), c1 = std::cos(a1), c2 = std::cos(a2);
-    if (s1 > 0 && s2 > 0) continue;
-    if (s1 > 0) c1 = np_sign(c1);
-    if (s2 > 0) c2 = np_sign(c2);
-    const double w = WHEEL_W * SIZE;
-    const float stripe[4][2] = {{float(-WHEEL_W * SIZE), float(+WHEEL_R * c1 * SIZE)},
-                                {float(w), float(+WHEEL_R * c1 * SIZE)},
-                                {float(w), float(+WHEEL_R * c2 * SIZE)},
-                                {float(-WHEEL_W * SIZE), float(+WHEEL_R * c2 * SIZE)}};
-    pg_world_poly(cv, cam, car.wheel[k], stripe, 4, wheel_white);
   }
-  for (const FixturePoly& f : car.hull_fixtures) {
-    float v[8][2];
-    for (int i = 0; i < f.count; ++i) {
-      v[i][0] = f.v[i][0];
-      v[i][1] = f.v[i][1];
-    }
-    pg_world_poly(cv, cam, car.hull, v, f.count, hull_color);
+  void gfx(const int16_t* ix, const int16_t* iy, int n, uint32_t c) {
+    gfx_aapolygon(cv, ix, iy, n, c);
+    gfx_filled_polygon(cv, ix, iy, n, c);
   }
-}
-
-void pg_rect_poly(Canvas& cv, const double (*p)[2], uint32_t c) {
-  int ix[4], iy[4];
-  for (int i = 0; i < 4; ++i) {
-    ix[i] = pg_coord(p[i][0]);
-    iy[i] = pg_coord(p[i][1]);
-  }
-  pg_polygon(cv, ix, iy, 4, c);
-}
-
-// Stand-in for FreeSansBold 42 px digits (the real glyphs need the reference font and FreeType):
-// same box metrics (digit advance 23, '-' 14, height 42), blocky 7-segment strokes in white.
-void draw_score_text(Canvas& cv, const std::string& s) {
-  int w = 0;
-  for (char ch : s) w += ch == '-' ? 14 : 23;
-  const int h = 42, left = 60 - w / 2, top = 750 - h / 2;
-  auto rect = [&](int x0, int y0, int x1, int y1, uint32_t c) {
+  void pg(const int* ix, const int* iy, int n, uint32_t c) { pg_polygon(cv, ix, iy, n, c); }
+  void hud() { cv.flipped = false; }
+  void rect(int x0, int y0, int x1, int y1, uint32_t c) {
     for (int y = std::max(y0, 0); y <= std::min(y1, cv.h - 1); ++y) {
       uint32_t* row = cv.row(y);
       for (int x = std::max(x0, 0); x <= std::min(x1, cv.w - 1); ++x) row[x] = c;
     }
-  };
-  rect(left, top, left + w - 1, top + h - 1, 0);
-  // Segment bits: a b c d e f g (top, top-right, bottom-right, bottom, bottom-left, top-left, mid).
-  static const uint8_t seg[10] = {0x3f, 0x06, 0x5b, 0x4f, 0x66, 0x6d, 0x7d, 0x07, 0x7f, 0x6f};
-  const uint32_t white = rgb(255, 255, 255);
-  int x = left;
-  for (char ch : s) {
-    if (ch == '-') {
-      rect(x + 2, top + 19, x + 11, top + 23, white);
-      x += 14;
-      continue;
-    }
-    if (ch >= '0' && ch <= '9') {
-      uint8_t m = seg[ch - '0'];
-      const int x0 = x + 2, x1 = x + 20, y0 = top + 5, ym = top + 19, y1 = top + 34, t = 4;
-      if (m & 0x01) rect(x0, y0, x1, y0 + t, white);
-      if (m & 0x02) rect(x1 - t, y0, x1, ym, white);
-      if (m & 0x04) rect(x1 - t, ym, x1, y1, white);
-      if (m & 0x08) rect(x0, y1 - t, x1, y1, white);
-      if (m & 0x10) rect(x0, ym, x0 + t, y1, white);
-      if (m & 0x20) rect(x0, y0, x0 + t, ym, white);
-      if (m & 0x40) rect(x0, ym - 2, x1, ym + 2, white);
-    }
-    x += 23;
   }
-}
-
-}  // namespace
-
-Renderer::Renderer()
-    : canvas_(WINDOW_W, WINDOW_H),
-      sx96_(WINDOW_W, STATE_W),
-      sy96_(WINDOW_H, STATE_H),
-      sx600_(WINDOW_W, VIDEO_W),
-      sy400_(WINDOW_H, VIDEO_H),
-      tmp_(size_t(WINDOW_H) * VIDEO_W * 3),
-      cache_c_(VIDEO_W),
-      cache_v_(VIDEO_W) {}
-
-void Renderer::draw_canvas(const Scene& sc, bool fast) {
-  Canvas& cv = canvas_;
-  const Camera cam(sc);
-  cv.flipped = true;
-  const double P = PLAYFIELD;
-  const double bg[4][2] = {{P, P}, {P, -P}, {-P, -P}, {-P, P}};
-  if (fast) {
-    background_fast(cv, cam, bg, color_of(sc.bg_color));
-  } else {
-    cv.clear(0);
-    gfx_poly(cv, cam, bg, 4, color_of(sc.bg_color), false);
-  }
-  const uint32_t grass = color_of(sc.grass_color);
-  const double G = GRASS_DIM;
-  for (int gx = -20; gx < 20; gx += 2) {
-    for (int gy = -20; gy < 20; gy += 2) {
-      const double q[4][2] = {{G * gx + G, G * gy + 0},
-                              {G * gx + 0, G * gy + 0},
-                              {G * gx + 0, G * gy + G},
-                              {G * gx + G, G * gy + G}};
-      gfx_poly(cv, cam, q, 4, grass, true);
-    }
-  }
-  if (sc.road) {
-    for (const RoadQuad& r : *sc.road) {
-      const double q[4][2] = {{r.v[0][0], r.v[0][1]}, {r.v[1][0], r.v[1][1]},
-                              {r.v[2][0], r.v[2][1]}, {r.v[3][0], r.v[3][1]}};
-      gfx_poly(cv, cam, q, 4, color_of(*r.color), true);
-    }
-  }
-  draw_car(cv, cam, sc.car);
-  cv.flipped = false;
-  draw_hud(sc);
-}
-
-void Renderer::draw_hud(const Scene& sc) {
-  Canvas& cv = canvas_;
-  const double W = WINDOW_W, H = WINDOW_H;
-  const double s = W / 40.0, h = H / 40.0;
-  const double bar[4][2] = {{W, H}, {W, H - 5 * h}, {0, H - 5 * h}, {0, H}};
-  pg_rect_poly(cv, bar, rgb(0, 0, 0));
-  auto vertical = [&](int place, double val, double raw, uint32_t c) {
-    if (!(std::fabs(raw) > 1e-4)) return;
-    const double p[4][2] = {{place * s, H - (h + h * val)},
-                            {(place + 1) * s, H - (h + h * val)},
-                            {(place + 1) * s, H - h},
-                            {place * s, H - h}};
-    pg_rect_poly(cv, p, c);
-  };
-  auto horiz = [&](int place, double val, double raw, uint32_t c) {
-    if (!(std::fabs(raw) > 1e-4)) return;
-    const double p[4][2] = {{place * s, H - 4 * h},
-                            {(place + val) * s, H - 4 * h},
-                            {(place + val) * s, H - 2 * h},
-                            {place * s, H - 2 * h}};
-    pg_rect_poly(cv, p, c);
-  };
-  const SceneHud& hud = sc.hud;
-  vertical(5, 0.02 * hud.true_speed, hud.true_speed, rgb(255, 255, 255));
-  vertical(7, 0.01 * hud.wheel_omega[0], hud.wheel_omega[0], rgb(0, 0, 255));
-  vertical(8, 0.01 * hud.wheel_omega[1], hud.wheel_omega[1], rgb(0, 0, 255));
-  vertical(9, 0.01 * hud.wheel_omega[2], hud.wheel_omega[2], rgb(51, 0, 255));
-  vertical(10, 0.01 * hud.wheel_omega[3], hud.wheel_omega[3], rgb(51, 0, 255));
-  horiz(20, -10.0 * hud.steer_joint_angle, hud.steer_joint_angle, rgb(0, 255, 0));
-  horiz(30, -0.8 * hud.hull_angular_velocity, hud.hull_angular_velocity, rgb(255, 0, 0));
-  draw_score_text(cv, score_string(hud.score));
-}
-
-void Renderer::render_state_pixels_reference(const Scene& sc, uint8_t* out) {
-  draw_canvas(sc, false);
-  smoothscale_reference(canvas_, out, STATE_W, STATE_H);
-}
-
-void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
-  draw_canvas(sc, true);
-  downscale(sx96_, sy96_, out);
-}
-
-void Renderer::render_rgb_array(const Scene& sc, uint8_t* out) {
-  draw_canvas(sc, true);
-  downscale(sx600_, sy400_, out);
-}
-
-namespace {
+};
 
 inline uint32_t shrink_value(uint32_t sum, uint32_t s_in, int frac_in, uint32_t s_last, int cnt,
                              int recip) {
@@ -304,43 +267,227 @@ inline uint32_t shrink_value(uint32_t sum, uint32_t s_in, int frac_in, uint32_t 
 
 }  // namespace
 
-// smoothscale from the precomputed sample/weight tables; uniform runs of a row reuse the last
-// value computed for the same colour in that output column (the arithmetic depends only on it).
-void Renderer::downscale(const ShrinkAxis& ax, const ShrinkAxis& ay, uint8_t* out) {
-  const Canvas& cv = canvas_;
-  const int dw = ax.n_dst, dh = ay.n_dst;
-  std::fill(cache_c_.begin(), cache_c_.begin() + dw, 0xffffffffu);
-  for (int r = 0; r < cv.h; ++r) {
-    const uint32_t* src = cv.mem_row(r);
-    uint8_t* dst = &tmp_[size_t(r) * dw * 3];
-    for (int j = 0; j < dw; ++j) {
-      const int lo = j ? ax.full0[j] - 1 : 0, hi = ax.last[j];
-      const uint32_t c0 = src[lo];
-      bool uniform = true;
-      for (int x = lo + 1; x <= hi; ++x) uniform &= src[x] == c0;
-      uint32_t v;
-      if (uniform && cache_c_[j] == c0) {
-        v = cache_v_[j];
-      } else {
-        v = 0;
-        const uint32_t p_in = j ? src[lo] : 0, p_last = src[hi];
-        for (int ch = 0; ch < 24; ch += 8) {
-          uint32_t sum = 0;
-          for (int x = ax.full0[j]; x < ax.full1[j]; ++x) sum += src[x] >> ch & 255;
-          v |= shrink_value(sum, p_in >> ch & 255, ax.frac_in[j], p_last >> ch & 255, ax.cnt[j],
-                            ax.recip)
-               << ch;
-        }
-        if (uniform) {
-          cache_c_[j] = c0;
-          cache_v_[j] = v;
-        }
-      }
-      dst[3 * j] = uint8_t(v);
-      dst[3 * j + 1] = uint8_t(v >> 8);
-      dst[3 * j + 2] = uint8_t(v >> 16);
+// The fast path records, per canvas memory row, the pixel operations of every primitive in
+// drawing order (AA outline pixels / opaque runs, and "fill polygon p on this row" markers), then
+// replays each row into a 1000-pixel buffer that stays in L1 and downscales it at once. Rows
+// 700-799 after the flip are always covered by the HUD's black bar, so the scene is not recorded
+// there.
+struct Renderer::RowRecorder {
+  Renderer& r;
+  bool in_hud = false;
+  static constexpr int kSceneRows = WINDOW_H - 100;  // memory rows 0..699 show the scene
+
+  int add_poly(bool gfx, const int* ix, const int* iy, int n, uint32_t c) {
+    PolyRec p;
+    p.gfx = gfx;
+    p.hud = in_hud;
+    p.n = n;
+    p.c = c;
+    p.miny = p.maxy = iy[0];
+    for (int i = 0; i < n; ++i) {
+      p.vx[i] = ix[i];
+      p.vy[i] = iy[i];
+      p.miny = std::min(p.miny, iy[i]);
+      p.maxy = std::max(p.maxy, iy[i]);
+    }
+    r.polys_.push_back(p);
+    return int(r.polys_.size()) - 1;
+  }
+  void markers(int idx) {
+    const PolyRec& p = r.polys_[idx];
+    if (p.hud) {
+      for (int y = std::max(p.miny, 0); y <= std::min(p.maxy, WINDOW_H - 1); ++y)
+        r.rows_[y].push_back({0, 0, -1 - idx, 0});
+    } else {
+      // pre-flip row y lands on memory row 799 - y
+      for (int y = std::max(p.miny, WINDOW_H - kSceneRows); y <= std::min(p.maxy, WINDOW_H - 1); ++y)
+        r.rows_[WINDOW_H - 1 - y].push_back({0, 0, -1 - idx, 0});
     }
   }
+  void background(const int16_t* ix, const int16_t* iy, uint32_t c) { gfx(ix, iy, 4, c); }
+  void gfx(const int16_t* ix, const int16_t* iy, int n, uint32_t c) {
+    auto op = [&](int x0, int x1, int y, int a) {
+      if (a == 0 || y < WINDOW_H - kSceneRows || y >= WINDOW_H) return;  // alpha 0 is a no-op
+      x0 = std::max(x0, 0);
+      x1 = std::min(x1, WINDOW_W - 1);
+      if (x0 > x1) return;
+      r.rows_[WINDOW_H - 1 - y].push_back({int16_t(x0), int16_t(x1), a, c});
+    };
+    if (n < 3) return;
+    for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op);
+    gfx_aaline(ix[n - 1], iy[n - 1], ix[0], iy[0], WINDOW_W, WINDOW_H, op);
+    int vx[8], vy[8];
+    for (int i = 0; i < n; ++i) {
+      vx[i] = ix[i];
+      vy[i] = iy[i];
+    }
+    markers(add_poly(true, vx, vy, n, c));
+  }
+  void pg(const int* ix, const int* iy, int n, uint32_t c) {
+    if (n < 1) return;
+    markers(add_poly(false, ix, iy, n, c));
+  }
+  void hud() { in_hud = true; }
+  void rect(int x0, int y0, int x1, int y1, uint32_t c) {
+    x0 = std::max(x0, 0);
+    x1 = std::min(x1, WINDOW_W - 1);
+    if (x0 > x1) return;
+    for (int y = std::max(y0, 0); y <= std::min(y1, WINDOW_H - 1); ++y)
+      r.rows_[y].push_back({int16_t(x0), int16_t(x1), 255, c});
+  }
+};
+
+// Spans of polygon p on canvas row y (its own coordinates), as its primitive would fill them.
+int Renderer::poly_spans(const PolyRec& p, int y, int* l, int* r) const {
+  if (p.gfx) {
+    int16_t vx[8], vy[8];
+    for (int i = 0; i < p.n; ++i) {
+      vx[i] = int16_t(p.vx[i]);
+      vy[i] = int16_t(p.vy[i]);
+    }
+    return gfx_fill_row_spans(vx, vy, p.n, p.miny, p.maxy, y, l, r);
+  }
+  if (p.miny == p.maxy) {
+    int minx = p.vx[0], maxx = p.vx[0];
+    for (int i = 1; i < p.n; ++i) {
+      minx = std::min(minx, p.vx[i]);
+      maxx = std::max(maxx, p.vx[i]);
+    }
+    l[0] = minx;
+    r[0] = maxx;
+    return 1;
+  }
+  int m = pg_fill_row_spans(p.vx, p.vy, p.n, p.maxy, y, l, r);
+  // pygame's closing pass: horizontal edges strictly between miny and maxy, after all rows.
+  for (int i = 0; i < p.n; ++i) {
+    int j = i ? i - 1 : p.n - 1;
+    if (p.vy[i] == y && p.vy[j] == y && p.miny < y && y < p.maxy) {
+      l[m] = std::min(p.vx[i], p.vx[j]);
+      r[m] = std::max(p.vx[i], p.vx[j]);
+      ++m;
+    }
+  }
+  return m;
+}
+
+void Renderer::replay_row(int row, uint32_t* buf) const {
+  const std::vector<RowOp>& ops = rows_[row];
+  int l[24], r[24];
+  size_t start = 0;
+  bool cleared = false;
+  // Everything before the first fill that covers the whole row is painted over: skip it.
+  for (size_t i = 0; i < ops.size(); ++i) {
+    if (ops[i].a >= 0) continue;
+    const PolyRec& p = polys_[size_t(-1 - ops[i].a)];
+    int m = poly_spans(p, p.hud ? row : WINDOW_H - 1 - row, l, r);
+    for (int k = 0; k < m; ++k)
+      if (l[k] <= 0 && r[k] >= WINDOW_W - 1) {
+        start = i;
+        cleared = true;
+      }
+    break;
+  }
+  if (!cleared) std::fill(buf, buf + WINDOW_W, 0u);
+  for (size_t i = start; i < ops.size(); ++i) {
+    const RowOp& op = ops[i];
+    if (op.a == 255) {
+      std::fill(buf + op.x0, buf + op.x1 + 1, op.c);
+    } else if (op.a > 0) {
+      buf[op.x0] = blend_pixel(buf[op.x0], op.c, op.a);
+    } else {
+      const PolyRec& p = polys_[size_t(-1 - op.a)];
+      int m = poly_spans(p, p.hud ? row : WINDOW_H - 1 - row, l, r);
+      for (int k = 0; k < m; ++k) {
+        int a = std::max(l[k], 0), b = std::min(r[k], WINDOW_W - 1);
+        if (a <= b) std::fill(buf + a, buf + b + 1, p.c);
+      }
+    }
+  }
+}
+
+Renderer::Renderer()
+    : canvas_(WINDOW_W, WINDOW_H),
+      sx96_(WINDOW_W, STATE_W),
+      sy96_(WINDOW_H, STATE_H),
+      sx600_(WINDOW_W, VIDEO_W),
+      sy400_(WINDOW_H, VIDEO_H),
+      tmp_(size_t(WINDOW_H) * VIDEO_W * 3),
+      cache_c_(VIDEO_W),
+      cache_v_(VIDEO_W),
+      rows_(WINDOW_H),
+      rowbuf_(WINDOW_W) {
+  polys_.reserve(2048);
+  for (auto& r : rows_) r.reserve(256);
+}
+
+void Renderer::draw_canvas(const Scene& sc, bool fast) {
+  CanvasBackend b{canvas_, fast};
+  draw_frame(b, sc);
+}
+
+void Renderer::render_state_pixels_reference(const Scene& sc, uint8_t* out) {
+  draw_canvas(sc, false);
+  smoothscale_reference(canvas_, out, STATE_W, STATE_H);
+}
+
+void Renderer::render_state_pixels_canvas(const Scene& sc, uint8_t* out) {
+  draw_canvas(sc, true);
+  downscale(sx96_, sy96_, out);
+}
+
+void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
+  polys_.clear();
+  for (auto& r : rows_) r.clear();
+  RowRecorder rec{*this};
+  draw_frame(rec, sc);
+  std::fill(cache_c_.begin(), cache_c_.begin() + STATE_W, 0xffffffffu);
+  for (int row = 0; row < WINDOW_H; ++row) {
+    replay_row(row, rowbuf_.data());
+    xpass_row(rowbuf_.data(), sx96_, &tmp_[size_t(row) * STATE_W * 3]);
+  }
+  ypass(sx96_.n_dst, sy96_, out);
+}
+
+void Renderer::render_rgb_array(const Scene& sc, uint8_t* out) {
+  draw_canvas(sc, true);
+  downscale(sx600_, sy400_, out);
+}
+
+// One canvas row through the x pass; uniform sample runs reuse the value last computed for the
+// same colour in that output column (the arithmetic depends only on the colour then).
+void Renderer::xpass_row(const uint32_t* src, const ShrinkAxis& ax, uint8_t* dst) {
+  const int dw = ax.n_dst;
+  for (int j = 0; j < dw; ++j) {
+    const int lo = j ? ax.full0[j] - 1 : 0, hi = ax.last[j];
+    const uint32_t c0 = src[lo];
+    bool uniform = true;
+    for (int x = lo + 1; x <= hi; ++x) uniform &= src[x] == c0;
+    uint32_t v;
+    if (uniform && cache_c_[j] == c0) {
+      v = cache_v_[j];
+    } else {
+      v = 0;
+      const uint32_t p_in = j ? src[lo] : 0, p_last = src[hi];
+      for (int ch = 0; ch < 24; ch += 8) {
+        uint32_t sum = 0;
+        for (int x = ax.full0[j]; x < ax.full1[j]; ++x) sum += src[x] >> ch & 255;
+        v |= shrink_value(sum, p_in >> ch & 255, ax.frac_in[j], p_last >> ch & 255, ax.cnt[j],
+                          ax.recip)
+             << ch;
+      }
+      if (uniform) {
+        cache_c_[j] = c0;
+        cache_v_[j] = v;
+      }
+    }
+    dst[3 * j] = uint8_t(v);
+    dst[3 * j + 1] = uint8_t(v >> 8);
+    dst[3 * j + 2] = uint8_t(v >> 16);
+  }
+}
+
+void Renderer::ypass(int dw, const ShrinkAxis& ay, uint8_t* out) const {
+  const int dh = ay.n_dst;
   const int n = dw * 3;
   for (int i = 0; i < dh; ++i) {
     uint8_t* o = out + size_t(i) * n;
@@ -356,6 +503,12 @@ void Renderer::downscale(const ShrinkAxis& ax, const ShrinkAxis& ay, uint8_t* ou
       o[k] = uint8_t(std::min<uint32_t>((sum * recip) >> 16, 255));
     }
   }
+}
+
+void Renderer::downscale(const ShrinkAxis& ax, const ShrinkAxis& ay, uint8_t* out) {
+  std::fill(cache_c_.begin(), cache_c_.begin() + ax.n_dst, 0xffffffffu);
+  for (int r = 0; r < canvas_.h; ++r) xpass_row(canvas_.mem_row(r), ax, &tmp_[size_t(r) * ax.n_dst * 3]);
+  ypass(ax.n_dst, ay, out);
 }
 
 }  // namespace car_racing

@@ -27,16 +27,38 @@ class Renderer {
   // The 1000x800 canvas of the last frame, after flip and HUD (memory row 0 = top of screen).
   const Canvas& canvas() const { return canvas_; }
 
+ // The full-canvas fast variant (skips the black clear, table-driven downscale); for tests.
+  void render_state_pixels_canvas(const Scene& scene, uint8_t* out);
+
  private:
+  struct PolyRec {
+    bool gfx, hud;  // gfxdraw fill or pygame fill; drawn after the flip (HUD)
+    int n, miny, maxy;
+    int vx[8], vy[8];
+    uint32_t c;
+  };
+  struct RowOp {  // a = 1..255: pixels x0..x1 blended (255 = opaque); a < 0: fill polygon -1-a
+    int16_t x0, x1;
+    int32_t a;
+    uint32_t c;
+  };
+  struct RowRecorder;
+
   void draw_canvas(const Scene& scene, bool fast);
-  void draw_hud(const Scene& scene);
   void downscale(const ShrinkAxis& ax, const ShrinkAxis& ay, uint8_t* out);
+  void xpass_row(const uint32_t* src, const ShrinkAxis& ax, uint8_t* dst);
+  void ypass(int dw, const ShrinkAxis& ay, uint8_t* out) const;
+  int poly_spans(const PolyRec& p, int y, int* l, int* r) const;
+  void replay_row(int row, uint32_t* buf) const;
 
   Canvas canvas_;
   ShrinkAxis sx96_, sy96_, sx600_, sy400_;
   std::vector<uint8_t> tmp_;        // x-pass result, canvas rows x dst width x 3
   std::vector<uint32_t> cache_c_;   // per output column: last uniform colour seen
   std::vector<uint32_t> cache_v_;   // ... and its x-pass value (packed RGB)
+  std::vector<PolyRec> polys_;      // fast path: this frame's polygons in drawing order
+  std::vector<std::vector<RowOp>> rows_;  // fast path: pixel ops per canvas memory row
+  std::vector<uint32_t> rowbuf_;
 };
 
 }  // namespace car_racing
