@@ -356,3 +356,35 @@ TEST(SimSemantics, ResetVisitsTilesZeroAndOne) {
     EXPECT_EQ(sim.reward(), 2000.0 / sim.num_tiles()) << seed;
   }
 }
+
+TEST(SimSemantics, DomainRandomizationUnseededResetUsesBufferedHalf) {
+  SimOptions opts;
+  opts.domain_randomize = true;
+  CarRacingSim sim(opts);
+  sim.reset(7);
+  sim.reset();
+  // Expected stream: DR draws, track, DR draws (integers(3) from the buffered upper half), track.
+  NumpyRng rng(7);
+  for (int k = 0; k < 6; ++k) rng.uniform(0, 210);
+  rng.integers(3);
+  track_from(rng);
+  ASSERT_TRUE(rng.has_uint32());
+  std::array<double, 3> road{}, bg{};
+  for (double& c : road) c = rng.uniform(0, 210);
+  for (double& c : bg) c = rng.uniform(0, 210);
+  const int64_t idx = rng.integers(3);
+  EXPECT_FALSE(rng.has_uint32());
+  bg[idx] += 20;
+  EXPECT_EQ(sim.road_color(), road);
+  EXPECT_EQ(sim.grass_color(), bg);
+  EXPECT_TRUE(same_points(sim.track(), track_from(rng)));
+}
+
+TEST(SimSemantics, UnseededFirstResetUsesOsEntropy) {
+  CarRacingSim sim;
+  EXPECT_EQ(sim.rng(), nullptr);
+  sim.reset();
+  ASSERT_NE(sim.rng(), nullptr);
+  EXPECT_GT(sim.num_tiles(), 100);
+  EXPECT_GE(sim.tile_visited_count(), 1);  // a random seed: normally 2, not guaranteed
+}
