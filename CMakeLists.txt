@@ -12,7 +12,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 # CarRacing is bit-exact with Python only without FMA contraction / fast-math (spec, top).
 add_compile_options(-ffp-contract=off)
-set(IL_WARNINGS -Wall -Wextra)
+# -Wno-restrict: GCC 12 false positive inside libstdc++ string concatenation (GCC PR 105329).
+set(IL_WARNINGS -Wall -Wextra -Wno-restrict)
 
 include(GNUInstallDirs)
 # Every built plugin lands in one folder so the runner finds it by name without installing.

@@ -1,1 +1,39 @@
-# (being written: core library, runner)
+# The framework: il_core (no torch) and the runner. Plugins link il::core only.
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_library(il_core SHARED
+  src/error.cpp src/files.cpp src/spaces.cpp src/observation.cpp src/params.cpp src/env.cpp
+  src/registry.cpp src/spec.cpp src/metrics.cpp src/progress.cpp src/stats.cpp src/threadpool.cpp
+  src/checkpoint.cpp src/run.cpp src/rollout.cpp)
+add_library(il::core ALIAS il_core)
+set_target_properties(il_core PROPERTIES OUTPUT_NAME il_core VERSION ${PROJECT_VERSION} SOVERSION 0
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+target_include_directories(il_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# nlohmann_json is part of the public API (stage summaries); spdlog is used by plugins for logging.
+target_link_libraries(il_core PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog PRIVATE yaml-cpp ${CMAKE_DL_LIBS} pthread)
+target_compile_options(il_core PRIVATE ${IL_WARNINGS})
+target_compile_features(il_core PUBLIC cxx_std_20)
+
+add_executable(runner runner/main.cpp runner/commands.cpp)
+set_target_properties(runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+target_link_libraries(runner PRIVATE il_core CLI11::CLI11)
+target_compile_options(runner PRIVATE ${IL_WARNINGS})
+
+include(cmake/ILPlugin.cmake)
+
+# --- install + CMake package (find_package(ILFramework)) ---
+include(CMakePackageConfigHelpers)
+install(TARGETS il_core EXPORT ILFrameworkTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS runner RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/il DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT ILFrameworkTargets NAMESPACE il:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ILFramework)
+configure_package_config_file(cmake/ILFrameworkConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/ILFrameworkConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ILFramework)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ILFrameworkConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ILFrameworkConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/ILFrameworkConfigVersion.cmake
+  cmake/ILPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ILFramework)

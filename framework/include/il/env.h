@@ -1,0 +1,56 @@
+// The environment interface, Gymnasium's contract:
+//   reset(seed) -> obs, info;  step(action) -> obs, reward, terminated, truncated, info.
+// Observations are written into a caller-owned slot (see observation.h) so stepping allocates
+// nothing. Environments know nothing about threads; VecEnv runs many copies.
+#pragma once
+#include <optional>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "il/observation.h"
+#include "il/plugin.h"
+
+namespace il {
+
+// Step/reset info: a small flat map of numbers (booleans as 0/1), reused between steps.
+class Info {
+ public:
+  void clear() { items_.clear(); }
+  void set(const std::string& key, double v);
+  std::optional<double> get(const std::string& key) const;
+  const std::vector<std::pair<std::string, double>>& items() const { return items_; }
+
+ private:
+  std::vector<std::pair<std::string, double>> items_;
+};
+
+struct StepResult {
+  double reward = 0;
+  bool terminated = false;
+  bool truncated = false;
+};
+
+class Env : public PluginObject {
+ public:
+  virtual const ObservationSpace& observation_space() const = 0;
+  virtual const ActionSpace& action_space() const = 0;
+  // Which observation parts anybody reads; an env may skip producing the others (e.g. rendering
+  // pixels for a state-only policy). Unrequested parts hold unspecified data. Default: all.
+  virtual void request_parts(const std::vector<std::string>& parts) { (void)parts; }
+  // seed: re-seed the env's generator (Gymnasium's reset(seed=s)); nullopt continues the stream.
+  virtual void reset(std::optional<uint64_t> seed, Observation obs, Info& info) = 0;
+  // Invalid actions (wrong size, NaN, out-of-range discrete index) throw il::Error.
+  virtual StepResult step(std::span<const float> action, Observation obs, Info& info) = 0;
+  // A human view (RGB, row-major) for videos; returns false if the env has none.
+  virtual bool render(std::vector<uint8_t>& rgb, int& width, int& height) {
+    (void)rgb, (void)width, (void)height;
+    return false;
+  }
+};
+
+// Checks an action against a space (size, finiteness, discrete range); throws il::Error.
+void check_action(const ActionSpace& space, std::span<const float> action, const std::string& env_name);
+
+}  // namespace il

@@ -1,0 +1,38 @@
+// Errors the user can act on: every message names the file (and line/column, key) it is about.
+#pragma once
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace il {
+
+// Where a value came from: a spec file position, or a command-line override.
+struct SourceLoc {
+  std::string file;  // spec path, or "command line"
+  int line = -1;     // 1-based; -1 when unknown
+  int column = -1;   // 1-based
+  std::string str() const;  // "file:line:col" (omits what is unknown)
+};
+
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A problem with user input at a known place: rendered "file:line:col: key: message".
+class SpecError : public Error {
+ public:
+  SpecError(SourceLoc loc, std::string key, std::string message);
+  const SourceLoc& loc() const { return loc_; }
+  const std::string& key() const { return key_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  SourceLoc loc_;
+  std::string key_, message_;
+};
+
+// "did you mean" helper: the closest candidate by edit distance, or "" if none is close.
+std::string closest_match(const std::string& word, const std::vector<std::string>& candidates);
+
+}  // namespace il

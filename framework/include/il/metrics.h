@@ -1,0 +1,44 @@
+// Metrics as JSON Lines: one object per record {"stage", "step", "time", key: value...}, with
+// SB3's key names (train/approx_kl, rollout/ep_rew_mean, eval/mean_reward). Each record is one
+// write(2) on an O_APPEND descriptor, so a crash leaves at most a truncated last line, which
+// read_metrics() skips.
+#pragma once
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+namespace il {
+
+using MetricList = std::vector<std::pair<std::string, double>>;
+
+class MetricsWriter {
+ public:
+  explicit MetricsWriter(const std::filesystem::path& path);
+  ~MetricsWriter();
+  MetricsWriter(const MetricsWriter&) = delete;
+  MetricsWriter& operator=(const MetricsWriter&) = delete;
+  void write(const std::string& stage, int64_t step, const MetricList& metrics);
+  double elapsed() const;  // seconds since the writer opened
+
+ private:
+  int fd_ = -1;
+  std::filesystem::path path_;
+  std::chrono::steady_clock::time_point start_;
+  std::mutex mu_;
+};
+
+struct MetricRecord {
+  std::string stage;
+  int64_t step = 0;
+  double time = 0;
+  MetricList values;
+};
+// Reads a metrics.jsonl; a malformed line other than a truncated last one is an error naming the
+// file and line.
+std::vector<MetricRecord> read_metrics(const std::filesystem::path& path);
+
+}  // namespace il

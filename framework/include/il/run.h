@@ -1,0 +1,27 @@
+// Running an experiment: the run directory results/<experiment>/<run-id>/ holds spec.yaml (the
+// resolved spec), log.txt, metrics.jsonl, summary.json, state.json (stage status and artifacts,
+// for resume) and one folder per stage with its artifacts.
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "il/spec.h"
+
+namespace il {
+
+class PluginRegistry;
+
+struct RunOptions {
+  std::filesystem::path run_dir;  // empty: results_dir/experiment/<timestamp>
+  std::string from_stage;         // re-run this stage and everything after it
+  bool resume = false;            // continue a run directory: skip completed stages
+};
+
+// Returns the run directory. Throws il::Error when a stage fails (after recording it).
+std::filesystem::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, const RunOptions& options);
+
+// Default run id: UTC date-time plus the seed, made unique within the experiment folder.
+std::string make_run_id(const std::filesystem::path& experiment_dir, int64_t seed);
+
+}  // namespace il

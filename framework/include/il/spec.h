@@ -1,0 +1,80 @@
+// Experiment specs (YAML). An experiment names its environment and its stages; each stage is a
+// top-level section naming an algorithm or evaluator plugin with its parameters:
+//
+//   experiment: point_mass
+//   seed: 0
+//   env: {plugin: point_mass, max_steps: 200}
+//   stages: [train, evaluate]
+//   train:    {plugin: cem, iterations: 20}
+//   evaluate: {plugin: evaluator, checkpoint: "@train/policy", seeds: "1000:1050"}
+//
+// Everything is validated against the plugins' schemas before anything runs; every error names
+// the file, line and column, the key path and what was expected. Overrides use the same dotted
+// keys as the file (Hydra style): `train.iterations=5 seed=3`, `~key` deletes a key.
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "il/error.h"
+#include "il/params.h"
+
+namespace il {
+
+namespace fs = std::filesystem;
+class PluginRegistry;
+
+struct Override {
+  std::vector<std::string> path;  // "bc.epochs" -> {"bc", "epochs"}
+  std::string value;              // YAML text of the new value
+  bool remove = false;            // "~bc.epochs"
+  std::string text;               // as typed
+};
+// Parses "a.b=value" / "~a.b"; throws il::Error on malformed input.
+Override parse_override(const std::string& arg);
+
+struct StageSpec {
+  std::string name;
+  ComponentSpec component;  // kind Algorithm or Evaluator
+  std::vector<std::string> outputs;
+};
+
+struct ExperimentSpec {
+  std::string file;  // the spec file as given
+  std::string experiment;
+  std::string description;
+  int64_t seed = 0;
+  int64_t threads = 0;  // 0: the machine's cores
+  std::string results_dir = "results";
+  std::shared_ptr<ComponentSpec> env;  // may be null when no stage needs one
+  std::vector<StageSpec> stages;
+  std::vector<std::string> overrides;  // as given on the command line
+  std::string resolved_yaml;           // the fully resolved spec, defaults filled in
+  const StageSpec* stage(const std::string& name) const;
+};
+
+// All problems found in one spec (validation reports them together, not one per run).
+class SpecErrors : public Error {
+ public:
+  explicit SpecErrors(std::vector<SpecError> errors);
+  const std::vector<SpecError>& errors() const { return errors_; }
+
+ private:
+  std::vector<SpecError> errors_;
+};
+
+ExperimentSpec load_spec(const fs::path& file, const std::vector<std::string>& overrides, PluginRegistry& registry);
+// Same, from text (file_label is used in messages).
+ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label,
+                          const std::vector<std::string>& overrides, PluginRegistry& registry);
+
+// Seeds parameter helpers: "A:B" is the half-open range [A, B).
+std::vector<int64_t> parse_seeds(const std::string& text);
+
+// A component as YAML/JSON-friendly text and back (checkpoints store the policy this way).
+std::string component_to_yaml(const ComponentSpec& c);
+ComponentSpec component_from_yaml(const std::string& yaml, PluginKind kind, const std::string& file_label,
+                                  PluginRegistry& registry);
+
+}  // namespace il

@@ -1,0 +1,94 @@
+// What a running stage sees: its parameters, seed, directory, inputs and outputs (artifacts),
+// factories for environments and policies, metrics, log and summary.
+#pragma once
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "il/metrics.h"
+#include "il/params.h"
+#include "il/spaces.h"
+
+namespace spdlog {
+class logger;
+}
+
+namespace il {
+
+class Env;
+class Policy;
+class Evaluator;
+class PluginRegistry;
+class MetricsWriter;
+namespace fs = std::filesystem;
+
+// Makes environments of one spec; each env gets its own plugin instance.
+class EnvFactory {
+ public:
+  EnvFactory(PluginRegistry& registry, ComponentSpec spec);
+  std::shared_ptr<Env> make() const;
+  const ComponentSpec& spec() const { return spec_; }
+  // Spaces, read once from a probe env.
+  const ObservationSpace& observation_space() const;
+  const ActionSpace& action_space() const;
+
+ private:
+  PluginRegistry* registry_;
+  ComponentSpec spec_;
+  mutable std::shared_ptr<ObservationSpace> obs_;
+  mutable std::shared_ptr<ActionSpace> act_;
+};
+
+class StageContext {
+ public:
+  StageContext(std::string name, const Params& params, uint64_t seed, int threads, fs::path run_dir,
+               PluginRegistry& registry, MetricsWriter* metrics, std::shared_ptr<spdlog::logger> log,
+               const std::vector<std::pair<std::string, fs::path>>* artifacts);
+
+  const std::string& name() const { return name_; }
+  const Params& params() const { return params_; }
+  // The stage's seed: the experiment seed mixed with the stage name, so stages draw independent
+  // streams and re-running one stage alone reproduces it.
+  uint64_t seed() const { return seed_; }
+  int threads() const { return threads_; }
+  const fs::path& run_dir() const { return run_dir_; }
+  fs::path dir() const;  // run_dir/<stage>, created on first use
+
+  // Where to write a declared output artifact (run_dir/<stage>/<name>); recorded when the stage
+  // ends successfully.
+  fs::path output_path(const std::string& artifact);
+  // Resolves an Artifact parameter: "@stage/output" inside this run, or a path.
+  fs::path input_path(const std::string& param) const;
+
+  PluginRegistry& plugins() { return *registry_; }
+  EnvFactory env_factory(const std::string& param = "env") const;
+  std::shared_ptr<Policy> make_policy(const std::string& param, const ObservationSpace& obs, const ActionSpace& act);
+  std::shared_ptr<Policy> load_policy(const fs::path& checkpoint);
+  std::shared_ptr<Evaluator> make_evaluator(const std::string& param);
+
+  void log_metrics(int64_t step, const MetricList& metrics);
+  spdlog::logger& log() { return *log_; }
+  nlohmann::json& summary() { return summary_; }
+  const std::vector<std::pair<std::string, fs::path>>& outputs() const { return outputs_; }
+  // True once the user pressed Ctrl-C; long stages checkpoint and return.
+  static bool stop_requested();
+
+ private:
+  std::string name_;
+  const Params& params_;
+  uint64_t seed_;
+  int threads_;
+  fs::path run_dir_;
+  PluginRegistry* registry_;
+  MetricsWriter* metrics_;
+  std::shared_ptr<spdlog::logger> log_;
+  const std::vector<std::pair<std::string, fs::path>>* artifacts_;  // outputs of completed stages
+  std::vector<std::pair<std::string, fs::path>> outputs_;
+  nlohmann::json summary_ = nlohmann::json::object();
+};
+
+// Seed derivation shared by everything that needs independent streams.
+uint64_t mix_seed(uint64_t seed, const std::string& purpose);
+
+}  // namespace il

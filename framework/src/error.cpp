@@ -1,0 +1,52 @@
+#include "il/error.h"
+
+#include <algorithm>
+
+namespace il {
+
+std::string SourceLoc::str() const {
+  std::string s = file.empty() ? "<input>" : file;
+  if (line > 0) {
+    s += ":" + std::to_string(line);
+    if (column > 0) s += ":" + std::to_string(column);
+  }
+  return s;
+}
+
+static std::string render(const SourceLoc& loc, const std::string& key, const std::string& message) {
+  std::string s = loc.str() + ": error: ";
+  if (!key.empty()) s += key + ": ";
+  return s + message;
+}
+
+SpecError::SpecError(SourceLoc loc, std::string key, std::string message)
+    : Error(render(loc, key, message)), loc_(std::move(loc)), key_(std::move(key)), message_(std::move(message)) {}
+
+static std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string closest_match(const std::string& word, const std::vector<std::string>& candidates) {
+  std::string best;
+  std::size_t best_d = std::string::npos;
+  for (const auto& c : candidates) {
+    std::size_t d = edit_distance(word, c);
+    if (d < best_d) best_d = d, best = c;
+  }
+  // Close enough to be a typo: a third of the word, at least 2 edits; or a prefix.
+  std::size_t limit = std::max<std::size_t>(2, word.size() / 3);
+  if (best_d <= limit) return best;
+  for (const auto& c : candidates)
+    if (!word.empty() && c.rfind(word, 0) == 0) return c;
+  return "";
+}
+
+}  // namespace il

@@ -1,0 +1,82 @@
+#include "il/metrics.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "il/error.h"
+
+namespace il {
+
+MetricsWriter::MetricsWriter(const std::filesystem::path& path) : path_(path), start_(std::chrono::steady_clock::now()) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw Error(path.string() + ": cannot open for appending: " + std::strerror(errno));
+}
+
+MetricsWriter::~MetricsWriter() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+double MetricsWriter::elapsed() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+void MetricsWriter::write(const std::string& stage, int64_t step, const MetricList& metrics) {
+  nlohmann::json j = nlohmann::json::object();
+  j["stage"] = stage;
+  j["step"] = step;
+  j["time"] = std::round(elapsed() * 1000.0) / 1000.0;
+  for (const auto& [k, v] : metrics) j[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+  std::string line = j.dump() + "\n";
+  std::lock_guard<std::mutex> lock(mu_);
+  const char* p = line.data();
+  std::size_t left = line.size();
+  while (left > 0) {
+    ssize_t w = ::write(fd_, p, left);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      throw Error(path_.string() + ": write failed: " + std::strerror(errno));
+    }
+    p += w;
+    left -= static_cast<std::size_t>(w);
+  }
+}
+
+std::vector<MetricRecord> read_metrics(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path.string() + ": cannot read metrics: " + std::strerror(errno));
+  std::vector<MetricRecord> out;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty()) continue;
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(line);
+    } catch (const std::exception& e) {
+      if (in.peek() == EOF) break;  // a record cut short by a crash
+      throw Error(path.string() + ":" + std::to_string(lineno) + ": malformed metrics record: " + e.what());
+    }
+    if (!j.is_object() || !j.contains("stage") || !j.contains("step"))
+      throw Error(path.string() + ":" + std::to_string(lineno) + ": metrics record lacks 'stage' or 'step'");
+    MetricRecord r;
+    r.stage = j["stage"].get<std::string>();
+    r.step = j["step"].get<int64_t>();
+    r.time = j.value("time", 0.0);
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (it.key() == "stage" || it.key() == "step" || it.key() == "time") continue;
+      if (it->is_number()) r.values.emplace_back(it.key(), it->get<double>());
+      else if (it->is_null()) r.values.emplace_back(it.key(), std::nan(""));
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace il

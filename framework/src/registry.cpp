@@ -1,0 +1,213 @@
+#include "il/registry.h"
+
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "il/error.h"
+
+namespace il {
+
+class Library {
+ public:
+  explicit Library(void* h) : handle_(h) {}
+  ~Library() {
+    if (handle_) ::dlclose(handle_);
+  }
+  void* handle() const { return handle_; }
+
+ private:
+  void* handle_;
+};
+
+static const char* kPrefix = "libil_";
+static const char* kSuffix = ".so";
+
+static std::string plugin_name_of(const fs::path& file) {
+  std::string f = file.filename().string();
+  if (f.rfind(kPrefix, 0) != 0 || f.size() <= std::strlen(kPrefix) + std::strlen(kSuffix) ||
+      f.compare(f.size() - std::strlen(kSuffix), std::strlen(kSuffix), kSuffix) != 0)
+    return "";
+  return f.substr(std::strlen(kPrefix), f.size() - std::strlen(kPrefix) - std::strlen(kSuffix));
+}
+
+std::vector<std::string> LoadedPlugin::outputs() const {
+  std::vector<std::string> out;
+  if (descriptor->outputs)
+    for (auto p = descriptor->outputs; *p; ++p) out.emplace_back(*p);
+  return out;
+}
+
+std::shared_ptr<const LoadedPlugin> load_plugin_file(const fs::path& file) {
+  const std::string f = file.string();
+  if (!fs::is_regular_file(file)) throw Error(f + ": plugin file does not exist");
+  {
+    // dlopen's message for a text file is cryptic ("invalid ELF header"); say it plainly.
+    std::ifstream in(file, std::ios::binary);
+    char magic[4] = {};
+    in.read(magic, 4);
+    if (std::memcmp(magic, "\x7f" "ELF", 4) != 0) throw Error(f + ": not a shared library (no ELF header)");
+  }
+  void* h = ::dlopen(f.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!h) throw Error(f + ": cannot load shared library: " + ::dlerror());
+  auto lib = std::make_shared<Library>(h);
+  ::dlerror();
+  void* sym = ::dlsym(h, IL_PLUGIN_ENTRY_SYMBOL);
+  if (!sym)
+    throw Error(f + ": not an il plugin: missing the entry point '" IL_PLUGIN_ENTRY_SYMBOL
+                "' (define it with IL_PLUGIN(...) from il/plugin.h)");
+  auto entry = reinterpret_cast<il_plugin_entry_fn>(sym);
+  const PluginDescriptor* d = entry();
+  if (!d) throw Error(f + ": the entry point returned no descriptor");
+  if (d->abi_version != IL_PLUGIN_ABI_VERSION)
+    throw Error(f + ": plugin ABI version " + std::to_string(d->abi_version) + ", but this runner needs version " +
+                std::to_string(IL_PLUGIN_ABI_VERSION) + "; rebuild the plugin against this framework");
+  if (d->descriptor_size != sizeof(PluginDescriptor))
+    throw Error(f + ": plugin descriptor is " + std::to_string(d->descriptor_size) + " bytes, expected " +
+                std::to_string(sizeof(PluginDescriptor)) + "; rebuild the plugin against this framework");
+  if (!d->name || !d->create || !d->describe) throw Error(f + ": plugin descriptor lacks a name, create or describe function");
+  std::string expected = plugin_name_of(file);
+  if (d->name != expected)
+    throw Error(f + ": declares plugin name '" + std::string(d->name) + "' but the file is named for '" + expected +
+                "' (build it with il_add_plugin(" + d->name + " ...))");
+  switch (d->kind) {
+    case PluginKind::Env:
+    case PluginKind::Policy:
+    case PluginKind::Algorithm:
+    case PluginKind::Evaluator: break;
+    default: throw Error(f + ": unknown plugin kind " + std::to_string(static_cast<uint32_t>(d->kind)));
+  }
+  auto p = std::make_shared<LoadedPlugin>();
+  p->file = fs::absolute(file);
+  p->descriptor = d;
+  p->library = lib;
+  try {
+    d->describe(p->schema);
+  } catch (const std::exception& e) {
+    throw Error(f + ": invalid parameter schema: " + e.what());
+  }
+  return p;
+}
+
+PluginRegistry::PluginRegistry(std::vector<fs::path> search_path) : search_path_(std::move(search_path)) {}
+
+static fs::path executable_dir() {
+  std::error_code ec;
+  auto p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::current_path() : p.parent_path();
+}
+
+std::vector<fs::path> PluginRegistry::default_search_path(const std::vector<fs::path>& extra) {
+  std::vector<fs::path> path(extra.begin(), extra.end());
+  if (const char* env = std::getenv("IL_PLUGIN_PATH")) {
+    std::stringstream ss(env);
+    std::string item;
+    while (std::getline(ss, item, ':'))
+      if (!item.empty()) path.emplace_back(item);
+  }
+  fs::path exe = executable_dir();
+  // Build tree: build/bin/runner and build/plugins; install tree: bin/runner and lib/il/plugins.
+  for (auto p : {exe / ".." / "plugins", exe / ".." / "lib" / "il" / "plugins", exe / ".." / "lib64" / "il" / "plugins"}) {
+    std::error_code ec;
+    if (fs::is_directory(p, ec)) path.push_back(fs::weakly_canonical(p));
+  }
+  std::vector<fs::path> unique;
+  for (auto& p : path) {
+    std::error_code ec;
+    auto c = fs::weakly_canonical(p, ec);
+    if (ec) c = p;
+    if (std::find(unique.begin(), unique.end(), c) == unique.end()) unique.push_back(c);
+  }
+  return unique;
+}
+
+std::vector<std::string> PluginRegistry::available() const {
+  std::set<std::string> names;
+  for (const auto& dir : search_path_) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      std::string n = plugin_name_of(e.path());
+      if (!n.empty()) names.insert(n);
+    }
+  }
+  return {names.begin(), names.end()};
+}
+
+std::vector<fs::path> PluginRegistry::files_named(const std::string& name) const {
+  std::vector<fs::path> files;
+  for (const auto& dir : search_path_) {
+    auto f = dir / (kPrefix + name + kSuffix);
+    std::error_code ec;
+    if (fs::exists(f, ec)) files.push_back(f);
+  }
+  return files;
+}
+
+const LoadedPlugin& PluginRegistry::get(const std::string& name) {
+  for (const auto& p : loaded_)
+    if (p->name() == name) return *p;
+  auto files = files_named(name);
+  if (files.empty()) {
+    auto names = available();
+    std::string msg = "unknown plugin '" + name + "'";
+    std::string near = closest_match(name, names);
+    if (!near.empty()) msg += " (did you mean '" + near + "'?)";
+    msg += "; available:";
+    for (const auto& n : names) msg += " " + n;
+    if (names.empty()) msg += " none";
+    msg += ". Search path:";
+    for (const auto& d : search_path_) msg += " " + d.string();
+    throw Error(msg);
+  }
+  if (files.size() > 1)
+    throw Error("duplicate plugin name '" + name + "': " + files[0].string() + " and " + files[1].string() +
+                " both provide it; remove one or change the search path");
+  loaded_.push_back(load_plugin_file(files[0]));
+  return *loaded_.back();
+}
+
+std::vector<const LoadedPlugin*> PluginRegistry::load_all(std::vector<std::string>& errors) {
+  std::vector<const LoadedPlugin*> out;
+  for (const auto& n : available()) {
+    try {
+      out.push_back(&get(n));
+    } catch (const std::exception& e) {
+      errors.emplace_back(e.what());
+    }
+  }
+  return out;
+}
+
+std::shared_ptr<PluginObject> PluginRegistry::create(const ComponentSpec& spec, const CreateContext& ctx) {
+  const LoadedPlugin& p = get(spec.plugin);
+  if (p.kind() != spec.kind && !(spec.kind == PluginKind::Algorithm && p.kind() == PluginKind::Evaluator))
+    throw Error(spec.loc.str() + ": " + spec.key_path + ": plugin '" + spec.plugin + "' is a " + kind_name(p.kind()) +
+                ", expected a " + kind_name(spec.kind));
+  PluginObject* raw = nullptr;
+  try {
+    raw = p.descriptor->create(spec.params, ctx);
+  } catch (const SpecError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(spec.loc.str() + ": " + spec.key_path + ": plugin '" + spec.plugin + "' failed to start: " + e.what());
+  }
+  if (!raw) throw Error(p.file.string() + ": create() returned null");
+  raw->set_component(spec);
+  auto lib = p.library;
+  // The deleter keeps the library mapped until the object is gone (its vtable and code live there).
+  return std::shared_ptr<PluginObject>(raw, [lib](PluginObject* o) { delete o; });
+}
+
+void PluginRegistry::throw_wrong_interface(const ComponentSpec& spec) const {
+  throw Error(spec.loc.str() + ": plugin '" + spec.plugin + "' does not implement the " + kind_name(spec.kind) +
+              " interface it declares");
+}
+
+}  // namespace il

@@ -1,0 +1,98 @@
+#include "il/rollout.h"
+
+#include <algorithm>
+
+#include "il/stats.h"
+#include "il/threadpool.h"
+
+namespace il {
+
+std::vector<EpisodeResult> run_episodes(Policy& policy, const EnvFactory& factory, const std::vector<int64_t>& seeds,
+                                        const RolloutOptions& opt, const RolloutHooks& hooks) {
+  std::vector<EpisodeResult> results(seeds.size());
+  if (seeds.empty()) return results;
+  const int slots = static_cast<int>(std::min<std::size_t>(std::max(1, opt.parallel_envs), seeds.size()));
+  std::vector<std::shared_ptr<Env>> envs;
+  std::vector<std::string> parts = {policy.observation_part()};
+  parts.insert(parts.end(), opt.extra_parts.begin(), opt.extra_parts.end());
+  for (int i = 0; i < slots; ++i) {
+    envs.push_back(factory.make());
+    envs.back()->request_parts(parts);
+  }
+  const ActionSpace& as = envs[0]->action_space();
+  const auto dim = static_cast<std::size_t>(as.dim());
+  ObservationBatch obs(envs[0]->observation_space(), slots);
+  obs.space().at(policy.observation_part());  // a clear error if the env lacks the policy's part
+  std::vector<float> actions(dim * static_cast<std::size_t>(slots));
+  std::vector<Info> infos(static_cast<std::size_t>(slots));
+  std::vector<StepResult> outcomes(static_cast<std::size_t>(slots));
+  std::vector<int64_t> episode(static_cast<std::size_t>(slots), -1), t(static_cast<std::size_t>(slots), 0);
+  std::vector<int64_t> slot_seed(static_cast<std::size_t>(slots), -1);
+  std::size_t next = 0;
+  ThreadPool pool(std::min(opt.threads, slots));
+
+  // Slot i runs episodes i, i + slots, ...: a fixed assignment, independent of timing.
+  auto start = [&](int s) {
+    std::size_t e = next < seeds.size() ? next++ : seeds.size();
+    if (e >= seeds.size()) {
+      episode[s] = -1;
+      return;
+    }
+    episode[s] = static_cast<int64_t>(e);
+    slot_seed[s] = seeds[e];
+    t[s] = 0;
+    results[e].seed = static_cast<uint64_t>(seeds[e]);
+  };
+  for (int s = 0; s < slots; ++s) start(s);
+  pool.parallel_for(slots, [&](int64_t s) {
+    if (episode[s] >= 0) envs[s]->reset(static_cast<uint64_t>(slot_seed[s]), obs.at(s), infos[s]);
+  });
+  policy.seed(static_cast<uint64_t>(seeds[0]));
+  for (;;) {
+    bool any = std::any_of(episode.begin(), episode.end(), [](int64_t e) { return e >= 0; });
+    if (!any) break;
+    policy.act(obs, actions, opt.deterministic);
+    if (hooks.override_actions) hooks.override_actions(obs, actions, slot_seed);
+    if (hooks.on_action)
+      for (int s = 0; s < slots; ++s)
+        if (episode[s] >= 0) hooks.on_action(s, slot_seed[s], t[s], obs.at(s), std::span<const float>(&actions[s * dim], dim));
+    pool.parallel_for(slots, [&](int64_t s) {
+      if (episode[s] < 0) return;
+      infos[s].clear();
+      outcomes[s] = envs[s]->step(std::span<const float>(&actions[static_cast<std::size_t>(s) * dim], dim), obs.at(s), infos[s]);
+    });
+    for (int s = 0; s < slots; ++s) {
+      if (episode[s] < 0) continue;
+      auto& r = results[static_cast<std::size_t>(episode[s])];
+      const StepResult& o = outcomes[s];
+      if (hooks.on_outcome) hooks.on_outcome(s, slot_seed[s], t[s], o, infos[s]);
+      r.reward += o.reward;
+      r.length = ++t[s];
+      bool capped = opt.max_steps > 0 && t[s] >= opt.max_steps;
+      if (o.terminated || o.truncated || capped) {
+        r.terminated = o.terminated;
+        r.truncated = o.truncated || (capped && !o.terminated);
+        r.final_info = infos[s].items();
+        start(s);
+        if (episode[s] >= 0) envs[s]->reset(static_cast<uint64_t>(slot_seed[s]), obs.at(s), infos[s]);
+      }
+    }
+  }
+  return results;
+}
+
+EvalResult make_eval_result(std::vector<EpisodeResult> episodes) {
+  EvalResult r;
+  std::vector<double> rewards, lengths;
+  for (const auto& e : episodes) rewards.push_back(e.reward), lengths.push_back(static_cast<double>(e.length));
+  Summary s = summarize(rewards);
+  r.mean_reward = s.mean;
+  r.std_reward = s.std;
+  r.ci95_low = s.ci95_low;
+  r.ci95_high = s.ci95_high;
+  r.mean_length = summarize(lengths).mean;
+  r.episodes = std::move(episodes);
+  return r;
+}
+
+}  // namespace il

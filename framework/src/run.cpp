@@ -1,0 +1,248 @@
+#include "il/run.h"
+
+#include <csignal>
+#include <ctime>
+#include <nlohmann/json.hpp>
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include "il/algorithm.h"
+#include "il/checkpoint.h"
+#include "il/env.h"
+#include "il/files.h"
+#include "il/policy.h"
+#include "il/registry.h"
+#include "il/stage.h"
+#include "il/threadpool.h"
+
+namespace il {
+
+using nlohmann::json;
+
+uint64_t mix_seed(uint64_t seed, const std::string& purpose) {
+  // FNV-1a of the purpose, then splitmix64 of the combination: cheap, stable across platforms.
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : purpose) h = (h ^ c) * 1099511628211ull;
+  uint64_t z = seed * 0x9E3779B97F4A7C15ull ^ h;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return (z ^ (z >> 31)) >> 1;  // 63 bits: fits every consumer's signed seed
+}
+
+// --- EnvFactory ---------------------------------------------------------------------------------
+
+EnvFactory::EnvFactory(PluginRegistry& registry, ComponentSpec spec) : registry_(&registry), spec_(std::move(spec)) {}
+
+std::shared_ptr<Env> EnvFactory::make() const { return registry_->create_as<Env>(spec_); }
+
+const ObservationSpace& EnvFactory::observation_space() const {
+  if (!obs_) {
+    auto e = make();
+    obs_ = std::make_shared<ObservationSpace>(e->observation_space());
+    act_ = std::make_shared<ActionSpace>(e->action_space());
+  }
+  return *obs_;
+}
+
+const ActionSpace& EnvFactory::action_space() const {
+  observation_space();
+  return *act_;
+}
+
+// --- StageContext -------------------------------------------------------------------------------
+
+static std::atomic<bool> g_stop{false};
+bool StageContext::stop_requested() { return g_stop; }
+
+StageContext::StageContext(std::string name, const Params& params, uint64_t seed, int threads, fs::path run_dir,
+                           PluginRegistry& registry, MetricsWriter* metrics, std::shared_ptr<spdlog::logger> log,
+                           const std::vector<std::pair<std::string, fs::path>>* artifacts)
+    : name_(std::move(name)), params_(params), seed_(seed), threads_(threads), run_dir_(std::move(run_dir)),
+      registry_(&registry), metrics_(metrics), log_(log ? std::move(log) : spdlog::default_logger()), artifacts_(artifacts) {}
+
+fs::path StageContext::dir() const {
+  fs::path d = run_dir_ / name_;
+  fs::create_directories(d);
+  return d;
+}
+
+fs::path StageContext::output_path(const std::string& artifact) {
+  fs::path p = dir() / artifact;
+  for (auto& o : outputs_)
+    if (o.first == artifact) return p;
+  outputs_.emplace_back(artifact, p);
+  return p;
+}
+
+fs::path StageContext::input_path(const std::string& param) const {
+  const std::string& ref = params_.get_string(param);
+  if (ref.empty() || ref[0] != '@') return fs::path(ref);
+  std::string body = ref.substr(1);
+  std::string stage = body, out;
+  if (auto slash = body.find('/'); slash != std::string::npos) stage = body.substr(0, slash), out = body.substr(slash + 1);
+  if (artifacts_) {
+    for (const auto& [key, path] : *artifacts_) {
+      auto slash = key.find('/');
+      if (key.substr(0, slash) == stage && (out.empty() || key.substr(slash + 1) == out)) return path;
+    }
+  }
+  throw Error(params_.loc(param).str() + ": " + name_ + "." + param + ": artifact '" + ref +
+              "' has not been produced (did its stage complete?)");
+}
+
+EnvFactory StageContext::env_factory(const std::string& param) const { return EnvFactory(*registry_, params_.get_component(param)); }
+
+std::shared_ptr<Policy> StageContext::make_policy(const std::string& param, const ObservationSpace& obs, const ActionSpace& act) {
+  CreateContext c{&obs, &act};
+  return registry_->create_as<Policy>(params_.get_component(param), c);
+}
+
+std::shared_ptr<Policy> StageContext::load_policy(const fs::path& checkpoint) { return il::load_policy(checkpoint, *registry_); }
+
+std::shared_ptr<Evaluator> StageContext::make_evaluator(const std::string& param) {
+  ComponentSpec spec = params_.get_component(param);
+  spec.kind = PluginKind::Evaluator;
+  return registry_->create_as<Evaluator>(spec);
+}
+
+void StageContext::log_metrics(int64_t step, const MetricList& metrics) {
+  if (metrics_) metrics_->write(name_, step, metrics);
+}
+
+// --- run_experiment -----------------------------------------------------------------------------
+
+std::string make_run_id(const fs::path& experiment_dir, int64_t seed) {
+  std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
+  std::string base = std::string(buf) + "-seed" + std::to_string(seed);
+  std::string id = base;
+  for (int k = 2; fs::exists(experiment_dir / id); ++k) id = base + "-" + std::to_string(k);
+  return id;
+}
+
+static void on_sigint(int) {
+  if (g_stop) std::_Exit(130);  // a second Ctrl-C stops at once
+  g_stop = true;
+}
+
+fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, const RunOptions& options) {
+  fs::path run_dir = options.run_dir;
+  if (run_dir.empty()) {
+    fs::path exp_dir = fs::path(spec.results_dir) / spec.experiment;
+    fs::create_directories(exp_dir);
+    run_dir = exp_dir / make_run_id(exp_dir, spec.seed);
+  }
+  json state = json::object();
+  if (options.resume) {
+    if (!fs::is_regular_file(run_dir / "state.json")) throw Error(run_dir.string() + ": not a run directory (no state.json)");
+    try {
+      state = json::parse(read_file(run_dir / "state.json"));
+    } catch (const json::exception& e) {
+      throw Error((run_dir / "state.json").string() + ": corrupt run state: " + e.what());
+    }
+    std::string old_spec = read_file(run_dir / "spec.yaml");
+    if (old_spec != spec.resolved_yaml)
+      throw Error(run_dir.string() + ": the spec differs from the one this run was started with (spec.yaml); "
+                  "start a new run instead of resuming");
+  } else {
+    if (fs::exists(run_dir / "state.json")) throw Error(run_dir.string() + ": already holds a run; use `runner resume`");
+    fs::create_directories(run_dir);
+    write_file_atomic(run_dir / "spec.yaml", spec.resolved_yaml);
+    state = {{"experiment", spec.experiment}, {"spec_file", spec.file}, {"overrides", spec.overrides}, {"stages", json::object()}};
+  }
+
+  auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>((run_dir / "log.txt").string(), false);
+  auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
+  auto log = std::make_shared<spdlog::logger>("run", spdlog::sinks_init_list{console, file_sink});
+  log->set_pattern("[%Y-%m-%d %H:%M:%S.%e] [%^%l%$] %v");
+  log->flush_on(spdlog::level::info);
+  auto previous_default = spdlog::default_logger();
+  spdlog::set_default_logger(log);
+  struct RestoreLogger {
+    std::shared_ptr<spdlog::logger> prev;
+    ~RestoreLogger() { spdlog::set_default_logger(prev); }
+  } restore{previous_default};
+
+  MetricsWriter metrics(run_dir / "metrics.jsonl");
+  auto old_handler = std::signal(SIGINT, on_sigint);
+  struct RestoreSignal {
+    void (*h)(int);
+    ~RestoreSignal() { std::signal(SIGINT, h); }
+  } restore_signal{old_handler};
+  g_stop = false;
+
+  int threads = spec.threads > 0 ? static_cast<int>(spec.threads) : hardware_threads();
+  log->info("run {} ({} stage(s)) in {}", spec.experiment, spec.stages.size(), run_dir.string());
+
+  json summary = json::object();
+  if (fs::exists(run_dir / "summary.json")) {
+    try {
+      summary = json::parse(read_file(run_dir / "summary.json"));
+    } catch (...) {
+      summary = json::object();
+    }
+  }
+  summary["experiment"] = spec.experiment;
+  summary["run_dir"] = run_dir.string();
+  summary["seed"] = spec.seed;
+  if (!summary.contains("stages")) summary["stages"] = json::object();
+
+  std::vector<std::pair<std::string, fs::path>> artifacts;
+  bool rerun = false;
+  auto save_state = [&] {
+    write_file_atomic(run_dir / "state.json", state.dump(2) + "\n");
+    write_file_atomic(run_dir / "summary.json", summary.dump(2) + "\n");
+  };
+  for (const auto& st : spec.stages) {
+    if (st.name == options.from_stage) rerun = true;
+    json& rec = state["stages"][st.name];
+    if (options.resume && !rerun && rec.value("status", "") == "done") {
+      for (auto it = rec["outputs"].begin(); it != rec["outputs"].end(); ++it)
+        artifacts.emplace_back(st.name + "/" + it.key(), run_dir / it->get<std::string>());
+      log->info("stage {}: already done, skipped", st.name);
+      continue;
+    }
+    log->info("stage {} ({}): started", st.name, st.component.plugin);
+    rec = {{"status", "running"}, {"plugin", st.component.plugin}};
+    save_state();
+    auto t0 = std::chrono::steady_clock::now();
+    StageContext ctx(st.name, st.component.params, mix_seed(static_cast<uint64_t>(spec.seed), st.name), threads, run_dir,
+                     registry, &metrics, log, &artifacts);
+    try {
+      auto alg = registry.create_as<Algorithm>(st.component);
+      alg->run(ctx);
+      if (StageContext::stop_requested()) throw Error("interrupted (Ctrl-C); resume with: runner resume " + run_dir.string());
+    } catch (const std::exception& e) {
+      double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      rec = {{"status", "failed"}, {"plugin", st.component.plugin}, {"error", e.what()}, {"wall_time_s", wall}};
+      summary["stages"][st.name] = {{"status", "failed"}, {"error", e.what()}};
+      save_state();
+      log->error("stage {} failed after {:.1f} s: {}", st.name, wall, e.what());
+      throw Error("stage '" + st.name + "' failed: " + e.what());
+    }
+    double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    json outs = json::object();
+    for (const auto& [name, path] : ctx.outputs()) {
+      if (!fs::exists(path))
+        throw Error("stage '" + st.name + "' declared output '" + name + "' but did not write " + path.string());
+      outs[name] = fs::relative(path, run_dir).string();
+      artifacts.emplace_back(st.name + "/" + name, path);
+    }
+    rec = {{"status", "done"}, {"plugin", st.component.plugin}, {"outputs", outs}, {"wall_time_s", wall}};
+    json s = ctx.summary();
+    s["status"] = "done";
+    s["plugin"] = st.component.plugin;
+    s["wall_time_s"] = wall;
+    summary["stages"][st.name] = s;
+    save_state();
+    log->info("stage {}: done in {:.1f} s", st.name, wall);
+  }
+  log->info("run complete: {}", run_dir.string());
+  return run_dir;
+}
+
+}  // namespace il

@@ -1,0 +1,1 @@
+il_add_plugin(cem SOURCES cem.cpp)

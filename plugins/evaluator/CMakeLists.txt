@@ -1,0 +1,1 @@
+il_add_plugin(evaluator SOURCES evaluator.cpp)

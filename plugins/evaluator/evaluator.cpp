@@ -1,0 +1,97 @@
+// evaluator: N episodes of a policy on evaluation seeds, deterministic actions by default.
+// Reports per-episode reward, length and the env's final info (e.g. tiles visited, lap
+// completed), and mean, std and a Student-t 95 % confidence interval of the mean. The same
+// evaluator scores experts, BC and DAgger, so their numbers are comparable.
+#include <map>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "il/algorithm.h"
+#include "il/checkpoint.h"
+#include "il/files.h"
+#include "il/policy.h"
+#include "il/rollout.h"
+#include "il/stage.h"
+#include "il/stats.h"
+
+namespace {
+
+using nlohmann::json;
+
+class Evaluator final : public il::Evaluator {
+ public:
+  explicit Evaluator(const il::Params& p) : params_(p) {}
+
+  il::EvalResult evaluate(il::Policy& policy, const il::EnvFactory& envs, const std::vector<int64_t>& seeds,
+                          il::StageContext* ctx) override {
+    il::RolloutOptions ro;
+    ro.parallel_envs = static_cast<int>(params_.get_int("parallel_envs"));
+    ro.threads = ctx ? ctx->threads() : 1;
+    ro.deterministic = params_.get_bool("deterministic");
+    return il::make_eval_result(il::run_episodes(policy, envs, seeds, ro));
+  }
+
+  void run(il::StageContext& ctx) override {
+    const auto& p = ctx.params();
+    il::EnvFactory envs = ctx.env_factory();
+    std::shared_ptr<il::Policy> policy;
+    if (p.has("checkpoint")) policy = ctx.load_policy(ctx.input_path("checkpoint"));
+    else policy = ctx.make_policy("policy", envs.observation_space(), envs.action_space());
+    auto seeds = p.get_seeds("seeds");
+    auto r = evaluate(*policy, envs, seeds, &ctx);
+    json j = to_json(r);
+    j["policy"] = policy->component().plugin;
+    j["checkpoint"] = p.has("checkpoint") ? ctx.input_path("checkpoint").string() : "";
+    il::write_file_atomic(ctx.output_path("eval") , j.dump(2) + "\n");
+    il::MetricList m = {{"eval/mean_reward", r.mean_reward}, {"eval/std_reward", r.std_reward},
+                        {"eval/ci95_low", r.ci95_low},       {"eval/ci95_high", r.ci95_high},
+                        {"eval/mean_ep_length", r.mean_length}};
+    for (const auto& [k, v] : j["final_info_mean"].items()) m.emplace_back("eval/" + k, v.get<double>());
+    ctx.log_metrics(0, m);
+    for (const auto& key : {"mean_reward", "std_reward", "ci95_low", "ci95_high", "mean_length", "episodes", "final_info_mean"})
+      ctx.summary()[key] = j[key];
+    ctx.log().info("{}: mean reward {:.2f} +/- {:.2f} (95% CI [{:.2f}, {:.2f}]) over {} episodes", ctx.name(), r.mean_reward,
+                   r.std_reward, r.ci95_low, r.ci95_high, r.episodes.size());
+  }
+
+  static json to_json(const il::EvalResult& r) {
+    json eps = json::array();
+    std::map<std::string, std::vector<double>> info;
+    for (const auto& e : r.episodes) {
+      json f = json::object();
+      for (const auto& [k, v] : e.final_info) f[k] = v, info[k].push_back(v);
+      eps.push_back({{"seed", e.seed}, {"reward", e.reward}, {"length", e.length}, {"terminated", e.terminated},
+                     {"truncated", e.truncated}, {"info", f}});
+    }
+    json means = json::object();
+    for (const auto& [k, v] : info) means[k] = il::summarize(v).mean;
+    return {{"episodes", r.episodes.size()}, {"mean_reward", r.mean_reward}, {"std_reward", r.std_reward},
+            {"ci95_low", r.ci95_low},        {"ci95_high", r.ci95_high},     {"mean_length", r.mean_length},
+            {"final_info_mean", means},      {"per_episode", eps}};
+  }
+
+ private:
+  il::Params params_;
+};
+
+void describe(il::Schema& s) {
+  s.add_component("env", il::PluginKind::Env, "Environment (default: the experiment's env)");
+  s.add_component("policy", il::PluginKind::Policy, "A policy plugin to evaluate (e.g. a scripted controller)").optional();
+  s.add_artifact("checkpoint", "A policy checkpoint to evaluate: '@stage/policy' or a path").optional();
+  s.add_seeds("seeds", "1000000:1000050", "Evaluation seeds, one episode each; keep them disjoint from training seeds");
+  s.add_bool("deterministic", true, "Mean/greedy actions (false: sample)");
+  s.add_int("parallel_envs", 8, "Environment copies stepped together (batched policy calls)").range(1, 1024);
+}
+
+void validate(const il::Params& p) {
+  if (p.has("policy") == p.has("checkpoint"))
+    throw il::Error("give exactly one of 'policy' (a policy plugin) or 'checkpoint' (a saved policy)");
+}
+
+il::PluginObject* create(const il::Params& p, const il::CreateContext&) { return new Evaluator(p); }
+const char* const kOutputs[] = {"eval", nullptr};
+
+}  // namespace
+
+IL_PLUGIN_V(il::PluginKind::Evaluator, "Evaluates a policy over seeded episodes: mean, std, 95% CI", nullptr, describe,
+            create, kOutputs, validate)

@@ -1,0 +1,1 @@
+il_add_plugin(linear SOURCES linear.cpp)

@@ -1,0 +1,1 @@
+il_add_plugin(point_mass SOURCES point_mass.cpp)

@@ -1,0 +1,1 @@
+il_add_plugin(reach_controller SOURCES reach_controller.cpp)
