@@ -3,6 +3,14 @@
 // termination. No rendering and no framework dependency; `fill_scene` hands the renderer what it
 // needs (render/scene.h). Everything Gymnasium computes in double is computed in double here, in
 // the same operation order; Box2D values are float as in pybox2d.
+//
+// Deliberate deviations from a literal transcription, none observable in Gymnasium's outputs:
+// - hull and wheel mass data are computed the Box2D 2.3 way (pybox2d's core) and set with
+//   SetMassData: pose identical to the reference for the first ~10 steps instead of ~1 (spec §10);
+// - all tile sensors are fixtures of one static body instead of one body each (see road_body_);
+// - a wheel's tile set is a contact count (every tile has road_friction 1.0).
+// Step k's trajectory then matches the reference rewards/tile counts exactly over the recorded 300
+// steps; the hull pose drifts by Box2D 2.4's revolute-joint solver (0.27 m @99, 0.85 m @299).
 #pragma once
 #include <box2d/box2d.h>
 
@@ -30,6 +38,7 @@ struct SimOptions {
   int max_episode_steps = MAX_EPISODE_STEPS;
 };
 
+// What env.step returns (observation aside); truncated comes from the optional TimeLimit.
 struct StepResult {
   double reward = 0;
   bool terminated = false;
@@ -107,6 +116,8 @@ class CarRacingSim {
   // Discrete(5): 0 nothing, 1 right, 2 left, 3 gas, 4 brake. Throws std::invalid_argument otherwise.
   StepResult step_discrete(int action);
 
+  // The frame Gymnasium renders inside the last step()/reset(): state after world.Step, HUD score
+  // = env.reward before that step's -0.1. scene.road points at the live render list.
   void fill_scene(Scene& scene) const;
   // Skid marks, oldest first (scene.h has no slot for them; the human view reads them here).
   int num_particles() const { return particle_count_; }

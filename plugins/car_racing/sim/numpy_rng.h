@@ -57,7 +57,6 @@ class NumpyRng {
   static constexpr uint128 kMult = (static_cast<uint128>(2549297995355413924ULL) << 64) | 4865540595714422341ULL;
 
  private:
-  NumpyRng() = default;
   void seed_pcg(const std::array<uint64_t, 4>& q);
 
   uint128 state_ = 0, inc_ = 0;
