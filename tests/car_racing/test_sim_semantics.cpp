@@ -1,6 +1,7 @@
 // Gymnasium semantics the port must keep (spec §2, §6, §7, §11.5).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -387,4 +388,29 @@ TEST(SimSemantics, UnseededFirstResetUsesOsEntropy) {
   ASSERT_NE(sim.rng(), nullptr);
   EXPECT_GT(sim.num_tiles(), 100);
   EXPECT_GE(sim.tile_visited_count(), 1);  // a random seed: normally 2, not guaranteed
+}
+
+// End to end: a pure-pursuit driver on the state vector completes a real lap through the contact
+// listener (all tiles visited -> terminated with lap_finished), well within the TimeLimit.
+TEST(SimSemantics, StateVectorDriverFinishesALap) {
+  CarRacingSim sim;
+  sim.reset(1);
+  std::array<float, STATE_DIM> s{};
+  double total = 0;
+  StepResult r;
+  int k = 0;
+  for (; k < 1000; ++k) {
+    sim.state(s);
+    const float steer = std::clamp(2.0f * std::atan2(s[14], s[15]), -1.0f, 1.0f);  // ahead point 2
+    const float target = 60.0f - 35.0f * std::min(1.0f, std::abs(std::atan2(s[22], s[23])));  // point 6
+    r = sim.step(steer, s[0] < target ? 1.0f : 0.0f, s[0] > target + 4 ? 0.5f : 0.0f);
+    total += r.reward;
+    if (r.terminated || r.truncated) break;
+  }
+  EXPECT_TRUE(r.terminated);
+  EXPECT_TRUE(r.lap_finished);
+  EXPECT_FALSE(r.truncated);
+  EXPECT_EQ(sim.tile_visited_count(), sim.num_tiles());
+  EXPECT_GT(total, 900.0);
+  EXPECT_NEAR(total, 1000.0 - 0.1 * (k + 1), 1e-6);
 }
