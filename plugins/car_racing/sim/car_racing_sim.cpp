@@ -1,5 +1,6 @@
 #include "sim/car_racing_sim.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>

@@ -1,5 +1,6 @@
 #include "sim/track.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "constants.h"
