@@ -104,11 +104,20 @@ int gfx_fill_row_spans(const int16_t* vx, const int16_t* vy, int n, int miny, in
     } else {
       continue;
     }
-    if ((y >= ya && y < yb) || (y == maxy && y > ya && y <= yb))
-      ints[k++] = (int64_t(65536) * (y - ya)) / (yb - ya) * (xb - xa) + int64_t(65536) * xa;
+    if ((y >= ya && y < yb) || (y == maxy && y > ya && y <= yb)) {
+      // Both operands are non-negative; a 32-bit division gives the same quotient, faster.
+      uint32_t num = uint32_t(y - ya), den = uint32_t(yb - ya);
+      int64_t q = num < 32768 ? int64_t((num << 16) / den) : (int64_t(num) << 16) / int64_t(den);
+      int64_t v = q * (xb - xa) + int64_t(65536) * xa;
+      int p = k++;
+      while (p > 0 && ints[p - 1] > v) {
+        ints[p] = ints[p - 1];
+        --p;
+      }
+      ints[p] = v;
+    }
   }
   (void)miny;
-  std::sort(ints, ints + k);
   int m = 0;
   for (int i = 0; i + 1 < k; i += 2) {
     int64_t a = ints[i] + 1, b = ints[i + 1] - 1;
@@ -163,10 +172,16 @@ int pg_fill_row_spans(const int* vx, const int* vy, int n, int maxy, int y, int*
     } else {
       continue;
     }
-    if ((y >= ya && y < yb) || (y == maxy && yb == maxy))
-      xs[k++] = int((int64_t(y - ya) * (xb - xa)) / (yb - ya)) + xa;
+    if ((y >= ya && y < yb) || (y == maxy && yb == maxy)) {
+      int v = int((int64_t(y - ya) * (xb - xa)) / (yb - ya)) + xa;
+      int p = k++;
+      while (p > 0 && xs[p - 1] > v) {
+        xs[p] = xs[p - 1];
+        --p;
+      }
+      xs[p] = v;
+    }
   }
-  std::sort(xs, xs + k);
   int m = 0;
   for (int i = 0; i + 1 < k; i += 2) {
     left[m] = xs[i];

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include "constants.h"
 
@@ -290,6 +291,12 @@ struct Renderer::RowRecorder {
       p.miny = std::min(p.miny, iy[i]);
       p.maxy = std::max(p.maxy, iy[i]);
     }
+    p.ne = 0;
+    for (int i = 0; i < n; ++i) {  // the fill loops' edge walk, horizontal edges dropped
+      int j = i ? i - 1 : n - 1;
+      if (iy[j] < iy[i]) p.e[p.ne++] = {iy[j], iy[i], ix[j], ix[i] - ix[j]};
+      else if (iy[j] > iy[i]) p.e[p.ne++] = {iy[i], iy[j], ix[i], ix[j] - ix[i]};
+    }
     r.polys_.push_back(p);
     return int(r.polys_.size()) - 1;
   }
@@ -338,14 +345,34 @@ struct Renderer::RowRecorder {
 };
 
 // Spans of polygon p on canvas row y (its own coordinates), as its primitive would fill them.
+// The same crossings as gfx_fill_row_spans / pg_fill_row_spans, from the precomputed edges.
 int Renderer::poly_spans(const PolyRec& p, int y, int* l, int* r) const {
   if (p.gfx) {
-    int16_t vx[8], vy[8];
-    for (int i = 0; i < p.n; ++i) {
-      vx[i] = int16_t(p.vx[i]);
-      vy[i] = int16_t(p.vy[i]);
+    int64_t ints[8];
+    int k = 0;
+    for (int i = 0; i < p.ne; ++i) {
+      const Edge& e = p.e[i];
+      if ((y >= e.ya && y < e.yb) || (y == p.maxy && y > e.ya && y <= e.yb)) {
+        uint32_t num = uint32_t(y - e.ya), den = uint32_t(e.yb - e.ya);
+        int64_t q = num < 32768 ? int64_t((num << 16) / den) : (int64_t(num) << 16) / int64_t(den);
+        int64_t v = q * e.dx + int64_t(65536) * e.xa;
+        int t = k++;
+        while (t > 0 && ints[t - 1] > v) {
+          ints[t] = ints[t - 1];
+          --t;
+        }
+        ints[t] = v;
+      }
     }
-    return gfx_fill_row_spans(vx, vy, p.n, p.miny, p.maxy, y, l, r);
+    int m = 0;
+    for (int i = 0; i + 1 < k; i += 2) {
+      int64_t a = ints[i] + 1, b = ints[i + 1] - 1;
+      int lo = int((a >> 16) + ((a >> 15) & 1)), hi = int((b >> 16) + ((b >> 15) & 1));
+      l[m] = std::min(lo, hi);
+      r[m] = std::max(lo, hi);
+      ++m;
+    }
+    return m;
   }
   if (p.miny == p.maxy) {
     int minx = p.vx[0], maxx = p.vx[0];
@@ -357,7 +384,25 @@ int Renderer::poly_spans(const PolyRec& p, int y, int* l, int* r) const {
     r[0] = maxx;
     return 1;
   }
-  int m = pg_fill_row_spans(p.vx, p.vy, p.n, p.maxy, y, l, r);
+  int xs[8], k = 0;
+  for (int i = 0; i < p.ne; ++i) {
+    const Edge& e = p.e[i];
+    if ((y >= e.ya && y < e.yb) || (y == p.maxy && e.yb == p.maxy)) {
+      int v = int((int64_t(y - e.ya) * e.dx) / (e.yb - e.ya)) + e.xa;
+      int t = k++;
+      while (t > 0 && xs[t - 1] > v) {
+        xs[t] = xs[t - 1];
+        --t;
+      }
+      xs[t] = v;
+    }
+  }
+  int m = 0;
+  for (int i = 0; i + 1 < k; i += 2) {
+    l[m] = xs[i];
+    r[m] = xs[i + 1];
+    ++m;
+  }
   // pygame's closing pass: horizontal edges strictly between miny and maxy, after all rows.
   for (int i = 0; i < p.n; ++i) {
     int j = i ? i - 1 : p.n - 1;
@@ -370,8 +415,17 @@ int Renderer::poly_spans(const PolyRec& p, int y, int* l, int* r) const {
   return m;
 }
 
-void Renderer::replay_row(int row, uint32_t* buf) const {
+// A write of [x0, x1] can only make pixels differ across x0 and x1 + 1: marking the output cells
+// containing those boundaries leaves every unmarked cell provably uniform.
+void Renderer::replay_row(int row, uint32_t* buf, uint64_t* marks) const {
   const std::vector<RowOp>& ops = rows_[row];
+  const int16_t* cell = cell_of_.data();
+  auto mark = [&](int x0, int x1) {
+    int a = cell[x0], b = cell[x1 + 1];
+    marks[a >> 6] |= uint64_t(1) << (a & 63);
+    marks[b >> 6] |= uint64_t(1) << (b & 63);
+  };
+  marks[0] = marks[1] = 0;
   int l[24], r[24];
   size_t start = 0;
   bool cleared = false;
@@ -392,14 +446,19 @@ void Renderer::replay_row(int row, uint32_t* buf) const {
     const RowOp& op = ops[i];
     if (op.a == 255) {
       std::fill(buf + op.x0, buf + op.x1 + 1, op.c);
+      mark(op.x0, op.x1);
     } else if (op.a > 0) {
       buf[op.x0] = blend_pixel(buf[op.x0], op.c, op.a);
+      mark(op.x0, op.x0);
     } else {
       const PolyRec& p = polys_[size_t(-1 - op.a)];
       int m = poly_spans(p, p.hud ? row : WINDOW_H - 1 - row, l, r);
       for (int k = 0; k < m; ++k) {
         int a = std::max(l[k], 0), b = std::min(r[k], WINDOW_W - 1);
-        if (a <= b) std::fill(buf + a, buf + b + 1, p.c);
+        if (a <= b) {
+          std::fill(buf + a, buf + b + 1, p.c);
+          mark(a, b);
+        }
       }
     }
   }
@@ -415,7 +474,14 @@ Renderer::Renderer()
       cache_c_(VIDEO_W),
       cache_v_(VIDEO_W),
       rows_(WINDOW_H),
-      rowbuf_(WINDOW_W) {
+      rowbuf_(WINDOW_W + 16),
+      ysum_(VIDEO_W * 3),
+      urow_(64) {
+  // Cell j covers samples last[j-1] .. last[j]; a colour change between b-1 and b lies in the
+  // one cell with last[j-1] < b <= last[j]. Boundaries 0 and 1000 (row ends) map to a spare bit.
+  cell_of_.assign(WINDOW_W + 1, STATE_W);
+  for (int j = 0; j < STATE_W; ++j)
+    for (int b = (j ? sx96_.last[j - 1] : 0) + 1; b <= sx96_.last[j]; ++b) cell_of_[b] = int16_t(j);
   polys_.reserve(2048);
   for (auto& r : rows_) r.reserve(256);
 }
@@ -442,8 +508,9 @@ void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
   draw_frame(rec, sc);
   std::fill(cache_c_.begin(), cache_c_.begin() + STATE_W, 0xffffffffu);
   for (int row = 0; row < WINDOW_H; ++row) {
-    replay_row(row, rowbuf_.data());
-    xpass_row(rowbuf_.data(), sx96_, &tmp_[size_t(row) * STATE_W * 3]);
+    uint64_t marks[2];
+    replay_row(row, rowbuf_.data(), marks);
+    xpass_row_marked(rowbuf_.data(), marks, &tmp_[size_t(row) * STATE_W * 3]);
   }
   ypass(sx96_.n_dst, sy96_, out);
 }
@@ -486,7 +553,59 @@ void Renderer::xpass_row(const uint32_t* src, const ShrinkAxis& ax, uint8_t* dst
   }
 }
 
-void Renderer::ypass(int dw, const ShrinkAxis& ay, uint8_t* out) const {
+const uint8_t* Renderer::uniform_row(uint32_t c) {
+  UniformRow& u = urow_[(c * 2654435761u) >> 26];
+  if (u.c != c) {
+    const ShrinkAxis& ax = sx96_;
+    for (int j = 0; j < STATE_W; ++j) {
+      const uint32_t n = uint32_t(ax.full1[j] - ax.full0[j]);
+      for (int ch = 0; ch < 3; ++ch) {
+        uint32_t s = c >> (8 * ch) & 255;
+        u.v[3 * j + ch] = uint8_t(shrink_value(n * s, j ? s : 0, ax.frac_in[j], s, ax.cnt[j], ax.recip));
+      }
+    }
+    u.c = c;
+  }
+  return u.v;
+}
+
+// Unmarked cells are uniform, and neighbouring unmarked cells share a sample, so a run of them
+// has one colour: copy that colour's precomputed x-pass values. Marked cells are summed exactly.
+void Renderer::xpass_row_marked(const uint32_t* src, const uint64_t* marks, uint8_t* dst) {
+  const ShrinkAxis& ax = sx96_;
+  auto next_marked = [&](int j) {  // first marked cell >= j, or STATE_W
+    for (; j < STATE_W; j = (j | 63) + 1) {
+      uint64_t m = marks[j >> 6] >> (j & 63);
+      if (m) return std::min(j + __builtin_ctzll(m), STATE_W);
+    }
+    return STATE_W;
+  };
+  int j = 0;
+  while (j < STATE_W) {
+    int k = next_marked(j);
+    if (k > j) {
+      const uint8_t* u = uniform_row(src[j ? ax.full0[j] - 1 : 0]);
+      std::memcpy(dst + 3 * j, u + 3 * j, size_t(3 * (k - j)));
+      j = k;
+      if (j >= STATE_W) break;
+    }
+    const int lo = j ? ax.full0[j] - 1 : 0, hi = ax.last[j];
+    // R and B sum in the two halves of one word, G in another (10 samples stay below 2^16).
+    uint32_t rb = 0, g = 0;
+    for (int x = ax.full0[j]; x < ax.full1[j]; ++x) {
+      rb += src[x] & 0xff00ff;
+      g += src[x] >> 8 & 0xff;
+    }
+    const uint32_t p_in = j ? src[lo] : 0, p_last = src[hi];
+    const uint32_t sums[3] = {rb & 0xffff, g, rb >> 16};
+    for (int ch = 0; ch < 3; ++ch)
+      dst[3 * j + ch] = uint8_t(shrink_value(sums[ch], p_in >> (8 * ch) & 255, ax.frac_in[j],
+                                             p_last >> (8 * ch) & 255, ax.cnt[j], ax.recip));
+    ++j;
+  }
+}
+
+void Renderer::ypass(int dw, const ShrinkAxis& ay, uint8_t* out) {
   const int dh = ay.n_dst;
   const int n = dw * 3;
   for (int i = 0; i < dh; ++i) {
@@ -495,11 +614,14 @@ void Renderer::ypass(int dw, const ShrinkAxis& ay, uint8_t* out) const {
     const uint8_t* last = &tmp_[size_t(ay.last[i]) * n];
     const int f0 = ay.full0[i], f1 = ay.full1[i];
     const uint32_t fin = uint32_t(ay.frac_in[i]), cnt = uint32_t(ay.cnt[i]), recip = uint32_t(ay.recip);
+    uint16_t* acc = ysum_.data();
+    for (int k = 0; k < n; ++k) acc[k] = in ? uint16_t((4 * uint32_t(in[k]) * fin) >> 16) : 0;
+    for (int y = f0; y < f1; ++y) {
+      const uint8_t* row = &tmp_[size_t(y) * n];
+      for (int k = 0; k < n; ++k) acc[k] = uint16_t(acc[k] + row[k]);
+    }
     for (int k = 0; k < n; ++k) {
-      uint32_t sum = 0;
-      for (int y = f0; y < f1; ++y) sum += tmp_[size_t(y) * n + k];
-      if (in) sum += (4 * uint32_t(in[k]) * fin) >> 16;
-      sum = (sum + ((4 * uint32_t(last[k]) * cnt) >> 16)) & 0xffff;
+      uint32_t sum = (acc[k] + ((4 * uint32_t(last[k]) * cnt) >> 16)) & 0xffff;
       o[k] = uint8_t(std::min<uint32_t>((sum * recip) >> 16, 255));
     }
   }

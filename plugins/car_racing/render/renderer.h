@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "constants.h"
 #include "render/raster.h"
 #include "render/scene.h"
 
@@ -31,10 +32,14 @@ class Renderer {
   void render_state_pixels_canvas(const Scene& scene, uint8_t* out);
 
  private:
+  struct Edge {  // a non-horizontal polygon edge with ya < yb, in the order the fill walks them
+    int ya, yb, xa, dx;
+  };
   struct PolyRec {
     bool gfx, hud;  // gfxdraw fill or pygame fill; drawn after the flip (HUD)
-    int n, miny, maxy;
+    int n, ne, miny, maxy;
     int vx[8], vy[8];
+    Edge e[8];
     uint32_t c;
   };
   struct RowOp {  // a = 1..255: pixels x0..x1 blended (255 = opaque); a < 0: fill polygon -1-a
@@ -47,9 +52,10 @@ class Renderer {
   void draw_canvas(const Scene& scene, bool fast);
   void downscale(const ShrinkAxis& ax, const ShrinkAxis& ay, uint8_t* out);
   void xpass_row(const uint32_t* src, const ShrinkAxis& ax, uint8_t* dst);
-  void ypass(int dw, const ShrinkAxis& ay, uint8_t* out) const;
+  void xpass_row_marked(const uint32_t* src, const uint64_t* marks, uint8_t* dst);
+  void ypass(int dw, const ShrinkAxis& ay, uint8_t* out);
   int poly_spans(const PolyRec& p, int y, int* l, int* r) const;
-  void replay_row(int row, uint32_t* buf) const;
+  void replay_row(int row, uint32_t* buf, uint64_t* marks) const;
 
   Canvas canvas_;
   ShrinkAxis sx96_, sy96_, sx600_, sy400_;
@@ -59,6 +65,14 @@ class Renderer {
   std::vector<PolyRec> polys_;      // fast path: this frame's polygons in drawing order
   std::vector<std::vector<RowOp>> rows_;  // fast path: pixel ops per canvas memory row
   std::vector<uint32_t> rowbuf_;
+  std::vector<int16_t> cell_of_;   // fast path: output cell of a colour boundary (96 = none)
+  std::vector<uint16_t> ysum_;
+  struct UniformRow {  // x-pass output of a row of one colour, per cached colour
+    uint32_t c = 0xffffffffu;
+    uint8_t v[STATE_W * 3];
+  };
+  std::vector<UniformRow> urow_;
+  const uint8_t* uniform_row(uint32_t c);
 };
 
 }  // namespace car_racing
