@@ -278,8 +278,20 @@ struct Renderer::RowRecorder {
   bool in_hud = false;
   static constexpr int kSceneRows = WINDOW_H - 100;  // memory rows 0..699 show the scene
 
+  // Frame palette index of a polygon colour (kBase = too many colours: RGB-word rows only).
+  uint8_t index_of(uint32_t c) {
+    for (int i = 0; i < r.nbase_; ++i)
+      if (r.pal_[i] == c) return uint8_t(i);
+    if (r.nbase_ == kBase) {
+      r.palette_full_ = true;
+      return 0;
+    }
+    r.pal_[r.nbase_] = c;
+    return uint8_t(r.nbase_++);
+  }
   int add_poly(bool gfx, const int* ix, const int* iy, int n, uint32_t c) {
     PolyRec p;
+    p.ci = index_of(c);
     p.gfx = gfx;
     p.hud = in_hud;
     p.n = n;
@@ -304,21 +316,22 @@ struct Renderer::RowRecorder {
     const PolyRec& p = r.polys_[idx];
     if (p.hud) {
       for (int y = std::max(p.miny, 0); y <= std::min(p.maxy, WINDOW_H - 1); ++y)
-        r.rows_[y].push_back({0, 0, -1 - idx, 0});
+        r.rows_[y].push_back({0, 0, int16_t(-1 - idx), 0, 0});
     } else {
       // pre-flip row y lands on memory row 799 - y
       for (int y = std::max(p.miny, WINDOW_H - kSceneRows); y <= std::min(p.maxy, WINDOW_H - 1); ++y)
-        r.rows_[WINDOW_H - 1 - y].push_back({0, 0, -1 - idx, 0});
+        r.rows_[WINDOW_H - 1 - y].push_back({0, 0, int16_t(-1 - idx), 0, 0});
     }
   }
   void background(const int16_t* ix, const int16_t* iy, uint32_t c) { gfx(ix, iy, 4, c); }
   void gfx(const int16_t* ix, const int16_t* iy, int n, uint32_t c) {
+    const uint8_t ci = index_of(c);
     auto op = [&](int x0, int x1, int y, int a) {
       if (a == 0 || y < WINDOW_H - kSceneRows || y >= WINDOW_H) return;  // alpha 0 is a no-op
       x0 = std::max(x0, 0);
       x1 = std::min(x1, WINDOW_W - 1);
       if (x0 > x1) return;
-      r.rows_[WINDOW_H - 1 - y].push_back({int16_t(x0), int16_t(x1), a, c});
+      r.rows_[WINDOW_H - 1 - y].push_back({int16_t(x0), int16_t(x1), int16_t(a), ci, c});
     };
     if (n < 3) return;
     for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op);
@@ -339,8 +352,9 @@ struct Renderer::RowRecorder {
     x0 = std::max(x0, 0);
     x1 = std::min(x1, WINDOW_W - 1);
     if (x0 > x1) return;
+    const uint8_t ci = index_of(c);
     for (int y = std::max(y0, 0); y <= std::min(y1, WINDOW_H - 1); ++y)
-      r.rows_[y].push_back({int16_t(x0), int16_t(x1), 255, c});
+      r.rows_[y].push_back({int16_t(x0), int16_t(x1), 255, ci, c});
   }
 };
 
@@ -417,7 +431,38 @@ int Renderer::poly_spans(const PolyRec& p, int y, int* l, int* r) const {
 
 // A write of [x0, x1] can only make pixels differ across x0 and x1 + 1: marking the output cells
 // containing those boundaries leaves every unmarked cell provably uniform.
-void Renderer::replay_row(int row, uint32_t* buf, uint64_t* marks) const {
+// Pixel stores for replay: straight RGB words, or 8-bit indices into a palette whose entries
+// 0..kBase-1 are the frame's polygon colours and the rest the row's AA blends (one entry per
+// blended pixel, no search; a row needing more falls back to RGB words).
+struct Renderer::Px32 {
+  uint32_t* buf;
+  void clear() { std::fill(buf, buf + WINDOW_W, 0u); }
+  void fill(int a, int b, uint32_t c, int) { std::fill(buf + a, buf + b + 1, c); }
+  bool blend(int x, uint32_t c, int a) {
+    buf[x] = blend_pixel(buf[x], c, a);
+    return true;
+  }
+  uint32_t at(int x) const { return buf[x]; }
+};
+struct Renderer::Px8 {
+  uint8_t* buf;
+  uint32_t* pal;
+  int next = kBase;
+  void clear() { std::memset(buf, 0, WINDOW_W); }  // palette entry 0 is black
+  void fill(int a, int b, uint32_t, int ci) { std::memset(buf + a, ci, size_t(b - a + 1)); }
+  bool blend(int x, uint32_t c, int a) {
+    if (next > 255) return false;
+    pal[next] = blend_pixel(pal[buf[x]], c, a);
+    buf[x] = uint8_t(next++);
+    return true;
+  }
+  uint32_t at(int x) const { return pal[buf[x]]; }
+};
+
+// A write of [x0, x1] can only make pixels differ across x0 and x1 + 1: marking the output cells
+// containing those boundaries leaves every unmarked cell provably uniform.
+template <class Px>
+bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
   const std::vector<RowOp>& ops = rows_[row];
   const int16_t* cell = cell_of_.data();
   auto mark = [&](int x0, int x1) {
@@ -441,14 +486,14 @@ void Renderer::replay_row(int row, uint32_t* buf, uint64_t* marks) const {
       }
     break;
   }
-  if (!cleared) std::fill(buf, buf + WINDOW_W, 0u);
+  if (!cleared) px.clear();
   for (size_t i = start; i < ops.size(); ++i) {
     const RowOp& op = ops[i];
     if (op.a == 255) {
-      std::fill(buf + op.x0, buf + op.x1 + 1, op.c);
+      px.fill(op.x0, op.x1, op.c, op.ci);
       mark(op.x0, op.x1);
     } else if (op.a > 0) {
-      buf[op.x0] = blend_pixel(buf[op.x0], op.c, op.a);
+      if (!px.blend(op.x0, op.c, op.a)) return false;
       mark(op.x0, op.x0);
     } else {
       const PolyRec& p = polys_[size_t(-1 - op.a)];
@@ -456,12 +501,13 @@ void Renderer::replay_row(int row, uint32_t* buf, uint64_t* marks) const {
       for (int k = 0; k < m; ++k) {
         int a = std::max(l[k], 0), b = std::min(r[k], WINDOW_W - 1);
         if (a <= b) {
-          std::fill(buf + a, buf + b + 1, p.c);
+          px.fill(a, b, p.c, p.ci);
           mark(a, b);
         }
       }
     }
   }
+  return true;
 }
 
 Renderer::Renderer()
@@ -476,7 +522,9 @@ Renderer::Renderer()
       rows_(WINDOW_H),
       rowbuf_(WINDOW_W + 16),
       ysum_(VIDEO_W * 3),
-      urow_(64) {
+      urow_(64),
+      rowbuf8_(WINDOW_W + 16),
+      pal_(256) {
   // Cell j covers samples last[j-1] .. last[j]; a colour change between b-1 and b lies in the
   // one cell with last[j-1] < b <= last[j]. Boundaries 0 and 1000 (row ends) map to a spare bit.
   cell_of_.assign(WINDOW_W + 1, STATE_W);
@@ -504,13 +552,22 @@ void Renderer::render_state_pixels_canvas(const Scene& sc, uint8_t* out) {
 void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
   polys_.clear();
   for (auto& r : rows_) r.clear();
+  pal_[0] = 0;
+  nbase_ = 1;
+  palette_full_ = false;
   RowRecorder rec{*this};
   draw_frame(rec, sc);
-  std::fill(cache_c_.begin(), cache_c_.begin() + STATE_W, 0xffffffffu);
   for (int row = 0; row < WINDOW_H; ++row) {
     uint64_t marks[2];
-    replay_row(row, rowbuf_.data(), marks);
-    xpass_row_marked(rowbuf_.data(), marks, &tmp_[size_t(row) * STATE_W * 3]);
+    uint8_t* dst = &tmp_[size_t(row) * STATE_W * 3];
+    Px8 p8{rowbuf8_.data(), pal_.data()};
+    if (!palette_full_ && replay_row(row, p8, marks)) {
+      xpass_row_marked(p8, marks, dst);
+    } else {
+      Px32 p32{rowbuf_.data()};
+      replay_row(row, p32, marks);
+      xpass_row_marked(p32, marks, dst);
+    }
   }
   ypass(sx96_.n_dst, sy96_, out);
 }
@@ -571,7 +628,8 @@ const uint8_t* Renderer::uniform_row(uint32_t c) {
 
 // Unmarked cells are uniform, and neighbouring unmarked cells share a sample, so a run of them
 // has one colour: copy that colour's precomputed x-pass values. Marked cells are summed exactly.
-void Renderer::xpass_row_marked(const uint32_t* src, const uint64_t* marks, uint8_t* dst) {
+template <class Px>
+void Renderer::xpass_row_marked(const Px& src, const uint64_t* marks, uint8_t* dst) {
   const ShrinkAxis& ax = sx96_;
   auto next_marked = [&](int j) {  // first marked cell >= j, or STATE_W
     for (; j < STATE_W; j = (j | 63) + 1) {
@@ -584,7 +642,7 @@ void Renderer::xpass_row_marked(const uint32_t* src, const uint64_t* marks, uint
   while (j < STATE_W) {
     int k = next_marked(j);
     if (k > j) {
-      const uint8_t* u = uniform_row(src[j ? ax.full0[j] - 1 : 0]);
+      const uint8_t* u = uniform_row(src.at(j ? ax.full0[j] - 1 : 0));
       std::memcpy(dst + 3 * j, u + 3 * j, size_t(3 * (k - j)));
       j = k;
       if (j >= STATE_W) break;
@@ -593,10 +651,11 @@ void Renderer::xpass_row_marked(const uint32_t* src, const uint64_t* marks, uint
     // R and B sum in the two halves of one word, G in another (10 samples stay below 2^16).
     uint32_t rb = 0, g = 0;
     for (int x = ax.full0[j]; x < ax.full1[j]; ++x) {
-      rb += src[x] & 0xff00ff;
-      g += src[x] >> 8 & 0xff;
+      const uint32_t p = src.at(x);
+      rb += p & 0xff00ff;
+      g += p >> 8 & 0xff;
     }
-    const uint32_t p_in = j ? src[lo] : 0, p_last = src[hi];
+    const uint32_t p_in = j ? src.at(lo) : 0, p_last = src.at(hi);
     const uint32_t sums[3] = {rb & 0xffff, g, rb >> 16};
     for (int ch = 0; ch < 3; ++ch)
       dst[3 * j + ch] = uint8_t(shrink_value(sums[ch], p_in >> (8 * ch) & 255, ax.frac_in[j],

@@ -41,21 +41,28 @@ class Renderer {
     int vx[8], vy[8];
     Edge e[8];
     uint32_t c;
+    uint8_t ci;  // frame palette index of c
   };
   struct RowOp {  // a = 1..255: pixels x0..x1 blended (255 = opaque); a < 0: fill polygon -1-a
     int16_t x0, x1;
-    int32_t a;
+    int16_t a;
+    uint8_t ci;  // frame palette index of c
     uint32_t c;
   };
+  static constexpr int kBase = 64;  // palette entries for polygon colours, the rest for blends
+  struct Px32;
+  struct Px8;
   struct RowRecorder;
 
   void draw_canvas(const Scene& scene, bool fast);
   void downscale(const ShrinkAxis& ax, const ShrinkAxis& ay, uint8_t* out);
   void xpass_row(const uint32_t* src, const ShrinkAxis& ax, uint8_t* dst);
-  void xpass_row_marked(const uint32_t* src, const uint64_t* marks, uint8_t* dst);
+  template <class Px>
+  void xpass_row_marked(const Px& src, const uint64_t* marks, uint8_t* dst);
   void ypass(int dw, const ShrinkAxis& ay, uint8_t* out);
   int poly_spans(const PolyRec& p, int y, int* l, int* r) const;
-  void replay_row(int row, uint32_t* buf, uint64_t* marks) const;
+  template <class Px>
+  bool replay_row(int row, Px& px, uint64_t* marks) const;
 
   Canvas canvas_;
   ShrinkAxis sx96_, sy96_, sx600_, sy400_;
@@ -73,6 +80,10 @@ class Renderer {
   };
   std::vector<UniformRow> urow_;
   const uint8_t* uniform_row(uint32_t c);
+  std::vector<uint8_t> rowbuf8_;
+  std::vector<uint32_t> pal_;  // fast path palette: frame colours, then the row's blends
+  int nbase_ = 1;
+  bool palette_full_ = false;
 };
 
 }  // namespace car_racing
