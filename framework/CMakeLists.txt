@@ -9,7 +9,7 @@ add_library(il_core SHARED
   src/registry.cpp src/spec.cpp src/metrics.cpp src/progress.cpp src/stats.cpp src/threadpool.cpp
   src/checkpoint.cpp src/run.cpp src/rollout.cpp)
 add_library(il::core ALIAS il_core)
-set_target_properties(il_core PROPERTIES OUTPUT_NAME il_core VERSION ${PROJECT_VERSION} SOVERSION 0
+set_target_properties(il_core PROPERTIES OUTPUT_NAME il_core EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION 0
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 target_include_directories(il_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -27,6 +27,7 @@ struct Validator {
   // Stages seen so far (name -> outputs), for "@stage/output" references.
   std::vector<std::pair<std::string, std::vector<std::string>>> earlier_stages;
   std::vector<std::string> all_stages;
+  std::vector<std::string> invalid_stages;  // stages whose own section had errors
 
   SourceLoc loc(const YAML::Node& n, const std::string& key_path) const {
     for (std::string p = key_path;;) {
@@ -190,6 +191,7 @@ struct Validator {
     if (auto slash = body.find('/'); slash != std::string::npos) stage = body.substr(0, slash), out = body.substr(slash + 1);
     for (const auto& [name, outputs] : earlier_stages) {
       if (name != stage) continue;
+      if (std::find(invalid_stages.begin(), invalid_stages.end(), name) != invalid_stages.end()) return;  // already reported
       if (out.empty()) {
         if (outputs.size() != 1) {
           std::string list;
@@ -302,12 +304,12 @@ void apply_override(YAML::Node& root, const Override& o) {
     if (!next.IsDefined() || next.IsNull()) {
       if (o.remove) return;
       cur[o.path[i]] = YAML::Node(YAML::NodeType::Map);
-      next = cur[o.path[i]];
+      next.reset(cur[o.path[i]]);
     } else if (!next.IsMap()) {
       throw SpecErrors({SpecError(SourceLoc{"command line override '" + o.text + "'", -1, -1}, o.path[i],
                                   "cannot set a key inside a value that is not a mapping")});
     }
-    cur = next;
+    cur.reset(next);  // rebind: plain `cur = next` would overwrite cur's node (yaml-cpp semantics)
   }
   if (o.remove) {
     cur.remove(o.path.back());
@@ -444,7 +446,7 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap())
     throw SpecErrors({SpecError(SourceLoc{file_label, 1, 1}, "", "the spec must be a mapping (experiment:, env:, stages:, ...)")});
-  Validator v{file_label, {}, {}, registry, {}, {}};
+  Validator v{file_label, {}, {}, registry, {}, {}, {}};
   ExperimentSpec spec;
   spec.file = file_label;
   spec.overrides = overrides;
@@ -539,6 +541,7 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
       spec.stages.push_back(std::move(st));
     } else {
       v.earlier_stages.emplace_back(name, std::vector<std::string>{});
+      v.invalid_stages.push_back(name);
     }
   }
   if (!v.errors.empty()) throw SpecErrors(std::move(v.errors));
@@ -575,7 +578,7 @@ std::string component_to_yaml(const ComponentSpec& c) {
 ComponentSpec component_from_yaml(const std::string& yaml, PluginKind kind, const std::string& file_label,
                                   PluginRegistry& registry) {
   YAML::Node n = parse_yaml(yaml, file_label);
-  Validator v{file_label, {}, {}, registry, {}, {}};
+  Validator v{file_label, {}, {}, registry, {}, {}, {}};
   auto c = v.component(n, kind, "");
   if (!v.errors.empty() || !c) throw SpecErrors(std::move(v.errors));
   return *c;

@@ -1,0 +1,24 @@
+# Framework tests: specs, validation errors, overrides, plugin loading, metrics, runs, stats.
+# Broken plugins for the loader tests are built into their own folder, outside the search path.
+set(BAD_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/bad_plugins)
+foreach(bad bad_abi no_entry wrong_name)
+  add_library(${bad} MODULE bad_plugins/${bad}.cpp)
+  set_target_properties(${bad} PROPERTIES PREFIX "lib" OUTPUT_NAME "il_${bad}" LIBRARY_OUTPUT_DIRECTORY ${BAD_PLUGIN_DIR})
+  target_link_libraries(${bad} PRIVATE il::core)
+endforeach()
+
+add_executable(framework_tests test_spec.cpp test_registry.cpp test_metrics.cpp test_run.cpp test_stats.cpp)
+target_link_libraries(framework_tests PRIVATE il_core GTest::gtest_main)
+target_compile_options(framework_tests PRIVATE ${IL_WARNINGS})
+add_dependencies(framework_tests runner bad_abi no_entry wrong_name point_mass reach_controller linear cem evaluator)
+target_compile_definitions(framework_tests PRIVATE
+  IL_TEST_PLUGIN_DIR="${IL_PLUGIN_BUILD_DIR}" IL_TEST_BAD_PLUGIN_DIR="${BAD_PLUGIN_DIR}"
+  IL_TEST_RUNNER="$<TARGET_FILE:runner>" IL_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60)
+
+# Out-of-tree plugin: install the framework into a temporary prefix, build the example plugin
+# against it with find_package(ILFramework), and load it with the installed runner.
+add_test(NAME out_of_tree_plugin
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/out_of_tree -P ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree.cmake)
+set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 300)

@@ -1,0 +1,37 @@
+# Installs the framework, builds plugins/point_mass out of tree as `point_mass_oot`, runs it.
+file(REMOVE_RECURSE ${WORK_DIR})
+file(MAKE_DIRECTORY ${WORK_DIR})
+set(PREFIX ${WORK_DIR}/prefix)
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "command failed (${rc}): ${ARGN}\n${out}\n${err}")
+  endif()
+  set(LAST_OUT "${out}" PARENT_SCOPE)
+endfunction()
+run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX} --component Unspecified)
+file(MAKE_DIRECTORY ${WORK_DIR}/src)
+file(WRITE ${WORK_DIR}/src/CMakeLists.txt
+"cmake_minimum_required(VERSION 3.25)
+project(my_plugin CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(ILFramework REQUIRED)
+il_add_plugin(point_mass_oot SOURCES ${SOURCE_DIR}/plugins/point_mass/point_mass.cpp)
+")
+run(${CMAKE_COMMAND} -S ${WORK_DIR}/src -B ${WORK_DIR}/build -DCMAKE_PREFIX_PATH=${PREFIX} -DCMAKE_BUILD_TYPE=Release)
+run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+run(${PREFIX}/bin/runner plugins point_mass_oot --plugin-path ${WORK_DIR}/build)
+if(NOT LAST_OUT MATCHES "max_steps")
+  message(FATAL_ERROR "installed runner did not describe the out-of-tree plugin:\n${LAST_OUT}")
+endif()
+file(WRITE ${WORK_DIR}/spec.yaml
+"experiment: oot
+env: {plugin: point_mass_oot}
+stages: [evaluate]
+evaluate: {plugin: evaluator, policy: {plugin: reach_controller}, seeds: \"0:5\"}
+")
+run(${PREFIX}/bin/runner ${WORK_DIR}/spec.yaml --plugin-path ${WORK_DIR}/build --run-dir ${WORK_DIR}/run)
+if(NOT EXISTS ${WORK_DIR}/run/summary.json)
+  message(FATAL_ERROR "the run wrote no summary.json")
+endif()
+message(STATUS "out-of-tree plugin built and run: ${LAST_OUT}")

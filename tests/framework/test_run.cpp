@@ -1,0 +1,123 @@
+// The runner end to end: run directories, malformed specs, resume, plugin listing, determinism.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "il/files.h"
+#include "il/metrics.h"
+#include "test_util.h"
+
+using nlohmann::json;
+
+namespace {
+
+const char* kSpec = R"(experiment: e2e
+env: {plugin: point_mass, max_steps: 60}
+stages: [expert, train, trained]
+expert: {plugin: evaluator, policy: {plugin: reach_controller}, seeds: "100:110"}
+train: {plugin: cem, iterations: 3, population: 8, episodes: 2}
+trained: {plugin: evaluator, checkpoint: "@train/policy", seeds: "100:110"}
+)";
+
+json read_json(const fs::path& p) { return json::parse(il::read_file(p)); }
+
+}  // namespace
+
+TEST(Runner, RunWritesTheRunDirectory) {
+  TempDir d;
+  write_text(d.path / "spec.yaml", kSpec);
+  auto r = run_command(runner() + " " + (d.path / "spec.yaml").string() + " results_dir=" + (d.path / "results").string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  fs::path exp = d.path / "results" / "e2e";
+  ASSERT_TRUE(fs::is_directory(exp));
+  fs::path run = fs::directory_iterator(exp)->path();
+  for (auto f : {"spec.yaml", "log.txt", "metrics.jsonl", "summary.json", "state.json", "train/policy/policy.json",
+                 "train/policy/linear.json", "expert/eval", "trained/eval"})
+    EXPECT_TRUE(fs::exists(run / f)) << f;
+  auto summary = read_json(run / "summary.json");
+  EXPECT_EQ(summary["stages"]["expert"]["episodes"], 10);
+  EXPECT_TRUE(summary["stages"]["trained"].contains("ci95_low"));
+  auto recs = il::read_metrics(run / "metrics.jsonl");
+  int train_records = 0;
+  for (const auto& rec : recs) train_records += rec.stage == "train";
+  EXPECT_EQ(train_records, 3);
+  // The saved spec is the resolved one: it names every default.
+  EXPECT_NE(il::read_file(run / "spec.yaml").find("population: 8"), std::string::npos);
+  EXPECT_NE(il::read_file(run / "spec.yaml").find("elite_frac"), std::string::npos);
+}
+
+TEST(Runner, MalformedSpecExitsNonZeroAndWritesNothing) {
+  TempDir d;
+  std::string bad = kSpec;
+  bad.replace(bad.find("iterations: 3"), 13, "iterations: x");
+  write_text(d.path / "bad.yaml", bad);
+  auto r = run_command(runner() + " " + (d.path / "bad.yaml").string() + " results_dir=" + (d.path / "results").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.yaml:5:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("train.iterations"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d.path / "results"));
+  write_text(d.path / "broken.yaml", "experiment: [unclosed\n");
+  r = run_command(runner() + " " + (d.path / "broken.yaml").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("malformed YAML"), std::string::npos) << r.output;
+  r = run_command(runner() + " " + (d.path / "missing.yaml").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("missing.yaml"), std::string::npos) << r.output;
+  r = run_command(runner() + " validate " + (d.path / "bad.yaml").string());
+  EXPECT_EQ(r.status, 2);
+}
+
+TEST(Runner, ResumeSkipsCompletedStagesAndFromRerunsThem) {
+  TempDir d;
+  write_text(d.path / "spec.yaml", kSpec);
+  fs::path run = d.path / "run";
+  auto r = run_command(runner() + " " + (d.path / "spec.yaml").string() + " --run-dir " + run.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto before = il::read_metrics(run / "metrics.jsonl").size();
+  r = run_command(runner() + " resume " + run.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("stage train: already done, skipped"), std::string::npos) << r.output;
+  EXPECT_EQ(il::read_metrics(run / "metrics.jsonl").size(), before);
+  r = run_command(runner() + " resume " + run.string() + " --from train");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_GT(il::read_metrics(run / "metrics.jsonl").size(), before);
+  // A failed stage is recorded; the run can be resumed after fixing the cause.
+  std::string failing = kSpec;
+  failing.replace(failing.find("\"@train/policy\""), 15, "\"" + (d.path / "spec.yaml").string() + "\"");
+  write_text(d.path / "failing.yaml", failing);
+  fs::path run2 = d.path / "run2";
+  r = run_command(runner() + " " + (d.path / "failing.yaml").string() + " --run-dir " + run2.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  auto state = read_json(run2 / "state.json");
+  EXPECT_EQ(state["stages"]["trained"]["status"], "failed");
+  EXPECT_EQ(state["stages"]["train"]["status"], "done");
+  EXPECT_NE(state["stages"]["trained"]["error"].get<std::string>().find("not a policy checkpoint"), std::string::npos);
+}
+
+TEST(Runner, SameSeedSameNumbers) {
+  TempDir d;
+  write_text(d.path / "spec.yaml", kSpec);
+  for (auto name : {"a", "b"})
+    ASSERT_EQ(run_command(runner() + " " + (d.path / "spec.yaml").string() + " --run-dir " + (d.path / name).string()).status, 0);
+  auto sa = read_json(d.path / "a" / "summary.json"), sb = read_json(d.path / "b" / "summary.json");
+  EXPECT_EQ(sa["stages"]["trained"]["mean_reward"], sb["stages"]["trained"]["mean_reward"]);
+  EXPECT_EQ(il::read_file(d.path / "a/train/policy/linear.json"), il::read_file(d.path / "b/train/policy/linear.json"));
+  auto r = run_command(runner() + " " + (d.path / "spec.yaml").string() + " seed=1 --run-dir " + (d.path / "c").string());
+  ASSERT_EQ(r.status, 0);
+  EXPECT_NE(il::read_file(d.path / "a/train/policy/linear.json"), il::read_file(d.path / "c/train/policy/linear.json"));
+}
+
+TEST(Runner, PluginsCommandDocumentsParameters) {
+  auto r = run_command(runner() + " plugins");
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (auto n : {"point_mass", "reach_controller", "linear", "cem", "evaluator", "max_steps", "environments:"})
+    EXPECT_NE(r.output.find(n), std::string::npos) << n;
+  r = run_command(runner() + " plugins point_mass");
+  ASSERT_EQ(r.status, 0);
+  EXPECT_NE(r.output.find("goal_radius"), std::string::npos);
+  EXPECT_NE(r.output.find("Observation 'state'"), std::string::npos);
+  r = run_command(runner() + " plugins nope");
+  EXPECT_NE(r.status, 0);
+  for (auto cmd : {" --help", " run --help", " validate --help", " plugins --help", " resume --help"})
+    EXPECT_EQ(run_command(runner() + cmd).status, 0) << cmd;
+}
