@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <emmintrin.h>
 
 #include "constants.h"
 
@@ -306,8 +307,13 @@ struct Renderer::RowRecorder {
     p.ne = 0;
     for (int i = 0; i < n; ++i) {  // the fill loops' edge walk, horizontal edges dropped
       int j = i ? i - 1 : n - 1;
-      if (iy[j] < iy[i]) p.e[p.ne++] = {iy[j], iy[i], ix[j], ix[i] - ix[j]};
-      else if (iy[j] > iy[i]) p.e[p.ne++] = {iy[i], iy[j], ix[i], ix[j] - ix[i]};
+      Edge e;
+      if (iy[j] < iy[i]) e = {iy[j], iy[i], ix[j], ix[i] - ix[j], 0, 0};
+      else if (iy[j] > iy[i]) e = {iy[i], iy[j], ix[i], ix[j] - ix[i], 0, 0};
+      else continue;
+      e.den = uint32_t(e.yb - e.ya);
+      e.inv = uint32_t((uint64_t(1) << 32) / e.den - (e.den == 1));  // den = 1: 2^32 - 1, still exact
+      p.e[p.ne++] = e;
     }
     r.polys_.push_back(p);
     return int(r.polys_.size()) - 1;
@@ -367,8 +373,17 @@ int Renderer::poly_spans(const PolyRec& p, int y, int* l, int* r) const {
     for (int i = 0; i < p.ne; ++i) {
       const Edge& e = p.e[i];
       if ((y >= e.ya && y < e.yb) || (y == p.maxy && y > e.ya && y <= e.yb)) {
-        uint32_t num = uint32_t(y - e.ya), den = uint32_t(e.yb - e.ya);
-        int64_t q = num < 32768 ? int64_t((num << 16) / den) : (int64_t(num) << 16) / int64_t(den);
+        uint32_t num = uint32_t(y - e.ya);
+        int64_t q;
+        if (num < 32768) {
+          // floor(n / den) from a 32-bit reciprocal, corrected by one step: exact for n < 2^31.
+          uint32_t n = num << 16;
+          uint32_t t = uint32_t((uint64_t(n) * e.inv) >> 32);
+          if (uint64_t(t + 1) * e.den <= n) ++t;
+          q = t;
+        } else {
+          q = (int64_t(num) << 16) / int64_t(e.den);
+        }
         int64_t v = q * e.dx + int64_t(65536) * e.xa;
         int t = k++;
         while (t > 0 && ints[t - 1] > v) {
@@ -449,7 +464,18 @@ struct Renderer::Px8 {
   uint32_t* pal;
   int next = kBase;
   void clear() { std::memset(buf, 0, WINDOW_W); }  // palette entry 0 is black
-  void fill(int a, int b, uint32_t, int ci) { std::memset(buf + a, ci, size_t(b - a + 1)); }
+  void fill(int a, int b, uint32_t, int ci) {
+    // Spans are short (mostly < 300 bytes): plain 16-byte stores beat memset's rep stos here.
+    const __m128i v = _mm_set1_epi8(char(ci));
+    uint8_t* p = buf + a;
+    const int n = b - a + 1;
+    if (n < 16) {
+      for (int i = 0; i < n; ++i) p[i] = uint8_t(ci);
+      return;
+    }
+    for (int i = 0; i + 16 <= n; i += 16) _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i), v);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(p + n - 16), v);
+  }
   bool blend(int x, uint32_t c, int a) {
     if (next > 255) return false;
     pal[next] = blend_pixel(pal[buf[x]], c, a);

@@ -34,6 +34,7 @@ class Renderer {
  private:
   struct Edge {  // a non-horizontal polygon edge with ya < yb, in the order the fill walks them
     int ya, yb, xa, dx;
+    uint32_t den, inv;  // yb - ya and floor(2^32 / den)
   };
   struct PolyRec {
     bool gfx, hud;  // gfxdraw fill or pygame fill; drawn after the flip (HUD)
