@@ -290,11 +290,9 @@ struct Renderer::RowRecorder {
     r.pal_[r.nbase_] = c;
     return uint8_t(r.nbase_++);
   }
-  int add_poly(bool gfx, const int* ix, const int* iy, int n, uint32_t c) {
+  static PolyRec make_poly(bool gfx, const int* ix, const int* iy, int n, uint32_t c) {
     PolyRec p;
-    p.ci = index_of(c);
     p.gfx = gfx;
-    p.hud = in_hud;
     p.n = n;
     p.c = c;
     p.miny = p.maxy = iy[0];
@@ -315,43 +313,65 @@ struct Renderer::RowRecorder {
       e.inv = uint32_t((uint64_t(1) << 32) / e.den - (e.den == 1));  // den = 1: 2^32 - 1, still exact
       p.e[p.ne++] = e;
     }
-    r.polys_.push_back(p);
-    return int(r.polys_.size()) - 1;
+    return p;
   }
-  void markers(int idx) {
-    const PolyRec& p = r.polys_[idx];
-    if (p.hud) {
-      for (int y = std::max(p.miny, 0); y <= std::min(p.maxy, WINDOW_H - 1); ++y)
-        r.rows_[y].push_back({0, 0, int16_t(-1 - idx), 0, 0});
-    } else {
-      // pre-flip row y lands on memory row 799 - y
-      for (int y = std::max(p.miny, WINDOW_H - kSceneRows); y <= std::min(p.maxy, WINDOW_H - 1); ++y)
-        r.rows_[WINDOW_H - 1 - y].push_back({0, 0, int16_t(-1 - idx), 0, 0});
+  // Canvas rows the polygon can touch, and where a canvas row y is stored.
+  int row_lo() const { return in_hud ? 0 : WINDOW_H - kSceneRows; }
+  int mem_row(int y) const { return in_hud ? y : WINDOW_H - 1 - y; }
+  // The fill's spans on rows [y0, y1] into the scratch arrays (kept for the outline filter).
+  void spans(const PolyRec& p, int y0, int y1) {
+    for (int y = y0; y <= y1; ++y) {
+      int l[24], rr[24];
+      int m = r.poly_spans(p, y, l, rr);
+      m = std::min(m, 8);  // at most n/2 crossing spans plus the horizontal edges of an 8-gon
+      r.span_m_[y] = uint8_t(m);
+      for (int k = 0; k < m; ++k) {
+        r.span_l_[8 * y + k] = l[k];
+        r.span_r_[8 * y + k] = rr[k];
+      }
     }
+  }
+  void push_fill(int y0, int y1, uint8_t ci, uint32_t c) {
+    for (int y = y0; y <= y1; ++y)
+      for (int k = 0; k < r.span_m_[y]; ++k) {
+        int a = std::max(r.span_l_[8 * y + k], 0), b = std::min(r.span_r_[8 * y + k], WINDOW_W - 1);
+        if (a <= b) r.rows_[mem_row(y)].push_back({int16_t(a), int16_t(b), 255, ci, c});
+      }
   }
   void background(const int16_t* ix, const int16_t* iy, uint32_t c) { gfx(ix, iy, 4, c); }
   void gfx(const int16_t* ix, const int16_t* iy, int n, uint32_t c) {
-    const uint8_t ci = index_of(c);
-    auto op = [&](int x0, int x1, int y, int a) {
-      if (a == 0 || y < WINDOW_H - kSceneRows || y >= WINDOW_H) return;  // alpha 0 is a no-op
-      x0 = std::max(x0, 0);
-      x1 = std::min(x1, WINDOW_W - 1);
-      if (x0 > x1) return;
-      r.rows_[WINDOW_H - 1 - y].push_back({int16_t(x0), int16_t(x1), int16_t(a), ci, c});
-    };
     if (n < 3) return;
-    for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op);
-    gfx_aaline(ix[n - 1], iy[n - 1], ix[0], iy[0], WINDOW_W, WINDOW_H, op);
+    const uint8_t ci = index_of(c);
     int vx[8], vy[8];
     for (int i = 0; i < n; ++i) {
       vx[i] = ix[i];
       vy[i] = iy[i];
     }
-    markers(add_poly(true, vx, vy, n, c));
+    const PolyRec p = make_poly(true, vx, vy, n, c);
+    const int y0 = std::max(p.miny, row_lo()), y1 = std::min(p.maxy, WINDOW_H - 1);
+    spans(p, y0, y1);
+    // Outline pixels that the polygon's own fill covers right after are never seen: drop them.
+    auto op = [&](int x0, int x1, int y, int a) {
+      if (a == 0 || y < row_lo() || y >= WINDOW_H) return;  // alpha 0 is a no-op
+      x0 = std::max(x0, 0);
+      x1 = std::min(x1, WINDOW_W - 1);
+      if (x0 > x1) return;
+      if (y >= y0 && y <= y1)
+        for (int k = 0; k < r.span_m_[y]; ++k)
+          if (r.span_l_[8 * y + k] <= x0 && x1 <= r.span_r_[8 * y + k]) return;
+      r.rows_[mem_row(y)].push_back({int16_t(x0), int16_t(x1), int16_t(a), ci, c});
+    };
+    for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op);
+    gfx_aaline(ix[n - 1], iy[n - 1], ix[0], iy[0], WINDOW_W, WINDOW_H, op);
+    push_fill(y0, y1, ci, c);
   }
   void pg(const int* ix, const int* iy, int n, uint32_t c) {
     if (n < 1) return;
-    markers(add_poly(false, ix, iy, n, c));
+    const uint8_t ci = index_of(c);
+    const PolyRec p = make_poly(false, ix, iy, n, c);
+    const int y0 = std::max(p.miny, row_lo()), y1 = std::min(p.maxy, WINDOW_H - 1);
+    spans(p, y0, y1);
+    push_fill(y0, y1, ci, c);
   }
   void hud() { in_hud = true; }
   void rect(int x0, int y0, int x1, int y1, uint32_t c) {
@@ -497,41 +517,24 @@ bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
     marks[b >> 6] |= uint64_t(1) << (b & 63);
   };
   marks[0] = marks[1] = 0;
-  int l[24], r[24];
+  // Everything before the last opaque write of the whole row is painted over: start there.
   size_t start = 0;
   bool cleared = false;
-  // Everything before the first fill that covers the whole row is painted over: skip it.
-  for (size_t i = 0; i < ops.size(); ++i) {
-    if (ops[i].a >= 0) continue;
-    const PolyRec& p = polys_[size_t(-1 - ops[i].a)];
-    int m = poly_spans(p, p.hud ? row : WINDOW_H - 1 - row, l, r);
-    for (int k = 0; k < m; ++k)
-      if (l[k] <= 0 && r[k] >= WINDOW_W - 1) {
-        start = i;
-        cleared = true;
-      }
-    break;
-  }
+  for (size_t i = ops.size(); i-- > 0;)
+    if (ops[i].a == 255 && ops[i].x0 == 0 && ops[i].x1 == WINDOW_W - 1) {
+      start = i;
+      cleared = true;
+      break;
+    }
   if (!cleared) px.clear();
   for (size_t i = start; i < ops.size(); ++i) {
     const RowOp& op = ops[i];
     if (op.a == 255) {
       px.fill(op.x0, op.x1, op.c, op.ci);
-      mark(op.x0, op.x1);
-    } else if (op.a > 0) {
-      if (!px.blend(op.x0, op.c, op.a)) return false;
-      mark(op.x0, op.x0);
     } else {
-      const PolyRec& p = polys_[size_t(-1 - op.a)];
-      int m = poly_spans(p, p.hud ? row : WINDOW_H - 1 - row, l, r);
-      for (int k = 0; k < m; ++k) {
-        int a = std::max(l[k], 0), b = std::min(r[k], WINDOW_W - 1);
-        if (a <= b) {
-          px.fill(a, b, p.c, p.ci);
-          mark(a, b);
-        }
-      }
+      if (!px.blend(op.x0, op.c, op.a)) return false;
     }
+    mark(op.x0, op.x1);
   }
   return true;
 }
@@ -556,7 +559,9 @@ Renderer::Renderer()
   cell_of_.assign(WINDOW_W + 1, STATE_W);
   for (int j = 0; j < STATE_W; ++j)
     for (int b = (j ? sx96_.last[j - 1] : 0) + 1; b <= sx96_.last[j]; ++b) cell_of_[b] = int16_t(j);
-  polys_.reserve(2048);
+  span_l_.resize(8 * WINDOW_H);
+  span_r_.resize(8 * WINDOW_H);
+  span_m_.resize(WINDOW_H);
   for (auto& r : rows_) r.reserve(256);
 }
 
@@ -576,7 +581,6 @@ void Renderer::render_state_pixels_canvas(const Scene& sc, uint8_t* out) {
 }
 
 void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
-  polys_.clear();
   for (auto& r : rows_) r.clear();
   pal_[0] = 0;
   nbase_ = 1;

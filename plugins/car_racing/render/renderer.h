@@ -37,14 +37,14 @@ class Renderer {
     uint32_t den, inv;  // yb - ya and floor(2^32 / den)
   };
   struct PolyRec {
-    bool gfx, hud;  // gfxdraw fill or pygame fill; drawn after the flip (HUD)
+    bool gfx;  // gfxdraw fill or pygame fill
     int n, ne, miny, maxy;
     int vx[8], vy[8];
     Edge e[8];
     uint32_t c;
     uint8_t ci;  // frame palette index of c
   };
-  struct RowOp {  // a = 1..255: pixels x0..x1 blended (255 = opaque); a < 0: fill polygon -1-a
+  struct RowOp {  // pixels x0..x1 blended with alpha a (255 = opaque run; blends have x0 == x1)
     int16_t x0, x1;
     int16_t a;
     uint8_t ci;  // frame palette index of c
@@ -70,7 +70,8 @@ class Renderer {
   std::vector<uint8_t> tmp_;        // x-pass result, canvas rows x dst width x 3
   std::vector<uint32_t> cache_c_;   // per output column: last uniform colour seen
   std::vector<uint32_t> cache_v_;   // ... and its x-pass value (packed RGB)
-  std::vector<PolyRec> polys_;      // fast path: this frame's polygons in drawing order
+  std::vector<int> span_l_, span_r_;  // fast path scratch: one polygon's fill spans per row
+  std::vector<uint8_t> span_m_;
   std::vector<std::vector<RowOp>> rows_;  // fast path: pixel ops per canvas memory row
   std::vector<uint32_t> rowbuf_;
   std::vector<int16_t> cell_of_;   // fast path: output cell of a colour boundary (96 = none)
