@@ -694,24 +694,28 @@ void Renderer::xpass_row_marked(const Px& src, const uint64_t* marks, uint8_t* d
   }
 }
 
+// The y pass, 8 values at a time in 16-bit lanes as pygame's SSE code does: (a * b) >> 16 is
+// pmulhuw, and the final cap at 255 is packuswb (recip <= 32768 keeps lanes non-negative).
 void Renderer::ypass(int dw, const ShrinkAxis& ay, uint8_t* out) {
   const int dh = ay.n_dst;
-  const int n = dw * 3;
+  const int n = dw * 3;  // 288 or 1800: multiples of 8
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i recip = _mm_set1_epi16(int16_t(ay.recip));
+  auto load8 = [&](const uint8_t* p) {
+    return _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)), zero);
+  };
   for (int i = 0; i < dh; ++i) {
     uint8_t* o = out + size_t(i) * n;
     const uint8_t* in = i ? &tmp_[size_t(ay.full0[i] - 1) * n] : nullptr;
     const uint8_t* last = &tmp_[size_t(ay.last[i]) * n];
     const int f0 = ay.full0[i], f1 = ay.full1[i];
-    const uint32_t fin = uint32_t(ay.frac_in[i]), cnt = uint32_t(ay.cnt[i]), recip = uint32_t(ay.recip);
-    uint16_t* acc = ysum_.data();
-    for (int k = 0; k < n; ++k) acc[k] = in ? uint16_t((4 * uint32_t(in[k]) * fin) >> 16) : 0;
-    for (int y = f0; y < f1; ++y) {
-      const uint8_t* row = &tmp_[size_t(y) * n];
-      for (int k = 0; k < n; ++k) acc[k] = uint16_t(acc[k] + row[k]);
-    }
-    for (int k = 0; k < n; ++k) {
-      uint32_t sum = (acc[k] + ((4 * uint32_t(last[k]) * cnt) >> 16)) & 0xffff;
-      o[k] = uint8_t(std::min<uint32_t>((sum * recip) >> 16, 255));
+    const __m128i fin = _mm_set1_epi16(int16_t(ay.frac_in[i])), cnt = _mm_set1_epi16(int16_t(ay.cnt[i]));
+    for (int k = 0; k < n; k += 8) {
+      __m128i acc = in ? _mm_mulhi_epu16(_mm_slli_epi16(load8(in + k), 2), fin) : zero;
+      for (int y = f0; y < f1; ++y) acc = _mm_add_epi16(acc, load8(&tmp_[size_t(y) * n + k]));
+      acc = _mm_add_epi16(acc, _mm_mulhi_epu16(_mm_slli_epi16(load8(last + k), 2), cnt));
+      const __m128i v = _mm_mulhi_epu16(acc, recip);
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(o + k), _mm_packus_epi16(v, v));
     }
   }
 }
