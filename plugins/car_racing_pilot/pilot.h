@@ -1,0 +1,198 @@
+// car_racing_pilot: the control law of the scripted privileged CarRacing-v3 controller, shared by
+// the policy plugin and the tuning tool. Header-only, no framework or Box2D dependency: it reads
+// only the 35-float `state` vector of CarRacingSim::state() (layout in sim/car_racing_sim.h).
+//
+// Control law (stateless, deterministic; one call per observation):
+//  1. Path. The centre line in the car frame (x = right, y = forward): the nearest centre point
+//     Q0 (from lateral_offset / heading_error) followed by the 10 ahead points (every 2 tiles).
+//  2. Steering: pure pursuit. Look-ahead L = clamp(lookahead_base + lookahead_gain * v,
+//     lookahead_min, lookahead_max); the target is the first point of the path polyline at
+//     distance L from the car (optionally shifted towards the inside of the coming curve by
+//     `apex_shift` metres); the arc through it has curvature k = 2 x / L^2 and the front-wheel
+//     angle is atan(wheelbase * k) * steer_gain, minus yaw_damping * (yaw rate - v k)
+//     (a damping term on the yaw-rate error, for stability at speed).
+//  3. Speed profile. Curvature kappa_i of the centre line at each ahead point (turning angle
+//     between neighbouring chords over the chord length). The allowed speed in a curve is
+//     v_c = sqrt(a_lat / kappa) (capped at v_max); the allowed speed now is the smallest
+//     sqrt(v_c^2 + 2 a_brake max(0, s_i - brake_margin)) over the ahead points (s_i = path
+//     distance), i.e. the speed from which the car can still brake down to v_c in time.
+//  4. Longitudinal control on the speed error e = v_target - v:
+//     e > 0: gas = clamp(gas_gain * e, 0, 1), reduced when the rear wheels spin (traction
+//     control: rear wheel speed omega*r more than `slip_limit` m/s above v cuts the gas);
+//     e < -brake_deadband: brake = clamp(brake_gain * (-e - deadband), 0, brake_max), brake_max
+//     < 0.9 so the wheels never lock (brake >= 0.9 zeroes the wheel spin in the car model).
+#pragma once
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+namespace car_racing_pilot {
+
+inline constexpr int STATE_DIM = 35;
+inline constexpr int AHEAD_POINTS = 10;
+inline constexpr double WHEEL_RADIUS = 27 * 0.02;  // WHEEL_R * SIZE (m)
+inline constexpr double WHEELBASE = (80 + 82) * 0.02;  // front to rear axle (m)
+
+struct PilotParams {
+  // steering
+  double lookahead_base = 6.0;   // m
+  double lookahead_gain = 0.25;  // s (m per m/s)
+  double lookahead_min = 6.0;    // m
+  double lookahead_max = 40.0;   // m
+  double steer_gain = 1.0;
+  double yaw_damping = 0.0;   // rad of wheel angle per rad/s of yaw-rate error
+  double apex_shift = 0.0;    // m towards the inside of the curve ahead
+  // speed profile
+  double a_lat = 60.0;        // m/s^2, lateral acceleration allowed in curves
+  double a_brake = 40.0;      // m/s^2, deceleration assumed for the braking distance
+  double brake_margin = 5.0;  // m subtracted from each braking distance
+  double v_max = 90.0;        // m/s
+  double v_min = 15.0;        // m/s, never plan below this
+  double curv_window = 1.0;   // curvature chords span this many ahead points (1 = 2 tiles, ~7 m)
+  // longitudinal
+  double gas_gain = 0.2;      // per m/s
+  double brake_gain = 0.1;    // per m/s
+  double brake_deadband = 1.0;  // m/s
+  double brake_max = 0.8;     // < 0.9 (lock)
+  double slip_limit = 6.0;    // m/s of rear-wheel spin above which gas is cut
+};
+
+// Name, member, documentation and range of every parameter (the plugin schema and the tuning
+// tool are generated from this table, so defaults live in one place: PilotParams above).
+struct PilotParamInfo {
+  const char* name;
+  double PilotParams::*member;
+  const char* doc;
+  double lo, hi;
+};
+inline constexpr std::array<PilotParamInfo, 18> PILOT_PARAMS = {{
+    {"lookahead_base", &PilotParams::lookahead_base, "Pure-pursuit look-ahead at standstill (m)", 0, 100},
+    {"lookahead_gain", &PilotParams::lookahead_gain, "Look-ahead growth per m/s of speed (s)", 0, 10},
+    {"lookahead_min", &PilotParams::lookahead_min, "Minimum look-ahead (m)", 0.5, 100},
+    {"lookahead_max", &PilotParams::lookahead_max, "Maximum look-ahead (m); the state sees ~70 m ahead", 0.5, 100},
+    {"steer_gain", &PilotParams::steer_gain, "Gain on the pure-pursuit wheel angle", 0, 10},
+    {"yaw_damping", &PilotParams::yaw_damping, "Steer per rad/s of yaw-rate error (desired = v * curvature)", -10, 10},
+    {"apex_shift", &PilotParams::apex_shift, "Target shift towards the inside of the coming curve (m)", -10, 10},
+    {"a_lat", &PilotParams::a_lat, "Lateral acceleration limit of the speed profile (m/s^2)", 1, 1000},
+    {"a_brake", &PilotParams::a_brake, "Deceleration assumed for braking distances (m/s^2)", 1, 1000},
+    {"brake_margin", &PilotParams::brake_margin, "Distance subtracted from each braking distance (m)", -50, 100},
+    {"v_max", &PilotParams::v_max, "Maximum target speed (m/s)", 1, 200},
+    {"v_min", &PilotParams::v_min, "Minimum curve speed of the profile (m/s)", 0, 200},
+    {"curv_window", &PilotParams::curv_window, "Curvature chord length in ahead points (rounded, 1..4)", 1, 4},
+    {"gas_gain", &PilotParams::gas_gain, "Gas per m/s of speed deficit", 0, 100},
+    {"brake_gain", &PilotParams::brake_gain, "Brake per m/s of speed excess", 0, 100},
+    {"brake_deadband", &PilotParams::brake_deadband, "Speed excess tolerated before braking (m/s)", 0, 100},
+    {"brake_max", &PilotParams::brake_max, "Maximum brake (< 0.9: brake >= 0.9 locks the wheels)", 0, 1},
+    {"slip_limit", &PilotParams::slip_limit, "Rear-wheel spin (m/s above the car speed) that cuts the gas", 0, 1000},
+}};
+
+struct PilotDebug {
+  double v = 0, v_target = 0, lookahead = 0, kappa_max = 0;
+};
+
+namespace detail {
+struct P2 {
+  double x, y;
+};
+inline double dist(P2 a, P2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
+}  // namespace detail
+
+// Writes the action [steer, gas, brake] for one state vector.
+inline void pilot_act(const float* s, const PilotParams& p, float* action, PilotDebug* dbg = nullptr) {
+  using detail::P2;
+  const double v = s[0];
+  const double yaw_rate = s[2];
+  const double d = s[8], e = s[9];
+  // path: Q0 then the ahead points
+  std::array<P2, AHEAD_POINTS + 1> path;
+  path[0] = {-d * std::cos(e), d * std::sin(e)};
+  for (int k = 0; k < AHEAD_POINTS; ++k) path[k + 1] = {s[10 + 2 * k], s[11 + 2 * k]};
+  // arc length along the path, from Q0
+  std::array<double, AHEAD_POINTS + 1> arc{};
+  for (int k = 1; k <= AHEAD_POINTS; ++k) arc[k] = arc[k - 1] + detail::dist(path[k - 1], path[k]);
+  // curvature at each interior point (signed, + = turning right) by the turning angle of the chords
+  std::array<double, AHEAD_POINTS + 1> kappa{};
+  const int w = std::clamp(static_cast<int>(std::lround(p.curv_window)), 1, 4);
+  for (int k = w; k <= AHEAD_POINTS - w; ++k) {
+    const P2 a = path[k - w], b = path[k], c = path[k + w];
+    const double ux = b.x - a.x, uy = b.y - a.y, wx = c.x - b.x, wy = c.y - b.y;
+    // (x right, y forward) is a mirrored frame: a negative cross product means turning right.
+    const double cross = ux * wy - uy * wx;
+    const double dot = ux * wx + uy * wy;
+    const double ang = std::atan2(-cross, dot);  // + = turning right
+    const double len = 0.5 * (std::hypot(ux, uy) + std::hypot(wx, wy));
+    kappa[k] = len > 1e-6 ? ang / len : 0.0;
+  }
+  for (int k = 0; k < w; ++k) kappa[k] = kappa[w];
+  for (int k = AHEAD_POINTS - w + 1; k <= AHEAD_POINTS; ++k) kappa[k] = kappa[AHEAD_POINTS - w];
+
+  // --- speed profile
+  const double vabs = std::max(std::abs(v), 0.0);
+  double v_target = p.v_max;
+  double kmax = 0;
+  for (int k = 0; k <= AHEAD_POINTS; ++k) {
+    const double ka = std::abs(kappa[k]);
+    kmax = std::max(kmax, ka);
+    double vc = ka > 1e-9 ? std::sqrt(p.a_lat / ka) : p.v_max;
+    vc = std::clamp(vc, p.v_min, p.v_max);
+    const double sdist = std::max(0.0, arc[k] - p.brake_margin);
+    v_target = std::min(v_target, std::sqrt(vc * vc + 2.0 * p.a_brake * sdist));
+  }
+
+  // --- steering (pure pursuit)
+  const double L = std::clamp(p.lookahead_base + p.lookahead_gain * vabs, p.lookahead_min, p.lookahead_max);
+  P2 target = path[AHEAD_POINTS];
+  int seg = AHEAD_POINTS - 1;
+  for (int k = 0; k < AHEAD_POINTS; ++k) {
+    const P2 a = path[k], b = path[k + 1];
+    if (std::hypot(b.x, b.y) < L) continue;
+    // first crossing of the circle |P| = L on segment a-b (a inside or the segment starts beyond)
+    const double dx = b.x - a.x, dy = b.y - a.y;
+    const double A = dx * dx + dy * dy, B = 2 * (a.x * dx + a.y * dy), C = a.x * a.x + a.y * a.y - L * L;
+    double t = 1.0;
+    if (A > 1e-12) {
+      const double disc = B * B - 4 * A * C;
+      t = disc >= 0 ? (-B + std::sqrt(disc)) / (2 * A) : 1.0;
+      t = std::clamp(t, 0.0, 1.0);
+    }
+    target = {a.x + t * dx, a.y + t * dy};
+    seg = k;
+    break;
+  }
+  if (p.apex_shift != 0.0) {
+    // shift the target along the path normal towards the inside of the coming curve
+    const int k = std::min(seg + 1, AHEAD_POINTS - 1);
+    const P2 a = path[seg], b = path[seg + 1];
+    const double len = std::max(1e-6, detail::dist(a, b));
+    const double nx = (b.y - a.y) / len, ny = -(b.x - a.x) / len;  // right normal of the segment
+    double kin = 0;
+    for (int j = std::max(1, k - 1); j <= std::min(AHEAD_POINTS - 1, k + 2); ++j) kin += kappa[j];
+    const double side = std::clamp(kin * 20.0, -1.0, 1.0);  // + = curve to the right
+    target.x += p.apex_shift * side * nx;
+    target.y += p.apex_shift * side * ny;
+  }
+  const double L2 = std::max(1.0, target.x * target.x + target.y * target.y);
+  const double k_pp = 2.0 * target.x / L2;  // + = curve to the right
+  double steer = std::atan(WHEELBASE * k_pp) * p.steer_gain;
+  // yaw-rate damping: the desired yaw rate (Box2D sign, + = left) is -v * k_pp; turning more to
+  // the left than desired needs more right steer (+).
+  steer += p.yaw_damping * (yaw_rate + vabs * k_pp);
+  steer = std::clamp(steer, -1.0, 1.0);
+
+  // --- longitudinal
+  const double err = v_target - v;
+  double gas = 0, brake = 0;
+  if (err > 0) {
+    gas = std::clamp(p.gas_gain * err, 0.0, 1.0);
+    const double rear = 0.5 * (s[5] + s[6]) * WHEEL_RADIUS;
+    if (rear - v > p.slip_limit) gas = 0;
+  } else if (-err > p.brake_deadband) {
+    brake = std::clamp(p.brake_gain * (-err - p.brake_deadband), 0.0, p.brake_max);
+  }
+  action[0] = static_cast<float>(steer);
+  action[1] = static_cast<float>(gas);
+  action[2] = static_cast<float>(brake);
+  if (dbg) *dbg = {v, v_target, L, kmax};
+}
+
+}  // namespace car_racing_pilot
