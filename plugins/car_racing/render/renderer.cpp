@@ -464,8 +464,6 @@ int Renderer::poly_spans(const PolyRec& p, int y, int* l, int* r) const {
   return m;
 }
 
-// A write of [x0, x1] can only make pixels differ across x0 and x1 + 1: marking the output cells
-// containing those boundaries leaves every unmarked cell provably uniform.
 // Pixel stores for replay: straight RGB words, or 8-bit indices into a palette whose entries
 // 0..kBase-1 are the frame's polygon colours and the rest the row's AA blends (one entry per
 // blended pixel, no search; a row needing more falls back to RGB words).
@@ -505,36 +503,77 @@ struct Renderer::Px8 {
   uint32_t at(int x) const { return pal[buf[x]]; }
 };
 
-// A write of [x0, x1] can only make pixels differ across x0 and x1 + 1: marking the output cells
-// containing those boundaries leaves every unmarked cell provably uniform.
+namespace {
+
+// A set of canvas columns (bits 0..999) covered by opaque writes.
+struct Coverage {
+  uint64_t w[16] = {};
+  static uint64_t word_mask(int w, int a, int b) {
+    int lo = w == a >> 6 ? a & 63 : 0, hi = w == b >> 6 ? b & 63 : 63;
+    return (hi == 63 ? ~uint64_t(0) : (uint64_t(1) << (hi + 1)) - 1) & (~uint64_t(0) << lo);
+  }
+  bool all(int a, int b) const {
+    for (int i = a >> 6; i <= b >> 6; ++i) {
+      uint64_t m = word_mask(i, a, b);
+      if ((w[i] & m) != m) return false;
+    }
+    return true;
+  }
+  void set(int a, int b) {
+    for (int i = a >> 6; i <= b >> 6; ++i) w[i] |= word_mask(i, a, b);
+  }
+  bool bit(int x) const {  // the row ends count as covered: no boundary is marked there
+    return x < 0 || x >= WINDOW_W || (w[x >> 6] >> (x & 63) & 1);
+  }
+};
+
+}  // namespace
+
+// Replays one row's ops. A backward pass first finds the ops whose pixels all get overwritten by
+// later opaque runs (dead: they cannot show), and the colour boundaries that can still show.
+// A write of [x0, x1] can only make pixels differ across x0 and x1 + 1, and only if one of the
+// two pixels there is not repainted later: marking the output cells holding those boundaries
+// leaves every unmarked cell provably uniform.
 template <class Px>
 bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
   const std::vector<RowOp>& ops = rows_[row];
   const int16_t* cell = cell_of_.data();
-  auto mark = [&](int x0, int x1) {
-    int a = cell[x0], b = cell[x1 + 1];
-    marks[a >> 6] |= uint64_t(1) << (a & 63);
-    marks[b >> 6] |= uint64_t(1) << (b & 63);
+  auto mark = [&](int b) {
+    int j = cell[b];
+    marks[j >> 6] |= uint64_t(1) << (j & 63);
   };
   marks[0] = marks[1] = 0;
-  // Everything before the last opaque write of the whole row is painted over: start there.
-  size_t start = 0;
-  bool cleared = false;
-  for (size_t i = ops.size(); i-- > 0;)
-    if (ops[i].a == 255 && ops[i].x0 == 0 && ops[i].x1 == WINDOW_W - 1) {
-      start = i;
-      cleared = true;
-      break;
+  const size_t n = ops.size();
+  uint8_t* flags = flags_.data();
+  Coverage cov;
+  for (size_t i = n; i-- > 0;) {
+    const RowOp& op = ops[i];
+    if (op.a == 255) {
+      if (cov.all(op.x0, op.x1)) {
+        flags[i] = 0;
+        continue;
+      }
+      uint8_t f = 1;
+      if (!(cov.bit(op.x0 - 1) && cov.bit(op.x0))) f |= 2;
+      if (!(cov.bit(op.x1) && cov.bit(op.x1 + 1))) f |= 4;
+      flags[i] = f;
+      cov.set(op.x0, op.x1);
+    } else {
+      flags[i] = cov.bit(op.x0) ? 0 : 7;
     }
-  if (!cleared) px.clear();
-  for (size_t i = start; i < ops.size(); ++i) {
+  }
+  if (!cov.all(0, WINDOW_W - 1)) px.clear();
+  for (size_t i = 0; i < n; ++i) {
+    const uint8_t f = flags[i];
+    if (!f) continue;
     const RowOp& op = ops[i];
     if (op.a == 255) {
       px.fill(op.x0, op.x1, op.c, op.ci);
     } else {
       if (!px.blend(op.x0, op.c, op.a)) return false;
     }
-    mark(op.x0, op.x1);
+    if (f & 2) mark(op.x0);
+    if (f & 4) mark(op.x1 + 1);
   }
   return true;
 }
@@ -553,7 +592,8 @@ Renderer::Renderer()
       ysum_(VIDEO_W * 3),
       urow_(64),
       rowbuf8_(WINDOW_W + 16),
-      pal_(256) {
+      pal_(256),
+      flags_(1 << 16) {
   // Cell j covers samples last[j-1] .. last[j]; a colour change between b-1 and b lies in the
   // one cell with last[j-1] < b <= last[j]. Boundaries 0 and 1000 (row ends) map to a spare bit.
   cell_of_.assign(WINDOW_W + 1, STATE_W);
@@ -590,6 +630,7 @@ void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
   for (int row = 0; row < WINDOW_H; ++row) {
     uint64_t marks[2];
     uint8_t* dst = &tmp_[size_t(row) * STATE_W * 3];
+    if (rows_[row].size() > flags_.size()) flags_.resize(rows_[row].size());
     Px8 p8{rowbuf8_.data(), pal_.data()};
     if (!palette_full_ && replay_row(row, p8, marks)) {
       xpass_row_marked(p8, marks, dst);
@@ -673,7 +714,10 @@ void Renderer::xpass_row_marked(const Px& src, const uint64_t* marks, uint8_t* d
     int k = next_marked(j);
     if (k > j) {
       const uint8_t* u = uniform_row(src.at(j ? ax.full0[j] - 1 : 0));
-      std::memcpy(dst + 3 * j, u + 3 * j, size_t(3 * (k - j)));
+      // 16-byte copies may run up to 15 bytes past the run: later cells overwrite them.
+      for (int b = 3 * j; b < 3 * k; b += 16)
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + b),
+                         _mm_loadu_si128(reinterpret_cast<const __m128i*>(u + b)));
       j = k;
       if (j >= STATE_W) break;
     }

@@ -78,7 +78,7 @@ class Renderer {
   std::vector<uint16_t> ysum_;
   struct UniformRow {  // x-pass output of a row of one colour, per cached colour
     uint32_t c = 0xffffffffu;
-    uint8_t v[STATE_W * 3];
+    uint8_t v[STATE_W * 3 + 16];  // padded for 16-byte copies
   };
   std::vector<UniformRow> urow_;
   const uint8_t* uniform_row(uint32_t c);
@@ -86,6 +86,7 @@ class Renderer {
   std::vector<uint32_t> pal_;  // fast path palette: frame colours, then the row's blends
   int nbase_ = 1;
   bool palette_full_ = false;
+  mutable std::vector<uint8_t> flags_;  // replay scratch: per op, alive and boundary marks
 };
 
 }  // namespace car_racing

@@ -1,4 +1,5 @@
 // Frames/s of the reference oracle and the fast path on seed 0's recorded track; prints JSON.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -21,12 +22,17 @@ void place_on_track(test::RefScene& rs, size_t i) {
   for (int k = 0; k < 4; ++k) sc.car.wheel[k] = test::make_xf(x, y, a);
 }
 
+// Best of 5 batches: the machine is shared, the best batch is the least disturbed one.
 template <class F>
 double frames_per_s(int n, F&& f) {
-  auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < n; ++i) f(i);
-  double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return n / s;
+  double best = 0;
+  for (int rep = 0; rep < 5; ++rep) {
+    auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < n; ++i) f(i);
+    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    best = std::max(best, n / s);
+  }
+  return best;
 }
 
 }  // namespace
@@ -37,11 +43,11 @@ int main() {
   std::vector<uint8_t> out(96 * 96 * 3), video(400 * 600 * 3);
   auto ramp = [&](int i) { rs->scene.t = 0.02 * (1 + i % 49); place_on_track(*rs, size_t(i)); };
   auto full = [&](int i) { rs->scene.t = 1.0 + 0.02 * i; place_on_track(*rs, size_t(i)); };
-  double ref_ramp = frames_per_s(40, [&](int i) { ramp(i); r.render_state_pixels_reference(rs->scene, out.data()); });
-  double ref_full = frames_per_s(40, [&](int i) { full(i); r.render_state_pixels_reference(rs->scene, out.data()); });
-  double fast_ramp = frames_per_s(2000, [&](int i) { ramp(i); r.render_state_pixels(rs->scene, out.data()); });
-  double fast_full = frames_per_s(2000, [&](int i) { full(i); r.render_state_pixels(rs->scene, out.data()); });
-  double video_full = frames_per_s(200, [&](int i) { full(i); r.render_rgb_array(rs->scene, video.data()); });
+  double ref_ramp = frames_per_s(10, [&](int i) { ramp(i); r.render_state_pixels_reference(rs->scene, out.data()); });
+  double ref_full = frames_per_s(10, [&](int i) { full(i); r.render_state_pixels_reference(rs->scene, out.data()); });
+  double fast_ramp = frames_per_s(500, [&](int i) { ramp(i); r.render_state_pixels(rs->scene, out.data()); });
+  double fast_full = frames_per_s(500, [&](int i) { full(i); r.render_state_pixels(rs->scene, out.data()); });
+  double video_full = frames_per_s(50, [&](int i) { full(i); r.render_rgb_array(rs->scene, video.data()); });
   std::printf(
       "{\"reference_zoom_ramp_fps\": %.1f, \"reference_full_zoom_fps\": %.1f, "
       "\"fast_zoom_ramp_fps\": %.1f, \"fast_full_zoom_fps\": %.1f, \"rgb_array_full_zoom_fps\": %.1f}\n",
