@@ -2,13 +2,26 @@
 
 #include "il/error.h"
 
-// evaluate / trace / bench are added by later work; for now they exist so `--help` lists them.
+// Each tool command lives in its own file (cmd_*.cpp) and is only registered and dispatched here.
+CLI::App* add_trace_command(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs);
+int run_trace_command();
+CLI::App* add_bench_command(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs);
+int run_bench_command();
+
+namespace {
+CLI::App* g_trace = nullptr;
+CLI::App* g_bench = nullptr;
+}  // namespace
+
+// evaluate is added by later work.
 void register_tool_commands(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs) {
-  (void)app;
-  (void)plugin_dirs;
+  g_trace = add_trace_command(app, plugin_dirs);
+  g_bench = add_bench_command(app, plugin_dirs);
 }
 
 int run_tool_command(CLI::App& app) {
   (void)app;
+  if (g_trace && *g_trace) return run_trace_command();
+  if (g_bench && *g_bench) return run_bench_command();
   throw il::Error("no command given; see runner --help");
 }

@@ -18,3 +18,8 @@ if(CAR_RACING_SIM_SOURCES)
     target_compile_options(car_racing_sim_bench PRIVATE ${IL_WARNINGS})
   endif()
 endif()
+
+# The environment plugin (libil_car_racing.so): the cores behind the framework's Env interface.
+if(TARGET car_racing_sim AND TARGET car_racing_render)
+  il_add_plugin(car_racing SOURCES car_racing_env.cpp LIBRARIES car_racing_sim car_racing_render)
+endif()

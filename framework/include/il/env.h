@@ -48,6 +48,13 @@ class Env : public PluginObject {
     (void)rgb, (void)width, (void)height;
     return false;
   }
+  // Optional data for `runner trace`, as the text of a JSON object. what = "episode": what the
+  // last reset decided (e.g. the track; written to track.json); what = "step": the env's internal
+  // state after the last reset/step (merged into each trajectory.json step). Default: "{}".
+  virtual std::string trace_json(const char* what) const {
+    (void)what;
+    return "{}";
+  }
 };
 
 // Checks an action against a space (size, finiteness, discrete range); throws il::Error.
