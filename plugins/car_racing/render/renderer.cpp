@@ -320,6 +320,7 @@ struct Renderer::RowRecorder {
   int mem_row(int y) const { return in_hud ? y : WINDOW_H - 1 - y; }
   // The fill's spans on rows [y0, y1] into the scratch arrays (kept for the outline filter).
   void spans(const PolyRec& p, int y0, int y1) {
+    if (p.gfx) return spans_gfx(p, y0, y1);
     for (int y = y0; y <= y1; ++y) {
       int l[24], rr[24];
       int m = r.poly_spans(p, y, l, rr);
@@ -329,6 +330,51 @@ struct Renderer::RowRecorder {
         r.span_l_[8 * y + k] = l[k];
         r.span_r_[8 * y + k] = rr[k];
       }
+    }
+  }
+  // SDL_gfx's crossings row after row: floor(65536 (y - ya) / den) advanced by quotient and
+  // remainder instead of a division per row (same integers as gfx_fill_row_spans).
+  void spans_gfx(const PolyRec& p, int y0, int y1) {
+    struct Inc {
+      uint32_t q, rem, dq, drem, den;
+    } inc[8];
+    for (int i = 0; i < p.ne; ++i) {
+      const Edge& e = p.e[i];
+      const int64_t n0 = int64_t(65536) * std::max(y0 - e.ya, 0);
+      inc[i] = {uint32_t(n0 / e.den), uint32_t(n0 % e.den), 65536 / e.den, 65536 % e.den, e.den};
+    }
+    for (int y = y0; y <= y1; ++y) {
+      int64_t ints[8];
+      int k = 0;
+      for (int i = 0; i < p.ne; ++i) {
+        const Edge& e = p.e[i];
+        if (y < e.ya) continue;
+        Inc& c = inc[i];
+        if (y < e.yb || (y == p.maxy && y > e.ya && y <= e.yb)) {
+          int64_t v = int64_t(c.q) * e.dx + int64_t(65536) * e.xa;
+          int t = k++;
+          while (t > 0 && ints[t - 1] > v) {
+            ints[t] = ints[t - 1];
+            --t;
+          }
+          ints[t] = v;
+        }
+        c.q += c.dq;
+        c.rem += c.drem;
+        if (c.rem >= c.den) {
+          c.rem -= c.den;
+          ++c.q;
+        }
+      }
+      int m = 0;
+      for (int i = 0; i + 1 < k; i += 2) {
+        int64_t a = ints[i] + 1, b = ints[i + 1] - 1;
+        int lo = int((a >> 16) + ((a >> 15) & 1)), hi = int((b >> 16) + ((b >> 15) & 1));
+        r.span_l_[8 * y + m] = std::min(lo, hi);
+        r.span_r_[8 * y + m] = std::max(lo, hi);
+        ++m;
+      }
+      r.span_m_[y] = uint8_t(m);
     }
   }
   void push_fill(int y0, int y1, uint8_t ci, uint32_t c) {
