@@ -18,7 +18,7 @@ target_link_libraries(il_core PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog
 target_compile_options(il_core PRIVATE ${IL_WARNINGS})
 target_compile_features(il_core PUBLIC cxx_std_20)
 
-add_executable(runner runner/main.cpp runner/commands.cpp runner/cmd_trace.cpp runner/cmd_bench.cpp)
+add_executable(runner runner/main.cpp runner/commands.cpp runner/cmd_evaluate.cpp runner/cmd_trace.cpp runner/cmd_bench.cpp)
 set_target_properties(runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 find_package(ZLIB REQUIRED)  # PNG frames of `runner trace`

@@ -3,6 +3,7 @@
 //   runner validate SPEC [KEY=VALUE ...]
 //   runner plugins [NAME]
 //   runner resume RUN_DIR [--from STAGE]
+//   runner evaluate --policy CHECKPOINT|PLUGIN --env ENV --seeds A:B
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -10,6 +11,7 @@
 #include <iostream>
 #include <set>
 
+#include "cmd_evaluate.h"
 #include "commands.h"
 #include "il/error.h"
 #include "il/files.h"
@@ -157,6 +159,9 @@ int main(int argc, char** argv) {
   resume->add_option("--from", from_stage, "Re-run this stage and all later ones");
   add_common(resume);
 
+  EvaluateArgs eval_args;
+  auto* evaluate = add_evaluate_command(app, eval_args);
+  add_common(evaluate);
   register_tool_commands(app, g_plugin_dirs);
 
   try {
@@ -198,6 +203,10 @@ int main(int argc, char** argv) {
       run_experiment(spec, reg, opt);
       std::cout << d.string() << "\n";
       return 0;
+    }
+    if (*evaluate) {
+      PluginRegistry reg = make_registry();
+      return run_evaluate(eval_args, reg);
     }
     return run_tool_command(app);
   } catch (const SpecErrors& e) {

@@ -1,6 +1,7 @@
 #include "il/rollout.h"
 
 #include <algorithm>
+#include <map>
 
 #include "il/stats.h"
 #include "il/threadpool.h"
@@ -93,6 +94,34 @@ EvalResult make_eval_result(std::vector<EpisodeResult> episodes) {
   r.mean_length = summarize(lengths).mean;
   r.episodes = std::move(episodes);
   return r;
+}
+
+}  // namespace il
+
+namespace il {
+
+nlohmann::json eval_result_to_json(const EvalResult& r) {
+  using nlohmann::json;
+  json eps = json::array();
+  std::map<std::string, std::vector<double>> info;
+  for (const auto& e : r.episodes) {
+    json f = json::object();
+    for (const auto& [k, v] : e.final_info) f[k] = v, info[k].push_back(v);
+    json ep = {{"seed", e.seed}, {"reward", e.reward}, {"length", e.length}, {"terminated", e.terminated},
+               {"truncated", e.truncated}, {"info", f}};
+    if (f.contains("tiles_visited")) ep["tiles"] = f["tiles_visited"];
+    if (f.contains("lap_finished")) ep["lap_finished"] = f["lap_finished"].get<double>() > 0.5;
+    eps.push_back(ep);
+  }
+  json means = json::object();
+  for (const auto& [k, v] : info) means[k] = summarize(v).mean;
+  json j = {{"episodes", r.episodes.size()}, {"mean_reward", r.mean_reward}, {"std_reward", r.std_reward},
+            {"ci95_low", r.ci95_low},        {"ci95_high", r.ci95_high},     {"mean_length", r.mean_length},
+            {"final_info_mean", means}};
+  if (means.contains("lap_finished")) j["lap_rate"] = means["lap_finished"];
+  if (means.contains("tiles_visited")) j["mean_tiles"] = means["tiles_visited"];
+  j["per_episode"] = eps;
+  return j;
 }
 
 }  // namespace il

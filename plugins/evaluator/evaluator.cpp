@@ -2,7 +2,6 @@
 // Reports per-episode reward, length and the env's final info (e.g. tiles visited, lap
 // completed), and mean, std and a Student-t 95 % confidence interval of the mean. The same
 // evaluator scores experts, BC and DAgger, so their numbers are comparable.
-#include <map>
 #include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
@@ -39,7 +38,7 @@ class Evaluator final : public il::Evaluator {
     else policy = ctx.make_policy("policy", envs.observation_space(), envs.action_space());
     auto seeds = p.get_seeds("seeds");
     auto r = evaluate(*policy, envs, seeds, &ctx);
-    json j = to_json(r);
+    json j = il::eval_result_to_json(r);
     j["policy"] = policy->component().plugin;
     j["checkpoint"] = p.has("checkpoint") ? ctx.input_path("checkpoint").string() : "";
     il::write_file_atomic(ctx.output_path("eval") , j.dump(2) + "\n");
@@ -48,26 +47,10 @@ class Evaluator final : public il::Evaluator {
                         {"eval/mean_ep_length", r.mean_length}};
     for (const auto& [k, v] : j["final_info_mean"].items()) m.emplace_back("eval/" + k, v.get<double>());
     ctx.log_metrics(0, m);
-    for (const auto& key : {"mean_reward", "std_reward", "ci95_low", "ci95_high", "mean_length", "episodes", "final_info_mean"})
-      ctx.summary()[key] = j[key];
+    for (const auto& [key, value] : j.items())
+      if (key != "per_episode") ctx.summary()[key] = value;
     ctx.log().info("{}: mean reward {:.2f} +/- {:.2f} (95% CI [{:.2f}, {:.2f}]) over {} episodes", ctx.name(), r.mean_reward,
                    r.std_reward, r.ci95_low, r.ci95_high, r.episodes.size());
-  }
-
-  static json to_json(const il::EvalResult& r) {
-    json eps = json::array();
-    std::map<std::string, std::vector<double>> info;
-    for (const auto& e : r.episodes) {
-      json f = json::object();
-      for (const auto& [k, v] : e.final_info) f[k] = v, info[k].push_back(v);
-      eps.push_back({{"seed", e.seed}, {"reward", e.reward}, {"length", e.length}, {"terminated", e.terminated},
-                     {"truncated", e.truncated}, {"info", f}});
-    }
-    json means = json::object();
-    for (const auto& [k, v] : info) means[k] = il::summarize(v).mean;
-    return {{"episodes", r.episodes.size()}, {"mean_reward", r.mean_reward}, {"std_reward", r.std_reward},
-            {"ci95_low", r.ci95_low},        {"ci95_high", r.ci95_high},     {"mean_length", r.mean_length},
-            {"final_info_mean", means},      {"per_episode", eps}};
   }
 
  private:

@@ -3,6 +3,7 @@
 // Which copy runs which seed is fixed by the seed order, so results do not depend on threads.
 #pragma once
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "il/algorithm.h"
@@ -35,5 +36,9 @@ std::vector<EpisodeResult> run_episodes(Policy& policy, const EnvFactory& envs, 
 
 // Evaluation statistics over episodes (mean, std, 95 % CI, mean length).
 EvalResult make_eval_result(std::vector<EpisodeResult> episodes);
+// The evaluation record written by the evaluator and `runner evaluate`: summary figures, the
+// mean of each final-info key (final_info_mean), lap_rate (mean of info 'lap_finished' when the
+// env reports it) and per_episode (seed, reward, length, terminated, truncated, tiles, info).
+nlohmann::json eval_result_to_json(const EvalResult& r);
 
 }  // namespace il
