@@ -25,3 +25,18 @@ if(_render_tests AND TARGET car_racing_render)
   target_compile_definitions(car_racing_render_tests PRIVATE IL_SHARED_DIR="${IL_SHARED_DIR}")
   gtest_discover_tests(car_racing_render_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# The env plugin through the framework (loaded from the build's plugin folder), VecEnv, runner trace.
+file(GLOB _env_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_env_*.cpp)
+if(_env_tests AND TARGET car_racing)
+  add_executable(car_racing_env_tests ${_env_tests})
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+  target_link_libraries(car_racing_env_tests PRIVATE il_core car_racing_sim car_racing_render GTest::gtest_main
+                        opencv_core opencv_imgcodecs)
+  target_include_directories(car_racing_env_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_options(car_racing_env_tests PRIVATE ${IL_WARNINGS})
+  add_dependencies(car_racing_env_tests car_racing point_mass runner)
+  target_compile_definitions(car_racing_env_tests PRIVATE IL_SHARED_DIR="${IL_SHARED_DIR}"
+    IL_TEST_PLUGIN_DIR="${IL_PLUGIN_BUILD_DIR}" IL_TEST_RUNNER="$<TARGET_FILE:runner>")
+  gtest_discover_tests(car_racing_env_tests DISCOVERY_TIMEOUT 60)
+endif()

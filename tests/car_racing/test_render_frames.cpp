@@ -68,7 +68,7 @@ TEST(RenderFrames, FastEqualsReferenceRandomScenes) {
   Renderer r;
   std::vector<uint8_t> ref(96 * 96 * 3), fast(96 * 96 * 3);
   std::vector<uint8_t> vref(400 * 600 * 3), vfast(400 * 600 * 3);
-  for (int it = 0; it < 60; ++it) {
+  for (int it = 0; it < 100; ++it) {
     auto rs = load_reset_scene(it % 5);
     Scene& sc = rs->scene;
     const auto& track = rs->track["track"];
@@ -78,6 +78,10 @@ TEST(RenderFrames, FastEqualsReferenceRandomScenes) {
       x = (u(rng) < 0.5 ? -1 : 1) * (300 + 60 * u(rng));
       y = (u(rng) * 2 - 1) * 340;
       a = u(rng) * 20 - 10;
+      if (it % 8 == 7) {  // far outside: screen coordinates beyond int16 wrap around in gfxdraw
+        x *= 6;
+        y *= 6;
+      }
     } else {
       const auto& tp = track[size_t(u(rng) * track.size())];
       x = double(tp[2]) + u(rng) * 10 - 5;

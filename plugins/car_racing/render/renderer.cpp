@@ -44,6 +44,11 @@ struct Camera {
   }
 };
 
+// Channels spread to bits 0, 21, 42: sums of up to 8000 samples add without carries.
+inline uint64_t widen(uint32_t c) {
+  return (c & 0xff) | uint64_t(c >> 8 & 0xff) << 21 | uint64_t(c >> 16 & 0xff) << 42;
+}
+
 uint32_t color_of(const std::array<double, 3>& c) { return rgb(int(c[0]), int(c[1]), int(c[2])); }
 
 bool visible(const double* x, const double* y, int n) {
@@ -288,6 +293,7 @@ struct Renderer::RowRecorder {
       return 0;
     }
     r.pal_[r.nbase_] = c;
+    r.wide_[r.nbase_] = widen(c);
     return uint8_t(r.nbase_++);
   }
   static PolyRec make_poly(bool gfx, const int* ix, const int* iy, int n, uint32_t c) {
@@ -522,10 +528,12 @@ struct Renderer::Px32 {
     return true;
   }
   uint32_t at(int x) const { return buf[x]; }
+  uint64_t wide_at(int x) const { return widen(buf[x]); }
 };
 struct Renderer::Px8 {
   uint8_t* buf;
   uint32_t* pal;
+  uint64_t* wide;  // widen(pal[i])
   int next = kBase;
   void clear() { std::memset(buf, 0, WINDOW_W); }  // palette entry 0 is black
   void fill(int a, int b, uint32_t, int ci) {
@@ -542,11 +550,14 @@ struct Renderer::Px8 {
   }
   bool blend(int x, uint32_t c, int a) {
     if (next > 255) return false;
-    pal[next] = blend_pixel(pal[buf[x]], c, a);
+    const uint32_t v = blend_pixel(pal[buf[x]], c, a);
+    pal[next] = v;
+    wide[next] = widen(v);
     buf[x] = uint8_t(next++);
     return true;
   }
   uint32_t at(int x) const { return pal[buf[x]]; }
+  uint64_t wide_at(int x) const { return wide[buf[x]]; }
 };
 
 namespace {
@@ -639,6 +650,7 @@ Renderer::Renderer()
       urow_(64),
       rowbuf8_(WINDOW_W + 16),
       pal_(256),
+      wide_(256),
       flags_(1 << 16) {
   // Cell j covers samples last[j-1] .. last[j]; a colour change between b-1 and b lies in the
   // one cell with last[j-1] < b <= last[j]. Boundaries 0 and 1000 (row ends) map to a spare bit.
@@ -669,6 +681,7 @@ void Renderer::render_state_pixels_canvas(const Scene& sc, uint8_t* out) {
 void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
   for (auto& r : rows_) r.clear();
   pal_[0] = 0;
+  wide_[0] = 0;
   nbase_ = 1;
   palette_full_ = false;
   RowRecorder rec{*this};
@@ -677,7 +690,7 @@ void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
     uint64_t marks[2];
     uint8_t* dst = &tmp_[size_t(row) * STATE_W * 3];
     if (rows_[row].size() > flags_.size()) flags_.resize(rows_[row].size());
-    Px8 p8{rowbuf8_.data(), pal_.data()};
+    Px8 p8{rowbuf8_.data(), pal_.data(), wide_.data()};
     if (!palette_full_ && replay_row(row, p8, marks)) {
       xpass_row_marked(p8, marks, dst);
     } else {
@@ -768,15 +781,10 @@ void Renderer::xpass_row_marked(const Px& src, const uint64_t* marks, uint8_t* d
       if (j >= STATE_W) break;
     }
     const int lo = j ? ax.full0[j] - 1 : 0, hi = ax.last[j];
-    // R and B sum in the two halves of one word, G in another (10 samples stay below 2^16).
-    uint32_t rb = 0, g = 0;
-    for (int x = ax.full0[j]; x < ax.full1[j]; ++x) {
-      const uint32_t p = src.at(x);
-      rb += p & 0xff00ff;
-      g += p >> 8 & 0xff;
-    }
+    uint64_t sum = 0;
+    for (int x = ax.full0[j]; x < ax.full1[j]; ++x) sum += src.wide_at(x);
     const uint32_t p_in = j ? src.at(lo) : 0, p_last = src.at(hi);
-    const uint32_t sums[3] = {rb & 0xffff, g, rb >> 16};
+    const uint32_t sums[3] = {uint32_t(sum & 0x1fffff), uint32_t(sum >> 21 & 0x1fffff), uint32_t(sum >> 42)};
     for (int ch = 0; ch < 3; ++ch)
       dst[3 * j + ch] = uint8_t(shrink_value(sums[ch], p_in >> (8 * ch) & 255, ax.frac_in[j],
                                              p_last >> (8 * ch) & 255, ax.cnt[j], ax.recip));

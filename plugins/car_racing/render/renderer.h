@@ -84,6 +84,7 @@ class Renderer {
   const uint8_t* uniform_row(uint32_t c);
   std::vector<uint8_t> rowbuf8_;
   std::vector<uint32_t> pal_;  // fast path palette: frame colours, then the row's blends
+  std::vector<uint64_t> wide_;  // the same colours with channels spread for summing
   int nbase_ = 1;
   bool palette_full_ = false;
   mutable std::vector<uint8_t> flags_;  // replay scratch: per op, alive and boundary marks
