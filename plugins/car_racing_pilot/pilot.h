@@ -35,26 +35,29 @@ inline constexpr double WHEELBASE = (80 + 82) * 0.02;  // front to rear axle (m)
 
 struct PilotParams {
   // steering
-  double lookahead_base = 6.0;   // m
-  double lookahead_gain = 0.25;  // s (m per m/s)
+  double lookahead_base = 7.2;   // m
+  double lookahead_gain = 0.3;  // s (m per m/s)
   double lookahead_min = 6.0;    // m
   double lookahead_max = 40.0;   // m
-  double steer_gain = 1.0;
+  double steer_gain = 1.2;
   double yaw_damping = 0.0;   // rad of wheel angle per rad/s of yaw-rate error
   double apex_shift = 0.0;    // m towards the inside of the curve ahead
   // speed profile
-  double a_lat = 60.0;        // m/s^2, lateral acceleration allowed in curves
-  double a_brake = 40.0;      // m/s^2, deceleration assumed for the braking distance
+  double a_lat = 130.0;        // m/s^2, lateral acceleration allowed in curves
+  double a_brake = 96.0;      // m/s^2, deceleration assumed for the braking distance
   double brake_margin = 5.0;  // m subtracted from each braking distance
-  double v_max = 90.0;        // m/s
+  double v_max = 100.0;        // m/s
   double v_min = 15.0;        // m/s, never plan below this
-  double curv_window = 1.0;   // curvature chords span this many ahead points (1 = 2 tiles, ~7 m)
+  double curv_window = 2.0;   // curvature chords span this many ahead points (1 = 2 tiles, ~7 m)
+  double t_react = 0.0;       // s of travel at the current speed subtracted from braking distances
+  double cut_max = 100.0;     // m, look-ahead capped so a chord cuts a curve by at most this much
   // longitudinal
-  double gas_gain = 0.2;      // per m/s
+  double gas_gain = 1.0;      // per m/s
   double brake_gain = 0.1;    // per m/s
-  double brake_deadband = 1.0;  // m/s
+  double brake_deadband = 1.2;  // m/s
   double brake_max = 0.8;     // < 0.9 (lock)
   double slip_limit = 6.0;    // m/s of rear-wheel spin above which gas is cut
+  double brake_steer_relief = 0.0;  // brake scaled by 1 - relief * |steer| / 0.4 (friction circle)
 };
 
 // Name, member, documentation and range of every parameter (the plugin schema and the tuning
@@ -65,7 +68,7 @@ struct PilotParamInfo {
   const char* doc;
   double lo, hi;
 };
-inline constexpr std::array<PilotParamInfo, 18> PILOT_PARAMS = {{
+inline constexpr std::array<PilotParamInfo, 21> PILOT_PARAMS = {{
     {"lookahead_base", &PilotParams::lookahead_base, "Pure-pursuit look-ahead at standstill (m)", 0, 100},
     {"lookahead_gain", &PilotParams::lookahead_gain, "Look-ahead growth per m/s of speed (s)", 0, 10},
     {"lookahead_min", &PilotParams::lookahead_min, "Minimum look-ahead (m)", 0.5, 100},
@@ -79,11 +82,14 @@ inline constexpr std::array<PilotParamInfo, 18> PILOT_PARAMS = {{
     {"v_max", &PilotParams::v_max, "Maximum target speed (m/s)", 1, 200},
     {"v_min", &PilotParams::v_min, "Minimum curve speed of the profile (m/s)", 0, 200},
     {"curv_window", &PilotParams::curv_window, "Curvature chord length in ahead points (rounded, 1..4)", 1, 4},
+    {"t_react", &PilotParams::t_react, "Reaction time: travel at the current speed taken off braking distances (s)", 0, 5},
+    {"cut_max", &PilotParams::cut_max, "Look-ahead capped at sqrt(8 cut_max / kappa): max corner cut of the chord (m)", 0.1, 1000},
     {"gas_gain", &PilotParams::gas_gain, "Gas per m/s of speed deficit", 0, 100},
     {"brake_gain", &PilotParams::brake_gain, "Brake per m/s of speed excess", 0, 100},
     {"brake_deadband", &PilotParams::brake_deadband, "Speed excess tolerated before braking (m/s)", 0, 100},
     {"brake_max", &PilotParams::brake_max, "Maximum brake (< 0.9: brake >= 0.9 locks the wheels)", 0, 1},
     {"slip_limit", &PilotParams::slip_limit, "Rear-wheel spin (m/s above the car speed) that cuts the gas", 0, 1000},
+    {"brake_steer_relief", &PilotParams::brake_steer_relief, "Brake reduction with steering: brake *= 1 - relief |steer| / 0.4", 0, 1},
 }};
 
 struct PilotDebug {
@@ -135,12 +141,18 @@ inline void pilot_act(const float* s, const PilotParams& p, float* action, Pilot
     kmax = std::max(kmax, ka);
     double vc = ka > 1e-9 ? std::sqrt(p.a_lat / ka) : p.v_max;
     vc = std::clamp(vc, p.v_min, p.v_max);
-    const double sdist = std::max(0.0, arc[k] - p.brake_margin);
+    const double sdist = std::max(0.0, arc[k] - p.brake_margin - p.t_react * vabs);
     v_target = std::min(v_target, std::sqrt(vc * vc + 2.0 * p.a_brake * sdist));
   }
 
   // --- steering (pure pursuit)
-  const double L = std::clamp(p.lookahead_base + p.lookahead_gain * vabs, p.lookahead_min, p.lookahead_max);
+  double L = std::clamp(p.lookahead_base + p.lookahead_gain * vabs, p.lookahead_min, p.lookahead_max);
+  {
+    // a chord of length L over a curve of radius R cuts it by ~L^2 / (8 R): cap the cut
+    double kl = 0;
+    for (int k = 0; k <= AHEAD_POINTS && arc[k] <= L + 1e-9; ++k) kl = std::max(kl, std::abs(kappa[k]));
+    if (kl > 1e-9) L = std::max(p.lookahead_min, std::min(L, std::sqrt(8.0 * p.cut_max / kl)));
+  }
   P2 target = path[AHEAD_POINTS];
   int seg = AHEAD_POINTS - 1;
   for (int k = 0; k < AHEAD_POINTS; ++k) {
@@ -188,6 +200,7 @@ inline void pilot_act(const float* s, const PilotParams& p, float* action, Pilot
     if (rear - v > p.slip_limit) gas = 0;
   } else if (-err > p.brake_deadband) {
     brake = std::clamp(p.brake_gain * (-err - p.brake_deadband), 0.0, p.brake_max);
+    brake *= std::max(0.0, 1.0 - p.brake_steer_relief * std::min(1.0, std::abs(steer) / 0.4));
   }
   action[0] = static_cast<float>(steer);
   action[1] = static_cast<float>(gas);

@@ -125,6 +125,39 @@ void print_params(const PilotParams& p) {
   for (const auto& info : PILOT_PARAMS) std::printf("  %-16s %g\n", info.name, p.*(info.member));
 }
 
+// Car-model probe: mass, full-gas acceleration and braking decelerations on the start straight.
+void probe() {
+  car_racing::CarRacingSim sim;
+  sim.reset(0);
+  float m = sim.hull_b2()->GetMass();
+  for (int k = 0; k < 4; ++k) m += sim.wheel_b2(k)->GetMass();
+  std::printf("mass hull+wheels %.3f kg (hull %.3f)\n", m, sim.hull_b2()->GetMass());
+  for (double brake : {0.05, 0.1, 0.2, 0.4, 0.6, 0.8, 0.9}) {
+    for (double tc : {0.0, 1.0}) {
+      car_racing::CarRacingSim s2;
+      s2.reset(0);
+      std::array<float, car_racing::STATE_DIM> s{};
+      int t = 0;
+      double v = 0;
+      // accelerate on a straight line (steering by heading error only)
+      for (; t < 40; ++t) {
+        s2.state(s);
+        float gas = 1.0f;
+        if (tc > 0 && 0.5 * (s[5] + s[6]) * car_racing_pilot::WHEEL_RADIUS - s[0] > 6) gas = 0.0f;
+        s2.step(static_cast<float>(0.0), gas, 0.0f);
+        if (t % 10 == 9) std::printf("%s", ""), v = s[0];
+      }
+      s2.state(s);
+      const double v0 = s[0];
+      for (int k = 0; k < 10; ++k) s2.step(0.0f, 0.0f, static_cast<float>(brake));
+      s2.state(s);
+      std::printf("tc %.0f: v after 40 steps %.2f (%.1f m/s^2); brake %.2f: decel %.1f m/s^2 over 10 steps\n", tc, v0,
+                  v0 / 0.8, brake, (v0 - s[0]) / 0.2);
+      (void)v;
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -154,6 +187,9 @@ int main(int argc, char** argv) {
       threads = std::max(1, std::stoi(next()));
     } else if (a == "--trace") {
       trace_seed = std::stoll(next());
+    } else if (a == "--probe") {
+      probe();
+      return 0;
     } else if (a == "--per-episode") {
       per_episode = true;
     } else if (a == "--tune") {
