@@ -523,9 +523,11 @@ struct Renderer::Px32 {
   uint32_t* buf;
   void clear() { std::fill(buf, buf + WINDOW_W, 0u); }
   void fill(int a, int b, uint32_t c, int) { std::fill(buf + a, buf + b + 1, c); }
-  bool blend(int x, uint32_t c, int a) {
-    buf[x] = blend_pixel(buf[x], c, a);
-    return true;
+  int blend(int x, uint32_t c, int a) {  // 0: palette full, 1: pixel unchanged, 2: changed
+    const uint32_t v = blend_pixel(buf[x], c, a);
+    if (v == buf[x]) return 1;
+    buf[x] = v;
+    return 2;
   }
   uint32_t at(int x) const { return buf[x]; }
   uint64_t wide_at(int x) const { return widen(buf[x]); }
@@ -548,13 +550,14 @@ struct Renderer::Px8 {
     for (int i = 0; i + 16 <= n; i += 16) _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i), v);
     _mm_storeu_si128(reinterpret_cast<__m128i*>(p + n - 16), v);
   }
-  bool blend(int x, uint32_t c, int a) {
-    if (next > 255) return false;
+  int blend(int x, uint32_t c, int a) {
     const uint32_t v = blend_pixel(pal[buf[x]], c, a);
+    if (v == pal[buf[x]]) return 1;  // small alphas often change nothing: no entry, no boundary
+    if (next > 255) return 0;
     pal[next] = v;
     wide[next] = widen(v);
     buf[x] = uint8_t(next++);
-    return true;
+    return 2;
   }
   uint32_t at(int x) const { return pal[buf[x]]; }
   uint64_t wide_at(int x) const { return wide[buf[x]]; }
@@ -565,19 +568,28 @@ namespace {
 // A set of canvas columns (bits 0..999) covered by opaque writes.
 struct Coverage {
   uint64_t w[16] = {};
-  static uint64_t word_mask(int w, int a, int b) {
-    int lo = w == a >> 6 ? a & 63 : 0, hi = w == b >> 6 ? b & 63 : 63;
-    return (hi == 63 ? ~uint64_t(0) : (uint64_t(1) << (hi + 1)) - 1) & (~uint64_t(0) << lo);
-  }
+  static uint64_t from(int k) { return ~uint64_t(0) << k; }        // bits k..63
+  static uint64_t upto(int k) { return ~uint64_t(0) >> (63 - k); }  // bits 0..k
   bool all(int a, int b) const {
-    for (int i = a >> 6; i <= b >> 6; ++i) {
-      uint64_t m = word_mask(i, a, b);
-      if ((w[i] & m) != m) return false;
+    const int wa = a >> 6, wb = b >> 6;
+    if (wa == wb) {
+      const uint64_t m = from(a & 63) & upto(b & 63);
+      return (w[wa] & m) == m;
     }
-    return true;
+    if ((w[wa] & from(a & 63)) != from(a & 63)) return false;
+    for (int i = wa + 1; i < wb; ++i)
+      if (w[i] != ~uint64_t(0)) return false;
+    return (w[wb] & upto(b & 63)) == upto(b & 63);
   }
   void set(int a, int b) {
-    for (int i = a >> 6; i <= b >> 6; ++i) w[i] |= word_mask(i, a, b);
+    const int wa = a >> 6, wb = b >> 6;
+    if (wa == wb) {
+      w[wa] |= from(a & 63) & upto(b & 63);
+      return;
+    }
+    w[wa] |= from(a & 63);
+    for (int i = wa + 1; i < wb; ++i) w[i] = ~uint64_t(0);
+    w[wb] |= upto(b & 63);
   }
   bool bit(int x) const {  // the row ends count as covered: no boundary is marked there
     return x < 0 || x >= WINDOW_W || (w[x >> 6] >> (x & 63) & 1);
@@ -627,7 +639,9 @@ bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
     if (op.a == 255) {
       px.fill(op.x0, op.x1, op.c, op.ci);
     } else {
-      if (!px.blend(op.x0, op.c, op.a)) return false;
+      const int r = px.blend(op.x0, op.c, op.a);
+      if (r == 0) return false;
+      if (r == 1) continue;
     }
     if (f & 2) mark(op.x0);
     if (f & 4) mark(op.x1 + 1);
