@@ -3,11 +3,14 @@
 //   steps_per_s             env steps per second, all copies together (autoresets included)
 //   steps_per_s_per_thread  steps_per_s / min(threads, envs)
 //   resets_per_s, reset_ms  seeded resets per second, and per-thread time of one reset
+//   steps_per_cpu_s         steps per second of process CPU time: the per-core figure that stays
+//                           meaningful when other processes share the cores
 // Without --obs, --envs, --threads it sweeps {pixels, state} x {1 env 1 thread, 2 envs 2 threads}
 // (the parts the env has). Actions are uniform in the action space (fixed seed), except for the
 // per-env sampling boxes below, e.g. car_racing gets gas bias so the car drives instead of idling.
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -34,6 +37,12 @@ struct BenchOptions {
   std::vector<float> action_low, action_high;
   std::vector<fs::path>* plugin_dirs = nullptr;
 } g_opt;
+
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 // Sampling boxes that make random actions meaningful for an env (continuous actions only).
 void default_action_box(const std::string& env, const il::ActionSpace& space, std::vector<float>& lo,
@@ -78,14 +87,18 @@ json bench_one(il::EnvFactory& factory, const std::string& part, int envs, int t
   vec.take_finished();
   const int64_t iters = std::max<int64_t>(1, (g_opt.steps + envs - 1) / envs);
   auto t0 = clock::now();
+  double c0 = cpu_seconds();
   for (int64_t t = 0; t < iters; ++t) vec.step(actions(t));
   const double step_s = std::chrono::duration<double>(clock::now() - t0).count();
+  const double step_cpu = cpu_seconds() - c0;
   const auto episodes = vec.take_finished().size();
 
   const int64_t rounds = std::max<int64_t>(1, (g_opt.resets + envs - 1) / envs);
   t0 = clock::now();
+  c0 = cpu_seconds();
   for (int64_t r = 0; r < rounds; ++r) vec.reset(g_opt.seed + 1000 + static_cast<uint64_t>(r * envs));
   const double reset_s = std::chrono::duration<double>(clock::now() - t0).count();
+  const double reset_cpu = cpu_seconds() - c0;
 
   const int used = std::max(1, std::min(threads, envs));
   const double sps = static_cast<double>(iters * envs) / step_s;
@@ -98,10 +111,12 @@ json bench_one(il::EnvFactory& factory, const std::string& part, int envs, int t
           {"seconds", step_s},
           {"steps_per_s", sps},
           {"steps_per_s_per_thread", sps / used},
+          {"steps_per_cpu_s", static_cast<double>(iters * envs) / step_cpu},
           {"episodes_finished", episodes},
           {"resets", rounds * envs},
           {"resets_per_s", rps},
-          {"reset_ms", 1000.0 * used / rps}};
+          {"reset_ms", 1000.0 * used / rps},
+          {"reset_cpu_ms", 1000.0 * reset_cpu / static_cast<double>(rounds * envs)}};
 }
 
 int run_bench() {
