@@ -284,17 +284,19 @@ struct Renderer::RowRecorder {
   bool in_hud = false;
   static constexpr int kSceneRows = WINDOW_H - 100;  // memory rows 0..699 show the scene
 
-  // Frame palette index of a polygon colour (kBase = too many colours: RGB-word rows only).
-  uint8_t index_of(uint32_t c) {
-    for (int i = 0; i < r.nbase_; ++i)
-      if (r.pal_[i] == c) return uint8_t(i);
-    if (r.nbase_ == kBase) {
+  // Index of a polygon colour in this frame's colour list (more than kBase: RGB-word rows only).
+  uint16_t index_of(uint32_t c) {
+    auto& cols = r.colors_;
+    for (size_t i = 0; i < cols.size(); ++i)
+      if (cols[i] == c) return uint16_t(i);
+    if (cols.size() < kBase) {
+      r.pal_[cols.size()] = c;
+      r.wide_[cols.size()] = widen(c);
+    } else {
       r.palette_full_ = true;
-      return 0;
     }
-    r.pal_[r.nbase_] = c;
-    r.wide_[r.nbase_] = widen(c);
-    return uint8_t(r.nbase_++);
+    cols.push_back(c);
+    return uint16_t(cols.size() - 1);
   }
   static PolyRec make_poly(bool gfx, const int* ix, const int* iy, int n, uint32_t c) {
     PolyRec p;
@@ -383,17 +385,17 @@ struct Renderer::RowRecorder {
       r.span_m_[y] = uint8_t(m);
     }
   }
-  void push_fill(int y0, int y1, uint8_t ci, uint32_t c) {
+  void push_fill(int y0, int y1, uint16_t ci) {
     for (int y = y0; y <= y1; ++y)
       for (int k = 0; k < r.span_m_[y]; ++k) {
         int a = std::max(r.span_l_[8 * y + k], 0), b = std::min(r.span_r_[8 * y + k], WINDOW_W - 1);
-        if (a <= b) r.rows_[mem_row(y)].push_back({int16_t(a), int16_t(b), 255, ci, c});
+        if (a <= b) r.rows_[mem_row(y)].push_back({int16_t(a), int16_t(b), 255, 0, ci});
       }
   }
   void background(const int16_t* ix, const int16_t* iy, uint32_t c) { gfx(ix, iy, 4, c); }
   void gfx(const int16_t* ix, const int16_t* iy, int n, uint32_t c) {
     if (n < 3) return;
-    const uint8_t ci = index_of(c);
+    const uint16_t ci = index_of(c);
     int vx[8], vy[8];
     for (int i = 0; i < n; ++i) {
       vx[i] = ix[i];
@@ -411,28 +413,28 @@ struct Renderer::RowRecorder {
       if (y >= y0 && y <= y1)
         for (int k = 0; k < r.span_m_[y]; ++k)
           if (r.span_l_[8 * y + k] <= x0 && x1 <= r.span_r_[8 * y + k]) return;
-      r.rows_[mem_row(y)].push_back({int16_t(x0), int16_t(x1), int16_t(a), ci, c});
+      r.rows_[mem_row(y)].push_back({int16_t(x0), int16_t(x1), uint8_t(a), 0, ci});
     };
     for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op);
     gfx_aaline(ix[n - 1], iy[n - 1], ix[0], iy[0], WINDOW_W, WINDOW_H, op);
-    push_fill(y0, y1, ci, c);
+    push_fill(y0, y1, ci);
   }
   void pg(const int* ix, const int* iy, int n, uint32_t c) {
     if (n < 1) return;
-    const uint8_t ci = index_of(c);
+    const uint16_t ci = index_of(c);
     const PolyRec p = make_poly(false, ix, iy, n, c);
     const int y0 = std::max(p.miny, row_lo()), y1 = std::min(p.maxy, WINDOW_H - 1);
     spans(p, y0, y1);
-    push_fill(y0, y1, ci, c);
+    push_fill(y0, y1, ci);
   }
   void hud() { in_hud = true; }
   void rect(int x0, int y0, int x1, int y1, uint32_t c) {
     x0 = std::max(x0, 0);
     x1 = std::min(x1, WINDOW_W - 1);
     if (x0 > x1) return;
-    const uint8_t ci = index_of(c);
+    const uint16_t ci = index_of(c);
     for (int y = std::max(y0, 0); y <= std::min(y1, WINDOW_H - 1); ++y)
-      r.rows_[y].push_back({int16_t(x0), int16_t(x1), 255, ci, c});
+      r.rows_[y].push_back({int16_t(x0), int16_t(x1), 255, 0, ci});
   }
 };
 
@@ -636,10 +638,11 @@ bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
     const uint8_t f = flags[i];
     if (!f) continue;
     const RowOp& op = ops[i];
+    const uint32_t c = colors_[op.ci];
     if (op.a == 255) {
-      px.fill(op.x0, op.x1, op.c, op.ci);
+      px.fill(op.x0, op.x1, c, op.ci);
     } else {
-      const int r = px.blend(op.x0, op.c, op.a);
+      const int r = px.blend(op.x0, c, op.a);
       if (r == 0) return false;
       if (r == 1) continue;
     }
@@ -671,6 +674,7 @@ Renderer::Renderer()
   cell_of_.assign(WINDOW_W + 1, STATE_W);
   for (int j = 0; j < STATE_W; ++j)
     for (int b = (j ? sx96_.last[j - 1] : 0) + 1; b <= sx96_.last[j]; ++b) cell_of_[b] = int16_t(j);
+  colors_.reserve(1024);
   span_l_.resize(8 * WINDOW_H);
   span_r_.resize(8 * WINDOW_H);
   span_m_.resize(WINDOW_H);
@@ -694,9 +698,9 @@ void Renderer::render_state_pixels_canvas(const Scene& sc, uint8_t* out) {
 
 void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
   for (auto& r : rows_) r.clear();
+  colors_.assign(1, 0u);  // entry 0 is black, the canvas' initial fill
   pal_[0] = 0;
   wide_[0] = 0;
-  nbase_ = 1;
   palette_full_ = false;
   RowRecorder rec{*this};
   draw_frame(rec, sc);

@@ -42,14 +42,13 @@ class Renderer {
     int vx[8], vy[8];
     Edge e[8];
     uint32_t c;
-    uint8_t ci;  // frame palette index of c
   };
   struct RowOp {  // pixels x0..x1 blended with alpha a (255 = opaque run; blends have x0 == x1)
     int16_t x0, x1;
-    int16_t a;
-    uint8_t ci;  // frame palette index of c
-    uint32_t c;
+    uint8_t a, pad;
+    uint16_t ci;  // colour: colors_[ci]; also the 8-bit palette index when ci < kBase
   };
+
   static constexpr int kBase = 64;  // palette entries for polygon colours, the rest for blends
   struct Px32;
   struct Px8;
@@ -85,7 +84,7 @@ class Renderer {
   std::vector<uint8_t> rowbuf8_;
   std::vector<uint32_t> pal_;  // fast path palette: frame colours, then the row's blends
   std::vector<uint64_t> wide_;  // the same colours with channels spread for summing
-  int nbase_ = 1;
+  std::vector<uint32_t> colors_;  // fast path: this frame's polygon colours
   bool palette_full_ = false;
   mutable std::vector<uint8_t> flags_;  // replay scratch: per op, alive and boundary marks
 };
