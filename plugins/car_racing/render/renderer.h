@@ -1,4 +1,15 @@
 // CarRacing-v3 observation renderer (spec §8, §9). Not thread-safe: one Renderer per env.
+//
+// Two implementations of the same pixels:
+// - the oracle draws the 1000x800 canvas literally with the pygame/SDL_gfx rasterisers of
+//   raster.h and smoothscales it; it is what the tests compare with Gymnasium's frames;
+// - the fast path (render_state_pixels) never builds the canvas. Every primitive is recorded
+//   as per-row pixel operations in drawing order (opaque runs, single blended AA pixels), with
+//   the fill spans resolved at record time. Each row is then replayed into a 1000-byte palette
+//   row that stays in L1, after a backward pass that drops what later opaque runs paint over,
+//   and is downscaled at once: output cells that no colour boundary crosses are provably
+//   uniform and take precomputed per-colour values, the others are summed exactly. Tests check
+//   it bit-identical to the oracle on the recorded and on randomised scenes.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -28,7 +39,8 @@ class Renderer {
   // The 1000x800 canvas of the last frame, after flip and HUD (memory row 0 = top of screen).
   const Canvas& canvas() const { return canvas_; }
 
- // The full-canvas fast variant (skips the black clear, table-driven downscale); for tests.
+  // The full-canvas variant of the fast path (skips the black clear, table-driven
+  // downscale): the canvas_ it leaves is the one render_rgb_array scales; for tests.
   void render_state_pixels_canvas(const Scene& scene, uint8_t* out);
 
  private:
