@@ -553,11 +553,18 @@ struct Renderer::Px8 {
     _mm_storeu_si128(reinterpret_cast<__m128i*>(p + n - 16), v);
   }
   int blend(int x, uint32_t c, int a) {
-    const uint32_t v = blend_pixel(pal[buf[x]], c, a);
-    if (v == pal[buf[x]]) return 1;  // small alphas often change nothing: no entry, no boundary
+    // blend_pixel on all three 21-bit lanes at once: d + floor((c - d) a / 256) is
+    // d + floor((c - d + 256) a / 256) - a, whose lanes stay non-negative and below 2^21.
+    constexpr uint64_t k256 = uint64_t(256) | uint64_t(256) << 21 | uint64_t(256) << 42;
+    constexpr uint64_t m13 = uint64_t(0x1fff) | uint64_t(0x1fff) << 21 | uint64_t(0x1fff) << 42;
+    constexpr uint64_t ones = uint64_t(1) | uint64_t(1) << 21 | uint64_t(1) << 42;
+    const uint64_t d = wide[buf[x]];
+    const uint64_t t = (widen(c) + k256 - d) * uint64_t(a);
+    const uint64_t v = d + (t >> 8 & m13) - ones * uint64_t(a);
+    if (v == d) return 1;  // small alphas often change nothing: no entry, no boundary
     if (next > 255) return 0;
-    pal[next] = v;
-    wide[next] = widen(v);
+    wide[next] = v;
+    pal[next] = uint32_t(v & 0xff) | uint32_t(v >> 21 & 0xff) << 8 | uint32_t(v >> 42 & 0xff) << 16;
     buf[x] = uint8_t(next++);
     return 2;
   }
@@ -790,7 +797,9 @@ void Renderer::xpass_row_marked(const Px& src, const uint64_t* marks, uint8_t* d
   while (j < STATE_W) {
     int k = next_marked(j);
     if (k > j) {
-      const uint8_t* u = uniform_row(src.at(j ? ax.full0[j] - 1 : 0));
+      const uint32_t c = src.at(j ? ax.full0[j] - 1 : 0);
+      const UniformRow& hit = urow_[(c * 2654435761u) >> 26];
+      const uint8_t* u = hit.c == c ? hit.v : uniform_row(c);
       // 16-byte copies may run up to 15 bytes past the run: later cells overwrite them.
       for (int b = 3 * j; b < 3 * k; b += 16)
         _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + b),
