@@ -38,3 +38,6 @@ configure_package_config_file(cmake/ILFrameworkConfig.cmake.in ${CMAKE_CURRENT_B
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ILFrameworkConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ILFrameworkConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/ILFrameworkConfigVersion.cmake
   cmake/ILPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ILFramework)
+if(IL_WITH_TORCH)
+  add_subdirectory(nn)
+endif()

@@ -1,0 +1,18 @@
+# il_nn: the libtorch layer shared by the neural policy plugins and trainers (PPO, BC, DAgger).
+# Its headers include torch; il_core's headers never do, so only torch users pay the compile cost.
+# GLOBAL: the imported torch targets are linked by plugins and tests in other directories.
+find_package(Torch REQUIRED GLOBAL)
+
+add_library(il_nn SHARED src/nn.cpp src/export.cpp)
+add_library(il::nn ALIAS il_nn)
+set_target_properties(il_nn PROPERTIES OUTPUT_NAME il_nn VERSION ${PROJECT_VERSION} SOVERSION 0
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+target_include_directories(il_nn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(il_nn PUBLIC il_core ${TORCH_LIBRARIES})
+target_compile_options(il_nn PRIVATE ${IL_WARNINGS})
+
+# Exports a policy checkpoint to a TorchScript file that Python's torch.jit.load runs.
+add_executable(torchscript_export tools/torchscript_export.cpp)
+set_target_properties(torchscript_export PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(torchscript_export PRIVATE il_nn)
+target_compile_options(torchscript_export PRIVATE ${IL_WARNINGS})

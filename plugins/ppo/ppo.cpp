@@ -1,0 +1,334 @@
+// ppo: Proximal Policy Optimization (Schulman et al. 2017) with Stable-Baselines3's semantics
+// (defaults, loss, logging names), written top to bottom like CleanRL's ppo_continuous_action.py:
+// settings, env + policy + optimizer, resume, then per iteration: rollout -> GAE -> update -> log
+// -> checkpoint.
+//
+// Autoreset: the VecEnv uses Gymnasium's NEXT_STEP mode. The step after an episode end is a reset
+// transition (the action is ignored); it is kept out of the batch (mask `valid`). A truncated
+// (time-limit) episode is bootstrapped like SB3: reward += gamma * V(final observation). The final
+// observation is what the next step's forward pass sees, so its value comes for free.
+//
+// Resume: every `checkpoint_every` updates (and when stopped) the stage directory gets
+// `checkpoint/` (model, optimizer, counters, reward normaliser, episode buffer); a re-run stage
+// (runner resume) continues from it. Env states are not restored: the envs restart with fresh
+// seeds, so a resumed run is equivalent but not bit-identical to an uninterrupted one.
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include "il/algorithm.h"
+#include "il/checkpoint.h"
+#include "il/files.h"
+#include "il/nn/torch_policy.h"
+#include "il/progress.h"
+#include "il/stage.h"
+#include "il/vec_env.h"
+
+namespace {
+
+using torch::Tensor;
+using json = nlohmann::json;
+
+// 1 - Var[y - y_pred] / Var[y] (SB3 explained_variance; NaN when Var[y] = 0).
+double explained_variance(const Tensor& y_pred, const Tensor& y) {
+  double var_y = y.var(/*unbiased=*/false).item<double>();
+  if (var_y == 0) return std::nan("");
+  return 1.0 - (y - y_pred).var(false).item<double>() / var_y;
+}
+
+class Ppo final : public il::Algorithm {
+ public:
+  void run(il::StageContext& ctx) override {
+    // ---- settings ----
+    const auto& p = ctx.params();
+    const int64_t total_timesteps = p.get_int("total_timesteps"), n_envs = p.get_int("n_envs"), n_steps = p.get_int("n_steps");
+    const int64_t batch_size = p.get_int("batch_size"), n_epochs = p.get_int("n_epochs");
+    const double lr0 = p.get_float("learning_rate"), gamma = p.get_float("gamma"), lam = p.get_float("gae_lambda");
+    const double clip = p.get_float("clip_range"), clip_vf = p.get_float("clip_range_vf");
+    const double ent_coef = p.get_float("ent_coef"), vf_coef = p.get_float("vf_coef"), max_grad_norm = p.get_float("max_grad_norm");
+    const double target_kl = p.get_float("target_kl");
+    const bool linear_lr = p.get_string("lr_schedule") == "linear", norm_adv = p.get_bool("normalize_advantage");
+    const bool norm_reward = p.get_bool("normalize_reward");
+    const int64_t checkpoint_every = p.get_int("checkpoint_every");
+    auto threads_or = [&](const char* k) { return p.get_int(k) > 0 ? static_cast<int>(p.get_int(k)) : ctx.threads(); };
+    il::nn::configure_torch(threads_or("torch_threads"));
+
+    // ---- env, policy, optimizer ----
+    il::EnvFactory factory = ctx.env_factory();
+    auto policy = ctx.make_policy("policy", factory.observation_space(), factory.action_space());
+    auto* ac = dynamic_cast<il::nn::ActorCritic*>(policy.get());
+    if (!ac) throw il::Error("ppo: policy '" + policy->component().plugin + "' is not an actor-critic (use mlp_actor_critic or cnn_actor_critic)");
+    il::VecEnv envs(factory, static_cast<int>(n_envs), threads_or("env_threads"), {ac->observation_part()});
+    policy->seed(il::mix_seed(ctx.seed(), "ppo/actions"));
+    at::Generator shuffle_gen = at::detail::createCPUGenerator(il::mix_seed(ctx.seed(), "ppo/minibatches"));
+    // SB3 ActorCriticPolicy: Adam with eps 1e-5.
+    torch::optim::Adam optimizer(ac->module().parameters(), torch::optim::AdamOptions(lr0).eps(1e-5));
+    il::nn::RunningMeanStd ret_rms;  // reward normalisation (SB3 VecNormalize: scale by the std of the discounted return)
+    std::vector<double> ret(static_cast<std::size_t>(n_envs), 0.0);
+
+    // ---- resume ----
+    int64_t num_timesteps = 0, n_updates = 0, iteration = 0;
+    std::deque<std::pair<double, double>> ep_info;  // last 100 episodes (reward, length), SB3's ep_info_buffer
+    const auto ckpt = ctx.dir() / "checkpoint";
+    if (std::filesystem::is_regular_file(ckpt / "state.json")) {
+      json st = json::parse(il::read_file(ckpt / "state.json"));
+      policy->load(ckpt);
+      torch::load(optimizer, (ckpt / "optimizer.pt").string());
+      torch::load(ret_rms, (ckpt / "ret_rms.pt").string());
+      num_timesteps = st.at("num_timesteps"), n_updates = st.at("n_updates"), iteration = st.at("iteration");
+      for (const auto& e : st.at("ep_info")) ep_info.emplace_back(e[0].get<double>(), e[1].get<double>());
+      ctx.log().info("{}: resumed from {} at {} timesteps", ctx.name(), ckpt.string(), num_timesteps);
+    }
+    auto save_checkpoint = [&] {
+      il::AtomicFile out(ckpt);
+      std::filesystem::create_directories(out.temp_path());
+      policy->save(out.temp_path());
+      torch::save(optimizer, (out.temp_path() / "optimizer.pt").string());
+      torch::save(ret_rms, (out.temp_path() / "ret_rms.pt").string());
+      json e = json::array();
+      for (auto [r, l] : ep_info) e.push_back({r, l});
+      il::write_file_atomic(out.temp_path() / "state.json",
+                            json{{"num_timesteps", num_timesteps}, {"n_updates", n_updates}, {"iteration", iteration}, {"ep_info", e}}.dump() + "\n");
+      out.commit();
+    };
+
+    // ---- rollout buffer [n_steps, n_envs, ...] ----
+    const auto& box = ac->observation_box();
+    std::vector<int64_t> obs_shape{n_steps, n_envs};
+    obs_shape.insert(obs_shape.end(), box.shape.begin(), box.shape.end());
+    const int64_t act_dim = ac->action_space().box.numel();
+    Tensor obs_buf = torch::empty(obs_shape, box.dtype == il::DType::UInt8 ? torch::kUInt8 : torch::kFloat32);
+    Tensor act_buf = torch::zeros({n_steps, n_envs, act_dim}), logp_buf = torch::zeros({n_steps, n_envs});
+    Tensor val_buf = torch::zeros({n_steps, n_envs}), rew_buf = torch::zeros({n_steps, n_envs});
+    Tensor done_buf = torch::zeros({n_steps, n_envs}), valid_buf = torch::zeros({n_steps, n_envs}, torch::kBool);
+    std::vector<float> env_actions(static_cast<std::size_t>(n_envs * act_dim));
+
+    envs.reset(il::mix_seed(ctx.seed(), "ppo/envs/" + std::to_string(num_timesteps)));
+    const int64_t start_timesteps = num_timesteps;
+    const auto t_start = std::chrono::steady_clock::now();
+    il::Progress progress(ctx.name(), total_timesteps);
+    progress.update(num_timesteps);
+    int64_t since_checkpoint = 0;
+
+    while (num_timesteps < total_timesteps && !il::StageContext::stop_requested()) {
+      // ---- rollout: n_steps on every copy ----
+      ac->module().eval();
+      auto t_rollout = std::chrono::steady_clock::now();
+      std::vector<uint8_t> truncated_prev(static_cast<std::size_t>(n_envs), 0);
+      {
+        torch::NoGradGuard ng;
+        auto rew_all = rew_buf.accessor<float, 2>(), done_all = done_buf.accessor<float, 2>();
+        auto valid_all = valid_buf.accessor<bool, 2>();
+        for (int64_t t = 0; t < n_steps; ++t) {
+          Tensor obs_t = obs_buf[t];
+          obs_t.copy_(il::nn::part_tensor(envs.observations(), ac->observation_part()));
+          auto out = ac->forward(obs_t);
+          // Time-limit bootstrap of the previous step: obs_t is that episode's final observation.
+          for (int64_t i = 0; i < n_envs; ++i)
+            if (truncated_prev[i]) rew_all[t - 1][i] += static_cast<float>(gamma * out.value[i].item<double>());
+          auto dist = ac->distribution(out);
+          Tensor a = dist.sample(ac->generator());
+          act_buf[t].copy_(a);
+          logp_buf[t].copy_(dist.log_prob(a));
+          val_buf[t].copy_(out.value);
+          // SB3 clips the sampled action to the Box for the env but stores the unclipped one.
+          il::nn::copy_actions(torch::max(torch::min(a, ac->action_high()), ac->action_low()), env_actions);
+          envs.step(env_actions);
+          num_timesteps += n_envs;
+          auto rew = rew_all[t];
+          auto done = done_all[t];
+          auto valid = valid_all[t];
+          for (int64_t i = 0; i < n_envs; ++i) {
+            valid[i] = !envs.was_reset(static_cast<int>(i));
+            bool term = envs.terminated(static_cast<int>(i)), trunc = envs.truncated(static_cast<int>(i));
+            double r = envs.rewards()[i];
+            if (norm_reward && valid[i]) {
+              ret[i] = ret[i] * gamma + r;
+              ret_rms->update(torch::full({1}, ret[i], torch::kFloat64));
+              r = std::clamp(r / std::sqrt(ret_rms->var.item<double>() + 1e-8), -10.0, 10.0);
+              if (term || trunc) ret[i] = 0;
+            }
+            rew[i] = static_cast<float>(r);
+            done[i] = (term || trunc) ? 1.0f : 0.0f;
+            truncated_prev[i] = trunc && !term;
+          }
+          for (const auto& e : envs.take_finished()) {
+            ep_info.emplace_back(e.reward, static_cast<double>(e.length));
+            if (ep_info.size() > 100) ep_info.pop_front();
+          }
+        }
+      }
+      // Value of the observation after the last step (bootstrap of unfinished episodes and of a
+      // time limit hit at the last step).
+      Tensor last_values;
+      {
+        torch::NoGradGuard ng;
+        last_values = ac->forward(il::nn::part_tensor(envs.observations(), ac->observation_part())).value;
+        for (int64_t i = 0; i < n_envs; ++i)
+          if (truncated_prev[i]) rew_buf[n_steps - 1][i] += static_cast<float>(gamma * last_values[i].item<double>());
+      }
+      double rollout_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_rollout).count();
+
+      // ---- GAE(lambda), backwards per copy; reset transitions are skipped ----
+      Tensor adv_buf = torch::zeros({n_steps, n_envs});
+      {
+        auto rew = rew_buf.accessor<float, 2>(), val = val_buf.accessor<float, 2>(), done = done_buf.accessor<float, 2>();
+        auto valid = valid_buf.accessor<bool, 2>();
+        auto adv = adv_buf.accessor<float, 2>();
+        auto lastv = last_values.accessor<float, 1>();
+        for (int64_t i = 0; i < n_envs; ++i) {
+          double next_value = lastv[i], next_adv = 0;
+          for (int64_t t = n_steps - 1; t >= 0; --t) {
+            if (!valid[t][i]) continue;
+            double nonterminal = 1.0 - done[t][i];
+            double delta = rew[t][i] + gamma * next_value * nonterminal - val[t][i];
+            next_adv = delta + gamma * lam * nonterminal * next_adv;
+            next_value = val[t][i];
+            adv[t][i] = static_cast<float>(next_adv);
+          }
+        }
+      }
+      Tensor ret_buf = adv_buf + val_buf;
+
+      // ---- flatten the valid transitions ----
+      Tensor idx = valid_buf.flatten().nonzero().squeeze(1);
+      std::vector<int64_t> flat_obs_shape{n_steps * n_envs};
+      flat_obs_shape.insert(flat_obs_shape.end(), box.shape.begin(), box.shape.end());
+      Tensor b_obs = obs_buf.view(flat_obs_shape).index_select(0, idx);
+      Tensor b_act = act_buf.view({-1, act_dim}).index_select(0, idx), b_logp = logp_buf.flatten().index_select(0, idx);
+      Tensor b_adv = adv_buf.flatten().index_select(0, idx), b_ret = ret_buf.flatten().index_select(0, idx);
+      Tensor b_val = val_buf.flatten().index_select(0, idx);
+      const int64_t n_batch = idx.size(0);
+
+      // ---- update (SB3 PPO.train) ----
+      auto t_train = std::chrono::steady_clock::now();
+      ac->module().train();
+      double progress_remaining = 1.0 - static_cast<double>(num_timesteps) / static_cast<double>(total_timesteps);
+      double lr = linear_lr ? lr0 * std::max(progress_remaining, 0.0) : lr0;
+      for (auto& g : optimizer.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
+      std::vector<double> pg_losses, value_losses, entropy_losses, clip_fractions, approx_kls;
+      double last_loss = 0;
+      bool continue_training = true;
+      for (int64_t epoch = 0; epoch < n_epochs && continue_training; ++epoch) {
+        Tensor perm = torch::randperm(n_batch, shuffle_gen, torch::kLong);
+        for (int64_t start = 0; start < n_batch; start += batch_size) {
+          Tensor mb = perm.slice(0, start, std::min(start + batch_size, n_batch));
+          auto [values, logp, entropy] = ac->evaluate_actions(b_obs.index_select(0, mb), b_act.index_select(0, mb));
+          Tensor adv = b_adv.index_select(0, mb);
+          if (norm_adv && mb.size(0) > 1) adv = (adv - adv.mean()) / (adv.std() + 1e-8);
+          Tensor log_ratio = logp - b_logp.index_select(0, mb);
+          Tensor ratio = torch::exp(log_ratio);
+          Tensor pg_loss = -torch::min(adv * ratio, adv * torch::clamp(ratio, 1 - clip, 1 + clip)).mean();
+          Tensor old_v = b_val.index_select(0, mb);
+          Tensor v_pred = clip_vf > 0 ? old_v + torch::clamp(values - old_v, -clip_vf, clip_vf) : values;
+          Tensor value_loss = torch::mse_loss(b_ret.index_select(0, mb), v_pred);
+          Tensor entropy_loss = -entropy.mean();
+          Tensor loss = pg_loss + ent_coef * entropy_loss + vf_coef * value_loss;
+          double approx_kl;
+          {
+            torch::NoGradGuard ng;
+            // Schulman's low-variance KL estimator, as SB3 logs and uses for target_kl.
+            approx_kl = ((ratio - 1) - log_ratio).mean().item<double>();
+            clip_fractions.push_back((torch::abs(ratio - 1) > clip).to(torch::kFloat32).mean().item<double>());
+          }
+          pg_losses.push_back(pg_loss.item<double>());
+          value_losses.push_back(value_loss.item<double>());
+          entropy_losses.push_back(entropy_loss.item<double>());
+          approx_kls.push_back(approx_kl);
+          // SB3 stops before the step that would exceed 1.5 * target_kl.
+          if (target_kl > 0 && approx_kl > 1.5 * target_kl) {
+            continue_training = false;
+            ctx.log().debug("{}: early stop at epoch {} (approx_kl {:.4f})", ctx.name(), epoch, approx_kl);
+            break;
+          }
+          optimizer.zero_grad();
+          loss.backward();
+          torch::nn::utils::clip_grad_norm_(ac->module().parameters(), max_grad_norm);
+          optimizer.step();
+          last_loss = loss.item<double>();
+        }
+        ++n_updates;
+      }
+      if (auto* rms = ac->obs_normalizer()) rms->update(b_obs);  // used from the next rollout on (see ActorCritic)
+      double train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_train).count();
+      ++iteration;
+
+      // ---- log (SB3 names) ----
+      auto mean = [](const std::vector<double>& v) {
+        double s = 0;
+        for (double x : v) s += x;
+        return v.empty() ? std::nan("") : s / static_cast<double>(v.size());
+      };
+      double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+      il::MetricList m = {{"train/std", torch::exp(ac->forward(b_obs.slice(0, 0, 1)).log_std).mean().item<double>()},
+                          {"train/value_loss", mean(value_losses)},
+                          {"train/explained_variance", explained_variance(b_val, b_ret)},
+                          {"train/entropy_loss", mean(entropy_losses)},
+                          {"train/policy_gradient_loss", mean(pg_losses)},
+                          {"train/approx_kl", mean(approx_kls)},
+                          {"train/clip_fraction", mean(clip_fractions)},
+                          {"train/loss", last_loss},
+                          {"train/learning_rate", lr},
+                          {"train/n_updates", static_cast<double>(n_updates)},
+                          {"time/fps", static_cast<double>(num_timesteps - start_timesteps) / elapsed},
+                          {"time/rollout_s", rollout_s},
+                          {"time/train_s", train_s},
+                          {"time/iterations", static_cast<double>(iteration)}};
+      if (!ep_info.empty()) {
+        double r = 0, l = 0;
+        for (auto [er, el] : ep_info) r += er, l += el;
+        m.push_back({"rollout/ep_rew_mean", r / static_cast<double>(ep_info.size())});
+        m.push_back({"rollout/ep_len_mean", l / static_cast<double>(ep_info.size())});
+        ctx.summary()["ep_rew_mean"] = r / static_cast<double>(ep_info.size());
+      }
+      ctx.log_metrics(num_timesteps, m);
+      ctx.summary()["timesteps"] = num_timesteps;
+      progress.update(std::min(num_timesteps, total_timesteps));
+
+      if (++since_checkpoint >= checkpoint_every) {
+        save_checkpoint();
+        since_checkpoint = 0;
+      }
+    }
+    progress.finish();
+    save_checkpoint();
+    ctx.summary()["fps"] = static_cast<double>(num_timesteps - start_timesteps) /
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+    if (il::StageContext::stop_requested()) return;  // the runner reports the interruption; resume continues
+    il::save_policy(*policy, ctx.output_path("policy"), factory.observation_space(), factory.action_space());
+  }
+};
+
+void describe(il::Schema& s) {
+  s.add_component("env", il::PluginKind::Env, "Environment to train on (default: the experiment's env)");
+  s.add_component("policy", il::PluginKind::Policy, "An actor-critic policy").default_plugin("mlp_actor_critic");
+  s.add_int("total_timesteps", 100000, "Environment steps to train for (all copies)").range(1, 1e12);
+  s.add_int("n_envs", 8, "Environment copies (vector env)").range(1, 4096);
+  s.add_int("n_steps", 2048, "Steps per copy per rollout").range(1, 1e7);
+  s.add_int("batch_size", 64, "Minibatch size").range(1, 1e8);
+  s.add_int("n_epochs", 10, "Passes over each rollout").range(1, 1000);
+  s.add_float("learning_rate", 3e-4, "Adam learning rate (initial value for the linear schedule)").range(0, 1);
+  s.add_string("lr_schedule", "constant", "constant, or linear decay to 0 over total_timesteps").choices({"constant", "linear"});
+  s.add_float("gamma", 0.99, "Discount factor").range(0, 1);
+  s.add_float("gae_lambda", 0.95, "GAE lambda").range(0, 1);
+  s.add_float("clip_range", 0.2, "Policy ratio clip").range(0, 10);
+  s.add_float("clip_range_vf", 0.0, "Value clip around the old values (0: no value clipping, SB3's None)").range(0, 1e9);
+  s.add_bool("normalize_advantage", true, "Normalise advantages per minibatch");
+  s.add_float("ent_coef", 0.0, "Entropy bonus coefficient").range(-10, 10);
+  s.add_float("vf_coef", 0.5, "Value loss coefficient").range(0, 1e6);
+  s.add_float("max_grad_norm", 0.5, "Gradient norm clip").range(0, 1e9);
+  s.add_float("target_kl", 0.0, "Stop an update's epochs when approx_kl > 1.5 target_kl (0: off, SB3's None)").range(0, 100);
+  s.add_bool("normalize_reward", false, "Scale rewards by the running std of the discounted return (VecNormalize), clip 10");
+  s.add_int("checkpoint_every", 10, "Rollout/update iterations between resumable checkpoints").range(1, 1e9);
+  s.add_int("env_threads", 0, "Threads stepping the environments (0: the run's threads)").range(0, 1024);
+  X.range(0, 1024);
+}
+il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Ppo(); }
+const char* const kOutputs[] = {"policy", nullptr};
+
+}  // namespace
+
+IL_PLUGIN(il::PluginKind::Algorithm, "PPO (SB3 semantics) for actor-critic torch policies", nullptr, describe, create,
+          kOutputs)
