@@ -36,16 +36,19 @@ inline constexpr double WHEELBASE = (80 + 82) * 0.02;  // front to rear axle (m)
 struct PilotParams {
   // steering
   double lookahead_base = 7.2;   // m
-  double lookahead_gain = 0.3;  // s (m per m/s)
+  double lookahead_gain = 0.16;  // s (m per m/s)
   double lookahead_min = 6.0;    // m
   double lookahead_max = 40.0;   // m
   double steer_gain = 1.2;
   double yaw_damping = 0.0;   // rad of wheel angle per rad/s of yaw-rate error
   double apex_shift = 0.0;    // m towards the inside of the curve ahead
+  double line_width = 2.4;    // m: racing line kept within +-line_width of the centre (0 = centre line)
+  double edge_offset = 100.0; // m from the centre line beyond which the edge guard steers back
+  double edge_gain = 0.0;     // rad of wheel angle per m beyond edge_offset
   // speed profile
-  double a_lat = 130.0;        // m/s^2, lateral acceleration allowed in curves
-  double a_brake = 96.0;      // m/s^2, deceleration assumed for the braking distance
-  double brake_margin = 5.0;  // m subtracted from each braking distance
+  double a_lat = 220.0;        // m/s^2, lateral acceleration allowed in curves
+  double a_brake = 125.0;      // m/s^2, deceleration assumed for the braking distance
+  double brake_margin = 5.5;  // m subtracted from each braking distance
   double v_max = 100.0;        // m/s
   double v_min = 15.0;        // m/s, never plan below this
   double curv_window = 2.0;   // curvature chords span this many ahead points (1 = 2 tiles, ~7 m)
@@ -53,10 +56,12 @@ struct PilotParams {
   double cut_max = 100.0;     // m, look-ahead capped so a chord cuts a curve by at most this much
   // longitudinal
   double gas_gain = 1.0;      // per m/s
-  double brake_gain = 0.1;    // per m/s
+  double brake_gain = 0.09;    // per m/s
   double brake_deadband = 1.2;  // m/s
   double brake_max = 0.8;     // < 0.9 (lock)
-  double slip_limit = 6.0;    // m/s of rear-wheel spin above which gas is cut
+  double slip_limit = 6.6;    // m/s of rear-wheel spin above which gas is cut
+  double beta_gas_cut = 10.0;       // rad of hull sideslip above which the gas is cut (10 = off)
+  double slip_steer = 1.25;          // counter-steer per rad of hull sideslip atan(v_lateral / v)
   double brake_steer_relief = 0.0;  // brake scaled by 1 - relief * |steer| / 0.4 (friction circle)
 };
 
@@ -68,7 +73,7 @@ struct PilotParamInfo {
   const char* doc;
   double lo, hi;
 };
-inline constexpr std::array<PilotParamInfo, 21> PILOT_PARAMS = {{
+inline constexpr std::array<PilotParamInfo, 26> PILOT_PARAMS = {{
     {"lookahead_base", &PilotParams::lookahead_base, "Pure-pursuit look-ahead at standstill (m)", 0, 100},
     {"lookahead_gain", &PilotParams::lookahead_gain, "Look-ahead growth per m/s of speed (s)", 0, 10},
     {"lookahead_min", &PilotParams::lookahead_min, "Minimum look-ahead (m)", 0.5, 100},
@@ -76,6 +81,9 @@ inline constexpr std::array<PilotParamInfo, 21> PILOT_PARAMS = {{
     {"steer_gain", &PilotParams::steer_gain, "Gain on the pure-pursuit wheel angle", 0, 10},
     {"yaw_damping", &PilotParams::yaw_damping, "Steer per rad/s of yaw-rate error (desired = v * curvature)", -10, 10},
     {"apex_shift", &PilotParams::apex_shift, "Target shift towards the inside of the coming curve (m)", -10, 10},
+    {"line_width", &PilotParams::line_width, "Racing line: minimum-curvature path within +-line_width of the centre line (m; 0 = centre line)", 0, 6.5},
+    {"edge_offset", &PilotParams::edge_offset, "Lateral offset beyond which the edge guard steers back to the road (m)", 0, 100},
+    {"edge_gain", &PilotParams::edge_gain, "Edge guard: wheel angle per m beyond edge_offset (rad/m)", 0, 10},
     {"a_lat", &PilotParams::a_lat, "Lateral acceleration limit of the speed profile (m/s^2)", 1, 1000},
     {"a_brake", &PilotParams::a_brake, "Deceleration assumed for braking distances (m/s^2)", 1, 1000},
     {"brake_margin", &PilotParams::brake_margin, "Distance subtracted from each braking distance (m)", -50, 100},
@@ -89,6 +97,8 @@ inline constexpr std::array<PilotParamInfo, 21> PILOT_PARAMS = {{
     {"brake_deadband", &PilotParams::brake_deadband, "Speed excess tolerated before braking (m/s)", 0, 100},
     {"brake_max", &PilotParams::brake_max, "Maximum brake (< 0.9: brake >= 0.9 locks the wheels)", 0, 1},
     {"slip_limit", &PilotParams::slip_limit, "Rear-wheel spin (m/s above the car speed) that cuts the gas", 0, 1000},
+    {"beta_gas_cut", &PilotParams::beta_gas_cut, "Hull sideslip angle above which the gas is cut (rad; 10 = off)", 0, 10},
+    {"slip_steer", &PilotParams::slip_steer, "Counter-steer per rad of hull sideslip (rad/rad)", -10, 10},
     {"brake_steer_relief", &PilotParams::brake_steer_relief, "Brake reduction with steering: brake *= 1 - relief |steer| / 0.4", 0, 1},
 }};
 
@@ -113,6 +123,41 @@ inline void pilot_act(const float* s, const PilotParams& p, float* action, Pilot
   std::array<P2, AHEAD_POINTS + 1> path;
   path[0] = {-d * std::cos(e), d * std::sin(e)};
   for (int k = 0; k < AHEAD_POINTS; ++k) path[k + 1] = {s[10 + 2 * k], s[11 + 2 * k]};
+  if (p.line_width > 0) {
+    // Racing line: offsets o_k along the centre-line normals minimising the squared second
+    // differences of the path (a discrete curvature energy), |o_k| <= line_width, the first point
+    // pinned at the car. Coordinate descent with the exact minimiser of each o_k, then clamping.
+    std::array<P2, AHEAD_POINTS + 1> c = path, n;
+    n[0] = {std::cos(e), -std::sin(e)};  // the track's right direction in the car frame
+    for (int k = 1; k <= AHEAD_POINTS; ++k) {
+      const P2 a = c[k - 1], b = c[std::min(k + 1, AHEAD_POINTS)];
+      const double tx = b.x - a.x, ty = b.y - a.y, tl = std::max(1e-9, std::hypot(tx, ty));
+      n[k] = {ty / tl, -tx / tl};
+    }
+    std::array<double, AHEAD_POINTS + 1> o{};
+    o[0] = d;
+    for (int k = 1; k <= AHEAD_POINTS; ++k) o[k] = std::clamp(d, -p.line_width, p.line_width);
+    auto pt = [&](int k) { return P2{c[k].x + o[k] * n[k].x, c[k].y + o[k] * n[k].y}; };
+    for (int it = 0; it < 40; ++it) {
+      for (int k = 1; k <= AHEAD_POINTS; ++k) {
+        // E(o_k) = sum over j in {k-1, k, k+1} of |D_j|^2, D_j = p_{j-1} - 2 p_j + p_{j+1}, j in 1..9
+        double num = 0, den = 0;
+        const double save = o[k];
+        o[k] = 0;
+        for (int j = k - 1; j <= k + 1; ++j) {
+          if (j < 1 || j > AHEAD_POINTS - 1) continue;
+          const P2 a = pt(j - 1), b = pt(j), cc = pt(j + 1);
+          const double Dx = a.x - 2 * b.x + cc.x, Dy = a.y - 2 * b.y + cc.y;
+          const double coef = j == k ? -2.0 : 1.0;
+          num += coef * (Dx * n[k].x + Dy * n[k].y);
+          den += coef * coef;
+        }
+        o[k] = den > 0 ? std::clamp(-num / den, -p.line_width, p.line_width) : save;
+      }
+    }
+    path[0] = {0.0, 0.0};
+    for (int k = 1; k <= AHEAD_POINTS; ++k) path[k] = pt(k);
+  }
   // arc length along the path, from Q0
   std::array<double, AHEAD_POINTS + 1> arc{};
   for (int k = 1; k <= AHEAD_POINTS; ++k) arc[k] = arc[k - 1] + detail::dist(path[k - 1], path[k]);
@@ -189,6 +234,14 @@ inline void pilot_act(const float* s, const PilotParams& p, float* action, Pilot
   // yaw-rate damping: the desired yaw rate (Box2D sign, + = left) is -v * k_pp; turning more to
   // the left than desired needs more right steer (+).
   steer += p.yaw_damping * (yaw_rate + vabs * k_pp);
+  // edge guard: a tile is only counted when a wheel touches it, and one missed tile means no lap
+  // completion (Gymnasium's tile 0 is visited at the start): steer back before leaving the road
+  // (d > 0 = right of the centre line, which needs left = negative steer)
+  // counter-steer a slide: v_lateral > 0 (moving to the car's right) needs right steer (+)
+  const double beta = std::atan2(static_cast<double>(s[1]), std::max(1.0, vabs));
+  steer += p.slip_steer * beta;
+  const double excess = std::abs(d) - p.edge_offset;
+  if (excess > 0) steer -= p.edge_gain * excess * (d > 0 ? 1.0 : -1.0);
   steer = std::clamp(steer, -1.0, 1.0);
 
   // --- longitudinal
@@ -197,7 +250,7 @@ inline void pilot_act(const float* s, const PilotParams& p, float* action, Pilot
   if (err > 0) {
     gas = std::clamp(p.gas_gain * err, 0.0, 1.0);
     const double rear = 0.5 * (s[5] + s[6]) * WHEEL_RADIUS;
-    if (rear - v > p.slip_limit) gas = 0;
+    if (rear - v > p.slip_limit || std::abs(beta) > p.beta_gas_cut) gas = 0;
   } else if (-err > p.brake_deadband) {
     brake = std::clamp(p.brake_gain * (-err - p.brake_deadband), 0.0, p.brake_max);
     brake *= std::max(0.0, 1.0 - p.brake_steer_relief * std::min(1.0, std::abs(steer) / 0.4));
