@@ -405,14 +405,20 @@ struct Renderer::RowRecorder {
     const int y0 = std::max(p.miny, row_lo()), y1 = std::min(p.maxy, WINDOW_H - 1);
     spans(p, y0, y1);
     // Outline pixels that the polygon's own fill covers right after are never seen: drop them.
+    const int lo = row_lo();
     auto op = [&](int x0, int x1, int y, int a) {
-      if (a == 0 || y < row_lo() || y >= WINDOW_H) return;  // alpha 0 is a no-op
+      if (a == 0) return;  // alpha 0 is a no-op
+      if (unsigned(y - y0) <= unsigned(y1 - y0)) {
+        const int* sl = &r.span_l_[8 * y];
+        const int* sr = &r.span_r_[8 * y];
+        for (int k = 0, m = r.span_m_[y]; k < m; ++k)
+          if (sl[k] <= x0 && x1 <= sr[k]) return;
+      } else if (y < lo || y >= WINDOW_H) {
+        return;
+      }
       x0 = std::max(x0, 0);
       x1 = std::min(x1, WINDOW_W - 1);
       if (x0 > x1) return;
-      if (y >= y0 && y <= y1)
-        for (int k = 0; k < r.span_m_[y]; ++k)
-          if (r.span_l_[8 * y + k] <= x0 && x1 <= r.span_r_[8 * y + k]) return;
       r.rows_[mem_row(y)].push_back({int16_t(x0), int16_t(x1), uint8_t(a), 0, ci});
     };
     for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op);
