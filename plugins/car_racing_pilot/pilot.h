@@ -2,25 +2,35 @@
 // the policy plugin and the tuning tool. Header-only, no framework or Box2D dependency: it reads
 // only the 35-float `state` vector of CarRacingSim::state() (layout in sim/car_racing_sim.h).
 //
-// Control law (stateless, deterministic; one call per observation):
-//  1. Path. The centre line in the car frame (x = right, y = forward): the nearest centre point
-//     Q0 (from lateral_offset / heading_error) followed by the 10 ahead points (every 2 tiles).
+// Control law (stateless, deterministic; one call per observation; frame x = right, y = forward):
+//  1. Path. The centre line: the nearest centre point Q0 (from lateral_offset / heading_error)
+//     and the 10 ahead points (every 2 tiles, ~7 m apart, ~70 m ahead). With line_width > 0 it is
+//     replaced by a racing line: offsets o_k along the centre-line normals that minimise the sum of
+//     squared second differences of the path (discrete curvature energy), |o_k| <= line_width,
+//     the first point pinned at the car (40 sweeps of exact coordinate descent).
 //  2. Steering: pure pursuit. Look-ahead L = clamp(lookahead_base + lookahead_gain * v,
-//     lookahead_min, lookahead_max); the target is the first point of the path polyline at
-//     distance L from the car (optionally shifted towards the inside of the coming curve by
-//     `apex_shift` metres); the arc through it has curvature k = 2 x / L^2 and the front-wheel
-//     angle is atan(wheelbase * k) * steer_gain, minus yaw_damping * (yaw rate - v k)
-//     (a damping term on the yaw-rate error, for stability at speed).
-//  3. Speed profile. Curvature kappa_i of the centre line at each ahead point (turning angle
-//     between neighbouring chords over the chord length). The allowed speed in a curve is
-//     v_c = sqrt(a_lat / kappa) (capped at v_max); the allowed speed now is the smallest
-//     sqrt(v_c^2 + 2 a_brake max(0, s_i - brake_margin)) over the ahead points (s_i = path
-//     distance), i.e. the speed from which the car can still brake down to v_c in time.
+//     lookahead_min, lookahead_max), optionally capped so the chord cuts a curve of curvature
+//     kappa by at most cut_max (L <= sqrt(8 cut_max / kappa)); the target is the first point of
+//     the path at distance L; the arc through it has curvature k = 2 x / L^2 and the front-wheel
+//     angle is atan(wheelbase * k) * steer_gain, plus: yaw_damping * (yaw-rate error),
+//     slip_steer * sideslip angle atan(v_lat / v) (counter-steer: catches the rear stepping out
+//     at high speed), and an edge guard (edge_gain per m of |lateral offset| beyond edge_offset).
+//  3. Speed profile. Curvature kappa_i of the path at each point (turning angle between chords
+//     curv_window points long, over their length). Allowed speed in a curve
+//     v_c = clamp(sqrt(a_lat / kappa), v_min, v_max); the target speed now is the smallest
+//     sqrt(v_c^2 + 2 a_brake max(0, s_i - brake_margin - t_react v)) over the points (s_i = path
+//     distance): the speed from which the car can still brake down to v_c in time.
 //  4. Longitudinal control on the speed error e = v_target - v:
-//     e > 0: gas = clamp(gas_gain * e, 0, 1), reduced when the rear wheels spin (traction
-//     control: rear wheel speed omega*r more than `slip_limit` m/s above v cuts the gas);
-//     e < -brake_deadband: brake = clamp(brake_gain * (-e - deadband), 0, brake_max), brake_max
-//     < 0.9 so the wheels never lock (brake >= 0.9 zeroes the wheel spin in the car model).
+//     e > 0: gas = clamp(gas_gain * e, 0, 1), cut to 0 when the rear wheels spin (rear wheel
+//     speed omega * r more than slip_limit m/s above v) or the sideslip exceeds beta_gas_cut;
+//     e < -brake_deadband: brake = clamp(brake_gain * (-e - deadband), 0, brake_max) (optionally
+//     reduced while steering), brake_max < 0.9 so the wheels never lock (brake >= 0.9 zeroes the
+//     wheel spin in the car model).
+// Car-model facts behind the numbers (measured with car_racing_pilot_eval --probe): mass 7.3 kg,
+// but the front wheels' moment of inertia (1.6 kg m^2 at r = 0.54 m) limits full-gas acceleration
+// to ~45 m/s^2; braking reaches 120-170 m/s^2 at brake 0.4-0.8; Box2D caps speed at 100 m/s
+// (2 m per step). A single missed tile means no lap completion (tile 0 is visited at the start,
+// so Gymnasium's 95 % rule never fires), so robustness matters more than the last metre per second.
 #pragma once
 #include <algorithm>
 #include <array>
@@ -41,7 +51,6 @@ struct PilotParams {
   double lookahead_max = 40.0;   // m
   double steer_gain = 1.2;
   double yaw_damping = 0.0;   // rad of wheel angle per rad/s of yaw-rate error
-  double apex_shift = 0.0;    // m towards the inside of the curve ahead
   double line_width = 2.4;    // m: racing line kept within +-line_width of the centre (0 = centre line)
   double edge_offset = 100.0; // m from the centre line beyond which the edge guard steers back
   double edge_gain = 0.0;     // rad of wheel angle per m beyond edge_offset
@@ -73,14 +82,13 @@ struct PilotParamInfo {
   const char* doc;
   double lo, hi;
 };
-inline constexpr std::array<PilotParamInfo, 26> PILOT_PARAMS = {{
+inline constexpr std::array<PilotParamInfo, 25> PILOT_PARAMS = {{
     {"lookahead_base", &PilotParams::lookahead_base, "Pure-pursuit look-ahead at standstill (m)", 0, 100},
     {"lookahead_gain", &PilotParams::lookahead_gain, "Look-ahead growth per m/s of speed (s)", 0, 10},
     {"lookahead_min", &PilotParams::lookahead_min, "Minimum look-ahead (m)", 0.5, 100},
     {"lookahead_max", &PilotParams::lookahead_max, "Maximum look-ahead (m); the state sees ~70 m ahead", 0.5, 100},
     {"steer_gain", &PilotParams::steer_gain, "Gain on the pure-pursuit wheel angle", 0, 10},
     {"yaw_damping", &PilotParams::yaw_damping, "Steer per rad/s of yaw-rate error (desired = v * curvature)", -10, 10},
-    {"apex_shift", &PilotParams::apex_shift, "Target shift towards the inside of the coming curve (m)", -10, 10},
     {"line_width", &PilotParams::line_width, "Racing line: minimum-curvature path within +-line_width of the centre line (m; 0 = centre line)", 0, 6.5},
     {"edge_offset", &PilotParams::edge_offset, "Lateral offset beyond which the edge guard steers back to the road (m)", 0, 100},
     {"edge_gain", &PilotParams::edge_gain, "Edge guard: wheel angle per m beyond edge_offset (rad/m)", 0, 10},
@@ -199,7 +207,6 @@ inline void pilot_act(const float* s, const PilotParams& p, float* action, Pilot
     if (kl > 1e-9) L = std::max(p.lookahead_min, std::min(L, std::sqrt(8.0 * p.cut_max / kl)));
   }
   P2 target = path[AHEAD_POINTS];
-  int seg = AHEAD_POINTS - 1;
   for (int k = 0; k < AHEAD_POINTS; ++k) {
     const P2 a = path[k], b = path[k + 1];
     if (std::hypot(b.x, b.y) < L) continue;
@@ -213,20 +220,7 @@ inline void pilot_act(const float* s, const PilotParams& p, float* action, Pilot
       t = std::clamp(t, 0.0, 1.0);
     }
     target = {a.x + t * dx, a.y + t * dy};
-    seg = k;
     break;
-  }
-  if (p.apex_shift != 0.0) {
-    // shift the target along the path normal towards the inside of the coming curve
-    const int k = std::min(seg + 1, AHEAD_POINTS - 1);
-    const P2 a = path[seg], b = path[seg + 1];
-    const double len = std::max(1e-6, detail::dist(a, b));
-    const double nx = (b.y - a.y) / len, ny = -(b.x - a.x) / len;  // right normal of the segment
-    double kin = 0;
-    for (int j = std::max(1, k - 1); j <= std::min(AHEAD_POINTS - 1, k + 2); ++j) kin += kappa[j];
-    const double side = std::clamp(kin * 20.0, -1.0, 1.0);  // + = curve to the right
-    target.x += p.apex_shift * side * nx;
-    target.y += p.apex_shift * side * ny;
   }
   const double L2 = std::max(1.0, target.x * target.x + target.y * target.y);
   const double k_pp = 2.0 * target.x / L2;  // + = curve to the right

@@ -3,7 +3,7 @@
 // parameters by coordinate search on the given (training) seeds.
 //
 //   car_racing_pilot_eval [--seeds A:B] [--set name=value]... [--threads N] [--per-episode]
-//                         [--trace SEED] [--tune ROUNDS --tune-params a,b,c]
+//                         [--trace SEED] [--tune ROUNDS --tune-params a,b,c] [--probe] [--bench-act]
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -158,6 +158,34 @@ void probe() {
   }
 }
 
+// Cost of the control law alone: states recorded along one driven lap, then pilot_act timed.
+void bench_act(const PilotParams& p) {
+  car_racing::CarRacingSim sim;
+  sim.reset(0);
+  std::vector<std::array<float, car_racing::STATE_DIM>> states;
+  for (int t = 0; t < 1000; ++t) {
+    std::array<float, car_racing::STATE_DIM> s{};
+    sim.state(s);
+    states.push_back(s);
+    float a[3];
+    car_racing_pilot::pilot_act(s.data(), p, a);
+    const auto r = sim.step(a[0], a[1], a[2]);
+    if (r.terminated || r.truncated) break;
+  }
+  double sink = 0;
+  const int reps = 200;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int r = 0; r < reps; ++r)
+    for (const auto& s : states) {
+      float a[3];
+      car_racing_pilot::pilot_act(s.data(), p, a);
+      sink += a[0] + a[1] + a[2];
+    }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("{\"pilot_act_us\": %.3f, \"calls\": %zu, \"checksum\": %.3f}\n", 1e6 * secs / (reps * states.size()),
+              reps * states.size(), sink);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -187,6 +215,9 @@ int main(int argc, char** argv) {
       threads = std::max(1, std::stoi(next()));
     } else if (a == "--trace") {
       trace_seed = std::stoll(next());
+    } else if (a == "--bench-act") {
+      bench_act(p);
+      return 0;
     } else if (a == "--probe") {
       probe();
       return 0;
