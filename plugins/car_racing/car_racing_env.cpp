@@ -38,7 +38,7 @@ class CarRacingEnv final : public il::Env {
   const il::ActionSpace& action_space() const override { return act_; }
 
   void request_parts(const std::vector<std::string>& parts) override {
-    want_pixels_ = want_state_ = false;
+    want_pixels_ = want_state_ = parts.empty();  // empty: everything, like the interface's default
     for (const auto& s : parts) {
       if (s == "pixels") want_pixels_ = true;
       if (s == "state") want_state_ = true;
