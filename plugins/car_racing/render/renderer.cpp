@@ -329,60 +329,79 @@ struct Renderer::RowRecorder {
   // The fill's spans on rows [y0, y1] into the scratch arrays (kept for the outline filter).
   void spans(const PolyRec& p, int y0, int y1) {
     if (p.gfx) return spans_gfx(p, y0, y1);
-    for (int y = y0; y <= y1; ++y) {
-      int l[24], rr[24];
-      int m = r.poly_spans(p, y, l, rr);
-      m = std::min(m, 8);  // at most n/2 crossing spans plus the horizontal edges of an 8-gon
-      r.span_m_[y] = uint8_t(m);
-      for (int k = 0; k < m; ++k) {
-        r.span_l_[8 * y + k] = l[k];
-        r.span_r_[8 * y + k] = rr[k];
-      }
+    int l[24], rr[24];
+    for (int y = y0; y <= y1; ++y) store_spans(y, l, rr, r.poly_spans(p, y, l, rr));
+  }
+  void store_spans(int y, const int* l, const int* rr, int m) {
+    m = std::min(m, 8);  // at most n/2 crossing spans plus the horizontal edges of an 8-gon
+    r.span_m_[y] = uint8_t(m);
+    for (int k = 0; k < m; ++k) {
+      r.span_l_[8 * y + k] = l[k];
+      r.span_r_[8 * y + k] = rr[k];
     }
   }
-  // SDL_gfx's crossings row after row: floor(65536 (y - ya) / den) advanced by quotient and
-  // remainder instead of a division per row (same integers as gfx_fill_row_spans).
+  // SDL_gfx's spans row after row. Between two vertex rows the set of crossing edges is fixed;
+  // with two of them (every convex polygon) the crossings floor(65536 (y - ya) / den) are
+  // advanced by quotient and remainder instead of divided per row. Other rows (y == maxy,
+  // more crossings) take the per-row routine. Same integers as gfx_fill_row_spans.
   void spans_gfx(const PolyRec& p, int y0, int y1) {
-    struct Inc {
-      uint32_t q, rem, dq, drem, den;
-    } inc[8];
-    for (int i = 0; i < p.ne; ++i) {
-      const Edge& e = p.e[i];
-      const int64_t n0 = int64_t(65536) * std::max(y0 - e.ya, 0);
-      inc[i] = {uint32_t(n0 / e.den), uint32_t(n0 % e.den), 65536 / e.den, 65536 % e.den, e.den};
+    int ys[8];
+    for (int i = 0; i < p.n; ++i) {  // insertion sort of the vertex rows
+      int t = i;
+      while (t > 0 && ys[t - 1] > p.vy[i]) {
+        ys[t] = ys[t - 1];
+        --t;
+      }
+      ys[t] = p.vy[i];
     }
-    for (int y = y0; y <= y1; ++y) {
-      int64_t ints[8];
-      int k = 0;
-      for (int i = 0; i < p.ne; ++i) {
-        const Edge& e = p.e[i];
-        if (y < e.ya) continue;
-        Inc& c = inc[i];
-        if (y < e.yb || (y == p.maxy && y > e.ya && y <= e.yb)) {
-          int64_t v = int64_t(c.q) * e.dx + int64_t(65536) * e.xa;
-          int t = k++;
-          while (t > 0 && ints[t - 1] > v) {
-            ints[t] = ints[t - 1];
-            --t;
-          }
-          ints[t] = v;
+    int l[24], rr[24];
+    for (int y = y0; y <= y1;) {
+      if (y == p.maxy) {
+        store_spans(y, l, rr, r.poly_spans(p, y, l, rr));
+        ++y;
+        continue;
+      }
+      int yend = std::min(y1, p.maxy - 1);
+      for (int i = 0; i < p.n; ++i)
+        if (ys[i] > y) {
+          yend = std::min(yend, ys[i] - 1);
+          break;
         }
-        c.q += c.dq;
-        c.rem += c.drem;
-        if (c.rem >= c.den) {
-          c.rem -= c.den;
-          ++c.q;
+      int act[8], na = 0;
+      for (int i = 0; i < p.ne; ++i)
+        if (p.e[i].ya <= y && y < p.e[i].yb) act[na++] = i;
+      if (na != 2) {
+        for (; y <= yend; ++y) store_spans(y, l, rr, r.poly_spans(p, y, l, rr));
+        continue;
+      }
+      const Edge& e1 = p.e[act[0]];
+      const Edge& e2 = p.e[act[1]];
+      const int64_t n1 = int64_t(65536) * (y - e1.ya), n2 = int64_t(65536) * (y - e2.ya);
+      uint32_t q1 = uint32_t(n1 / e1.den), r1 = uint32_t(n1 % e1.den);
+      uint32_t q2 = uint32_t(n2 / e2.den), r2 = uint32_t(n2 % e2.den);
+      const uint32_t dq1 = 65536 / e1.den, dr1 = 65536 % e1.den;
+      const uint32_t dq2 = 65536 / e2.den, dr2 = 65536 % e2.den;
+      const int64_t base1 = int64_t(65536) * e1.xa, base2 = int64_t(65536) * e2.xa;
+      for (; y <= yend; ++y) {
+        const int64_t v1 = int64_t(q1) * e1.dx + base1, v2 = int64_t(q2) * e2.dx + base2;
+        const int64_t a = std::min(v1, v2) + 1, b = std::max(v1, v2) - 1;
+        const int lo = int((a >> 16) + ((a >> 15) & 1)), hi = int((b >> 16) + ((b >> 15) & 1));
+        r.span_l_[8 * y] = std::min(lo, hi);
+        r.span_r_[8 * y] = std::max(lo, hi);
+        r.span_m_[y] = 1;
+        q1 += dq1;
+        r1 += dr1;
+        if (r1 >= e1.den) {
+          r1 -= e1.den;
+          ++q1;
+        }
+        q2 += dq2;
+        r2 += dr2;
+        if (r2 >= e2.den) {
+          r2 -= e2.den;
+          ++q2;
         }
       }
-      int m = 0;
-      for (int i = 0; i + 1 < k; i += 2) {
-        int64_t a = ints[i] + 1, b = ints[i + 1] - 1;
-        int lo = int((a >> 16) + ((a >> 15) & 1)), hi = int((b >> 16) + ((b >> 15) & 1));
-        r.span_l_[8 * y + m] = std::min(lo, hi);
-        r.span_r_[8 * y + m] = std::max(lo, hi);
-        ++m;
-      }
-      r.span_m_[y] = uint8_t(m);
     }
   }
   void push_fill(int y0, int y1, uint16_t ci) {
