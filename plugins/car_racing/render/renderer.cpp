@@ -860,7 +860,25 @@ void Renderer::ypass(int dw, const ShrinkAxis& ay, uint8_t* out) {
     const uint8_t* last = &tmp_[size_t(ay.last[i]) * n];
     const int f0 = ay.full0[i], f1 = ay.full1[i];
     const __m128i fin = _mm_set1_epi16(int16_t(ay.frac_in[i])), cnt = _mm_set1_epi16(int16_t(ay.cnt[i]));
-    for (int k = 0; k < n; k += 8) {
+    int k = 0;
+    for (; k + 16 <= n; k += 16) {  // two 8-lane halves per 16 source bytes
+      __m128i lo = zero, hi = zero;
+      auto add16 = [&](const uint8_t* p) {
+        const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+        lo = _mm_add_epi16(lo, _mm_unpacklo_epi8(b, zero));
+        hi = _mm_add_epi16(hi, _mm_unpackhi_epi8(b, zero));
+      };
+      if (in) {
+        lo = _mm_mulhi_epu16(_mm_slli_epi16(load8(in + k), 2), fin);
+        hi = _mm_mulhi_epu16(_mm_slli_epi16(load8(in + k + 8), 2), fin);
+      }
+      for (int y = f0; y < f1; ++y) add16(&tmp_[size_t(y) * n + k]);
+      lo = _mm_add_epi16(lo, _mm_mulhi_epu16(_mm_slli_epi16(load8(last + k), 2), cnt));
+      hi = _mm_add_epi16(hi, _mm_mulhi_epu16(_mm_slli_epi16(load8(last + k + 8), 2), cnt));
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(o + k),
+                       _mm_packus_epi16(_mm_mulhi_epu16(lo, recip), _mm_mulhi_epu16(hi, recip)));
+    }
+    for (; k < n; k += 8) {
       __m128i acc = in ? _mm_mulhi_epu16(_mm_slli_epi16(load8(in + k), 2), fin) : zero;
       for (int y = f0; y < f1; ++y) acc = _mm_add_epi16(acc, load8(&tmp_[size_t(y) * n + k]));
       acc = _mm_add_epi16(acc, _mm_mulhi_epu16(_mm_slli_epi16(load8(last + k), 2), cnt));
