@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(il VERSION 0.1.0 LANGUAGES CXX)
+project(il VERSION 0.1.0 LANGUAGES C CXX)  # C: FindHDF5 probes with a C compiler
 
 # The imitation-learning framework: the `runner`, the plugin ABI and the plugins.
 set(CMAKE_CXX_STANDARD 20)

@@ -3,18 +3,19 @@ find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 add_library(il_core SHARED
   src/error.cpp src/files.cpp src/spaces.cpp src/observation.cpp src/params.cpp src/env.cpp
   src/registry.cpp src/spec.cpp src/metrics.cpp src/progress.cpp src/stats.cpp src/threadpool.cpp
-  src/checkpoint.cpp src/run.cpp src/rollout.cpp src/vec_env.cpp)
+  src/checkpoint.cpp src/run.cpp src/rollout.cpp src/vec_env.cpp src/dataset.cpp)
 add_library(il::core ALIAS il_core)
 set_target_properties(il_core PROPERTIES OUTPUT_NAME il_core EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION 0
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 target_include_directories(il_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # nlohmann_json is part of the public API (stage summaries); spdlog is used by plugins for logging.
-target_link_libraries(il_core PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog PRIVATE yaml-cpp ${CMAKE_DL_LIBS} pthread)
+target_link_libraries(il_core PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog PRIVATE yaml-cpp hdf5::hdf5 ${CMAKE_DL_LIBS} pthread)
 target_compile_options(il_core PRIVATE ${IL_WARNINGS})
 target_compile_features(il_core PUBLIC cxx_std_20)
 

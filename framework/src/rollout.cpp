@@ -66,7 +66,7 @@ std::vector<EpisodeResult> run_episodes(Policy& policy, const EnvFactory& factor
       if (episode[s] < 0) continue;
       auto& r = results[static_cast<std::size_t>(episode[s])];
       const StepResult& o = outcomes[s];
-      if (hooks.on_outcome) hooks.on_outcome(s, slot_seed[s], t[s], o, infos[s]);
+      if (hooks.on_outcome) hooks.on_outcome(s, slot_seed[s], t[s], o, infos[s], obs.at(s));
       r.reward += o.reward;
       r.length = ++t[s];
       bool capped = opt.max_steps > 0 && t[s] >= opt.max_steps;

@@ -67,8 +67,8 @@ fs::path StageContext::dir() const {
   return d;
 }
 
-fs::path StageContext::output_path(const std::string& artifact) {
-  fs::path p = dir() / artifact;
+fs::path StageContext::output_path(const std::string& artifact, const std::string& file_name) {
+  fs::path p = dir() / (file_name.empty() ? artifact : file_name);
   for (auto& o : outputs_)
     if (o.first == artifact) return p;
   outputs_.emplace_back(artifact, p);
@@ -99,6 +99,12 @@ std::shared_ptr<Policy> StageContext::make_policy(const std::string& param, cons
 }
 
 std::shared_ptr<Policy> StageContext::load_policy(const fs::path& checkpoint) { return il::load_policy(checkpoint, *registry_); }
+
+std::shared_ptr<Policy> StageContext::policy_or_checkpoint(const std::string& policy_param, const std::string& checkpoint_param,
+                                                         const EnvFactory& envs) {
+  if (params_.has(checkpoint_param)) return load_policy(input_path(checkpoint_param));
+  return make_policy(policy_param, envs.observation_space(), envs.action_space());
+}
 
 std::shared_ptr<Evaluator> StageContext::make_evaluator(const std::string& param) {
   ComponentSpec spec = params_.get_component(param);

@@ -33,15 +33,13 @@ class Evaluator final : public il::Evaluator {
   void run(il::StageContext& ctx) override {
     const auto& p = ctx.params();
     il::EnvFactory envs = ctx.env_factory();
-    std::shared_ptr<il::Policy> policy;
-    if (p.has("checkpoint")) policy = ctx.load_policy(ctx.input_path("checkpoint"));
-    else policy = ctx.make_policy("policy", envs.observation_space(), envs.action_space());
+    auto policy = ctx.policy_or_checkpoint("policy", "checkpoint", envs);
     auto seeds = p.get_seeds("seeds");
     auto r = evaluate(*policy, envs, seeds, &ctx);
     json j = il::eval_result_to_json(r);
     j["policy"] = policy->component().plugin;
     j["checkpoint"] = p.has("checkpoint") ? ctx.input_path("checkpoint").string() : "";
-    il::write_file_atomic(ctx.output_path("eval") , j.dump(2) + "\n");
+    il::write_file_atomic(ctx.output_path("eval", "eval.json"), j.dump(2) + "\n");
     il::MetricList m = {{"eval/mean_reward", r.mean_reward}, {"eval/std_reward", r.std_reward},
                         {"eval/ci95_low", r.ci95_low},       {"eval/ci95_high", r.ci95_high},
                         {"eval/mean_ep_length", r.mean_length}};

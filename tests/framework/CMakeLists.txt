@@ -7,8 +7,9 @@ foreach(bad bad_abi no_entry wrong_name)
   target_link_libraries(${bad} PRIVATE il::core)
 endforeach()
 
-add_executable(framework_tests test_spec.cpp test_registry.cpp test_metrics.cpp test_run.cpp test_stats.cpp test_vec_env.cpp)
-target_link_libraries(framework_tests PRIVATE il_core GTest::gtest_main)
+add_executable(framework_tests test_spec.cpp test_registry.cpp test_metrics.cpp test_run.cpp test_stats.cpp test_vec_env.cpp test_dataset.cpp)
+find_package(HDF5 REQUIRED COMPONENTS C)
+target_link_libraries(framework_tests PRIVATE il_core hdf5::hdf5 GTest::gtest_main)
 target_compile_options(framework_tests PRIVATE ${IL_WARNINGS})
 add_dependencies(framework_tests runner bad_abi no_entry wrong_name point_mass reach_controller linear cem evaluator)
 target_compile_definitions(framework_tests PRIVATE

@@ -32,7 +32,7 @@ TEST(Runner, RunWritesTheRunDirectory) {
   ASSERT_TRUE(fs::is_directory(exp));
   fs::path run = fs::directory_iterator(exp)->path();
   for (auto f : {"spec.yaml", "log.txt", "metrics.jsonl", "summary.json", "state.json", "train/policy/policy.json",
-                 "train/policy/linear.json", "expert/eval", "trained/eval"})
+                 "train/policy/linear.json", "expert/eval.json", "trained/eval.json"})
     EXPECT_TRUE(fs::exists(run / f)) << f;
   auto summary = read_json(run / "summary.json");
   EXPECT_EQ(summary["stages"]["expert"]["episodes"], 10);

@@ -24,8 +24,9 @@ struct RolloutOptions {
 struct RolloutHooks {
   // Before a copy steps: the observation the action was chosen from, and the action.
   std::function<void(int slot, int64_t seed, int64_t t, const Observation& obs, std::span<const float> action)> on_action;
-  // After the step.
-  std::function<void(int slot, int64_t seed, int64_t t, const StepResult& r, const Info& info)> on_outcome;
+  // After the step: its outcome and the observation it led to (the final one if the episode ended).
+  std::function<void(int slot, int64_t seed, int64_t t, const StepResult& r, const Info& info, const Observation& next)>
+      on_outcome;
   // Chooses the action for slots instead of the policy (e.g. DAgger's expert/learner mixture);
   // called with the batch after the policy has written its actions.
   std::function<void(const ObservationBatch& obs, std::span<float> actions, const std::vector<int64_t>& seeds)> override_actions;

@@ -55,9 +55,9 @@ class StageContext {
   const fs::path& run_dir() const { return run_dir_; }
   fs::path dir() const;  // run_dir/<stage>, created on first use
 
-  // Where to write a declared output artifact (run_dir/<stage>/<name>); recorded when the stage
-  // ends successfully.
-  fs::path output_path(const std::string& artifact);
+  // Where to write a declared output artifact (run_dir/<stage>/<file_name or artifact>); recorded
+  // when the stage ends successfully.
+  fs::path output_path(const std::string& artifact, const std::string& file_name = "");
   // Resolves an Artifact parameter: "@stage/output" inside this run, or a path.
   fs::path input_path(const std::string& param) const;
 
@@ -65,6 +65,10 @@ class StageContext {
   EnvFactory env_factory(const std::string& param = "env") const;
   std::shared_ptr<Policy> make_policy(const std::string& param, const ObservationSpace& obs, const ActionSpace& act);
   std::shared_ptr<Policy> load_policy(const fs::path& checkpoint);
+  // The policy a stage acts with, given either as a plugin component (`policy_param`) or as a
+  // checkpoint artifact (`checkpoint_param`), whichever is set.
+  std::shared_ptr<Policy> policy_or_checkpoint(const std::string& policy_param, const std::string& checkpoint_param,
+                                               const EnvFactory& envs);
   std::shared_ptr<Evaluator> make_evaluator(const std::string& param);
 
   void log_metrics(int64_t step, const MetricList& metrics);

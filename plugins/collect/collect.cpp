@@ -1,0 +1,132 @@
+// collect: rolls a policy (usually the expert) out for N episodes and stores every transition
+// in an HDF5 dataset (il/dataset.h documents the layout). Stores all observation parts by
+// default, so a `state` expert's demonstrations can train a `pixels` learner. Also writes a
+// strip of sample frames (samples.png) when the env has a `pixels` part.
+#include <cstring>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+
+#include "il/algorithm.h"
+#include "il/dataset.h"
+#include "il/progress.h"
+#include "il/rollout.h"
+#include "il/spec.h"
+#include "il/stage.h"
+
+namespace {
+
+// Up to `n` frames of the first episode, evenly spaced, side by side, scaled x2 (nearest).
+void write_samples(const il::Transitions& t, int64_t rows, const std::filesystem::path& path, int n = 8) {
+  const il::Box& b = t.space().at("pixels").box;
+  if (b.shape.size() != 3 || b.shape[2] != 3 || b.dtype != il::DType::UInt8 || rows == 0) return;
+  const int h = static_cast<int>(b.shape[0]), w = static_cast<int>(b.shape[1]);
+  n = static_cast<int>(std::min<int64_t>(n, rows));
+  cv::Mat strip(h, w * n, CV_8UC3);
+  for (int k = 0; k < n; ++k) {
+    int64_t row = n > 1 ? k * (rows - 1) / (n - 1) : 0;
+    cv::Mat frame(h, w, CV_8UC3, const_cast<uint8_t*>(t.part("pixels") + row * static_cast<int64_t>(b.bytes())));
+    cv::Mat bgr;
+    cv::cvtColor(frame, bgr, cv::COLOR_RGB2BGR);
+    bgr.copyTo(strip(cv::Rect(k * w, 0, w, h)));
+  }
+  cv::Mat big;
+  cv::resize(strip, big, cv::Size(), 2, 2, cv::INTER_NEAREST);
+  cv::imwrite(path.string(), big);
+}
+
+class Collect final : public il::Algorithm {
+ public:
+  void run(il::StageContext& ctx) override {
+    const auto& p = ctx.params();
+    il::EnvFactory envs = ctx.env_factory();
+    auto policy = ctx.policy_or_checkpoint("policy", "checkpoint", envs);
+    auto seeds = p.get_seeds("seeds");
+    auto parts = p.get_string_list("parts");
+    if (parts.empty()) parts = envs.observation_space().names();
+    il::DatasetMeta meta;
+    meta.env = il::component_to_yaml(p.get_component("env"));
+    meta.source = il::component_to_yaml(policy->component());
+    auto out = ctx.output_path("dataset", "dataset.h5");
+    il::DatasetWriter writer(out, envs.observation_space(), envs.action_space(), meta, parts);
+    il::RolloutOptions ro;
+    ro.parallel_envs = static_cast<int>(p.get_int("parallel_envs"));
+    ro.threads = ctx.threads();
+    ro.deterministic = p.get_bool("deterministic");
+    ro.extra_parts = parts;
+    std::vector<int> handle(static_cast<std::size_t>(ro.parallel_envs), -1);
+    std::vector<std::vector<float>> pending(handle.size());
+    il::Transitions first(envs.observation_space(), parts, envs.action_space().dim());
+    int64_t first_seed = seeds.empty() ? -1 : seeds[0];
+    il::Progress progress(ctx.name(), static_cast<int64_t>(seeds.size()), "episodes");
+    il::RolloutHooks hooks;
+    hooks.on_action = [&](int slot, int64_t seed, int64_t t, const il::Observation& obs, std::span<const float> a) {
+      if (t == 0) handle[slot] = writer.begin_episode(seed);
+      pending[slot].assign(a.begin(), a.end());
+      // The obs slot is overwritten by the step; keep a copy until the outcome is known.
+      cache_.resize(handle.size());
+      cache_[slot].assign(obs, parts);
+      if (seed == first_seed) first.add(obs, a);
+    };
+    hooks.on_outcome = [&](int slot, int64_t, int64_t, const il::StepResult& r, const il::Info&, const il::Observation& next) {
+      writer.add_step(handle[slot], cache_[slot].view(), pending[slot], r.reward, r.terminated, r.truncated);
+      if (r.terminated || r.truncated) {
+        writer.end_episode(handle[slot], next);
+        progress.update(writer.episodes_written());
+      }
+    };
+    auto results = il::run_episodes(*policy, envs, seeds, ro, hooks);
+    progress.finish();
+    writer.commit();
+    auto eval = il::make_eval_result(std::move(results));
+    ctx.summary()["episodes"] = writer.episodes_written();
+    ctx.summary()["transitions"] = writer.steps_written();
+    ctx.summary()["mean_return"] = eval.mean_reward;
+    ctx.summary()["std_return"] = eval.std_reward;
+    ctx.log_metrics(0, {{"demo/episodes", static_cast<double>(writer.episodes_written())},
+                        {"demo/transitions", static_cast<double>(writer.steps_written())},
+                        {"demo/mean_return", eval.mean_reward}});
+    ctx.log().info("{}: {} episodes, {} transitions, mean return {:.1f} -> {}", ctx.name(), writer.episodes_written(),
+                   writer.steps_written(), eval.mean_reward, out.string());
+    if (std::find(parts.begin(), parts.end(), "pixels") != parts.end()) write_samples(first, first.size(), ctx.dir() / "samples.png");
+  }
+
+ private:
+  // A copy of one observation (the parts being stored) taken before the env overwrites it.
+  struct ObsCopy {
+    il::ObservationBatch batch;
+    void assign(const il::Observation& obs, const std::vector<std::string>& parts) {
+      if (batch.size() == 0) batch = il::ObservationBatch(obs.space(), 1);
+      il::Observation v = batch.at(0);
+      for (const auto& p : parts) {
+        int k = obs.index(p);
+        std::memcpy(v.bytes(k), obs.bytes(k), obs.space().parts[k].box.bytes());
+      }
+    }
+    il::Observation view() { return batch.at(0); }
+  };
+  std::vector<ObsCopy> cache_;
+};
+
+void describe(il::Schema& s) {
+  s.add_component("env", il::PluginKind::Env, "Environment (default: the experiment's env)");
+  s.add_component("policy", il::PluginKind::Policy, "The demonstrator as a policy plugin (e.g. a scripted expert)").optional();
+  s.add_artifact("checkpoint", "The demonstrator as a saved policy: '@stage/policy' or a path").optional();
+  s.add_seeds("seeds", "0:50", "One episode per seed; keep them disjoint from the evaluation seeds");
+  s.add_string_list("parts", {}, "Observation parts to store (empty: all)");
+  s.add_bool("deterministic", true, "Demonstrator acts with its mean/greedy action");
+  s.add_int("parallel_envs", 8, "Environment copies stepped together").range(1, 1024);
+}
+
+void validate(const il::Params& p) {
+  if (p.has("policy") == p.has("checkpoint"))
+    throw il::Error("give exactly one of 'policy' (a policy plugin) or 'checkpoint' (a saved policy)");
+}
+
+il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Collect(); }
+const char* const kOutputs[] = {"dataset", nullptr};
+
+}  // namespace
+
+IL_PLUGIN_V(il::PluginKind::Algorithm, "Records a demonstrator's episodes into an HDF5 dataset", nullptr, describe, create,
+            kOutputs, validate)

@@ -1,0 +1,128 @@
+// HDF5 datasets: round trip, several episodes recorded at once, and clear errors for truncated,
+// foreign and non-HDF5 files.
+#include <gtest/gtest.h>
+
+#include <hdf5.h>
+
+#include "il/dataset.h"
+#include "test_util.h"
+
+namespace {
+
+il::ObservationSpace space() {
+  il::ObservationSpace s;
+  s.parts.push_back({"pixels", il::Box{{4, 5, 3}, il::DType::UInt8, {0}, {255}}});
+  s.parts.push_back({"state", il::Box{{2}, il::DType::Float32, {-10}, {10}}});
+  return s;
+}
+
+il::ActionSpace actions() {
+  il::ActionSpace a;
+  a.box = il::Box{{3}, il::DType::Float32, {-1}, {1}};
+  return a;
+}
+
+// Writes two interleaved episodes (lengths 3 and 5) with recognisable values.
+void write_sample(const fs::path& path) {
+  il::ObservationBatch obs(space(), 1);
+  il::Observation o = obs.at(0);
+  auto fill = [&](int ep, int t) {
+    for (int k = 0; k < 60; ++k) o.bytes(0)[k] = static_cast<uint8_t>(ep * 50 + t + k);
+    auto s = o.part<float>(1);
+    s[0] = static_cast<float>(ep), s[1] = static_cast<float>(t);
+  };
+  il::DatasetWriter w(path, space(), actions(), {"plugin: point_mass\n", "plugin: expert\n", {}});
+  int a = w.begin_episode(11), b = w.begin_episode(12);
+  for (int t = 0; t < 5; ++t) {
+    float la[3] = {0.1f * t, 0, 1}, lb[3] = {-0.1f * t, 1, 0};
+    if (t < 3) {
+      fill(0, t);
+      w.add_step(a, o, la, 1.0, t == 2, false);
+    }
+    if (t == 3) {
+      fill(0, 3);
+      w.end_episode(a, o);
+    }
+    fill(1, t);
+    w.add_step(b, o, lb, 0.5, false, t == 4);
+  }
+  fill(1, 5);
+  w.end_episode(b, o);
+  w.commit();
+}
+
+std::string load_error(const fs::path& p) {
+  try {
+    il::Dataset::load(p);
+  } catch (const il::Error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "loaded " << p;
+  return "";
+}
+
+}  // namespace
+
+TEST(Dataset, RoundTrip) {
+  TempDir d;
+  write_sample(d.path / "demo.h5");
+  auto ds = il::Dataset::load(d.path / "demo.h5");
+  ASSERT_EQ(ds.episodes().size(), 2u);
+  EXPECT_EQ(ds.episodes()[0].seed, 11);
+  EXPECT_EQ(ds.episodes()[0].length, 3);
+  EXPECT_TRUE(ds.episodes()[0].terminated);
+  EXPECT_DOUBLE_EQ(ds.episodes()[0].ret, 3.0);
+  EXPECT_EQ(ds.episodes()[1].length, 5);
+  EXPECT_TRUE(ds.episodes()[1].truncated);
+  EXPECT_EQ(ds.meta().env, "plugin: point_mass\n");
+  EXPECT_EQ(ds.meta().seeds, (std::vector<int64_t>{11, 12}));
+  const auto& t = ds.transitions();
+  ASSERT_EQ(t.size(), 8);
+  EXPECT_EQ(t.part("pixels")[0], 0);
+  EXPECT_EQ(t.part("pixels")[60 * 4 + 7], static_cast<uint8_t>(50 + 1 + 7));  // episode 1, t = 1
+  const float* s = reinterpret_cast<const float*>(t.part("state"));
+  EXPECT_EQ(s[2 * 5 + 1], 2.0f);
+  EXPECT_FLOAT_EQ(t.actions()[3 * 2], 0.2f);
+  EXPECT_FLOAT_EQ(t.actions()[3 * (3 + 4) + 1], 1.0f);
+  EXPECT_EQ(ds.episode_rows()[1], (std::pair<int64_t, int64_t>{3, 8}));
+  // Only some parts.
+  auto st = il::Dataset::load(d.path / "demo.h5", {"state"});
+  EXPECT_EQ(st.transitions().parts(), std::vector<std::string>{"state"});
+  EXPECT_THROW(il::Dataset::load(d.path / "demo.h5", {"depth"}), il::Error);
+  // Gather a batch.
+  il::ObservationBatch batch;
+  std::vector<float> labels;
+  t.gather({7, 0}, batch, &labels);
+  EXPECT_EQ(batch.size(), 2);
+  EXPECT_EQ(batch.part<float>("state")[1], 4.0f);
+  EXPECT_FLOAT_EQ(labels[3 + 0], 0.0f);
+}
+
+TEST(Dataset, UncommittedWriterLeavesNothing) {
+  TempDir d;
+  {
+    il::DatasetWriter w(d.path / "x.h5", space(), actions(), {});
+    w.begin_episode(0);
+  }
+  EXPECT_FALSE(fs::exists(d.path / "x.h5"));
+  EXPECT_TRUE(fs::is_empty(d.path));
+}
+
+TEST(Dataset, TruncatedForeignAndNonHdf5FilesAreClearErrors) {
+  TempDir d;
+  write_sample(d.path / "demo.h5");
+  auto size = fs::file_size(d.path / "demo.h5");
+  fs::copy_file(d.path / "demo.h5", d.path / "cut.h5");
+  fs::resize_file(d.path / "cut.h5", size / 2);
+  std::string e = load_error(d.path / "cut.h5");
+  EXPECT_NE(e.find("cut.h5"), std::string::npos) << e;
+  write_text(d.path / "text.h5", "hello");
+  e = load_error(d.path / "text.h5");
+  EXPECT_NE(e.find("not an HDF5 file"), std::string::npos) << e;
+  hid_t f = H5Fcreate((d.path / "foreign.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  H5Fclose(f);
+  e = load_error(d.path / "foreign.h5");
+  EXPECT_NE(e.find("not a dataset of this framework"), std::string::npos) << e;
+  e = load_error(d.path / "missing.h5");
+  EXPECT_NE(e.find("does not exist"), std::string::npos) << e;
+}
