@@ -739,6 +739,13 @@ void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
   for (int row = 0; row < WINDOW_H; ++row) {
     uint64_t marks[2];
     uint8_t* dst = &tmp_[size_t(row) * STATE_W * 3];
+    // Rows with the same ops have the same pixels (the HUD strip is made of such bands).
+    const std::vector<RowOp>& ops = rows_[row];
+    if (row > 0 && ops.size() == rows_[row - 1].size() &&
+        std::memcmp(ops.data(), rows_[row - 1].data(), ops.size() * sizeof(RowOp)) == 0) {
+      std::memcpy(dst, dst - STATE_W * 3, STATE_W * 3);
+      continue;
+    }
     if (rows_[row].size() > flags_.size()) flags_.resize(rows_[row].size());
     Px8 p8{rowbuf8_.data(), pal_.data(), wide_.data()};
     if (!palette_full_ && replay_row(row, p8, marks)) {
