@@ -1,6 +1,7 @@
 // Frames/s of the reference oracle and the fast path on seed 0's recorded track; prints JSON.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 
 #include "render/bench/ref_scene.h"
@@ -10,10 +11,13 @@ using namespace car_racing;
 
 namespace {
 
-// Car placed on track point i, heading along the track (a typical full-zoom frame).
+// Car placed near track point i, heading roughly along the track (a typical full-zoom frame).
+// The small heading offset matters: with the heading exactly along a straight, road edges are
+// exactly vertical on screen and many rows repeat, which flatters the fast path.
 void place_on_track(test::RefScene& rs, size_t i) {
   const auto& tp = rs.track["track"][i % rs.track["track"].size()];
-  double a = tp[1], x = tp[2], y = tp[3];
+  double a = double(tp[1]) + 0.05 * std::sin(0.7 * double(i)), x = double(tp[2]) + std::cos(0.3 * double(i)),
+         y = double(tp[3]);
   Scene& sc = rs.scene;
   sc.car.hull = test::make_xf(x, y, a);
   sc.car.hull_angle = float(a);
