@@ -64,9 +64,7 @@ inline uint32_t blend_pixel(uint32_t d, uint32_t c, int a) {
 
 // SDL_gfx _aalineColor(..., draw_endpoint = 0) after its Cohen-Sutherland clip, reported as pixel
 // ops: opaque runs (a = 255, x0..x1 on row y) and single blended pixels (x0 == x1). Unclipped to
-// the canvas otherwise (the caller skips pixels outside).
-template <class Sink>
-void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op);
+// the canvas otherwise (the caller skips pixels outside). Defined below.
 
 // gfxdraw.aapolygon / gfxdraw.filled_polygon / pygame.draw.polygon (2.1.2 integer variant).
 void gfx_aapolygon(Canvas& cv, const int16_t* vx, const int16_t* vy, int n, uint32_t c);
@@ -97,8 +95,21 @@ struct ShrinkAxis {
 // Clip the 16.16 / float quirks of the SDL_gfx line clipper exactly; false when nothing remains.
 bool gfx_clip_line(int& x1, int& y1, int& x2, int& y2, int w, int h);
 
+// The same with the two pixels of a y-major step (same row) reported together:
+// pair(x, a, xn, an, y) stands for op(x, x, y, a) then op(xn, xn, y, an).
+template <class Sink, class Pair>
+void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair);
+
 template <class Sink>
 void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op) {
+  gfx_aaline(x1, y1, x2, y2, w, h, op, [&](int x, int a, int xn, int an, int y) {
+    op(x, x, y, a);
+    op(xn, xn, y, an);
+  });
+}
+
+template <class Sink, class Pair>
+void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair) {
   if (!gfx_clip_line(x1, y1, x2, y2, w, h)) return;
   int xx0 = x1, yy0 = y1, xx1 = x2, yy1 = y2;
   if (yy0 > yy1) {
@@ -133,8 +144,7 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op) {
       if (acc <= old) { x = xn; xn += xdir; }
       yy0 += 1;
       int wgt = int(acc >> 24);
-      op(x, x, yy0, (255 * (255 - wgt)) >> 8);
-      op(xn, xn, yy0, (255 * wgt) >> 8);
+      pair(x, (255 * (255 - wgt)) >> 8, xn, (255 * wgt) >> 8, yy0);
     }
   } else {
     uint32_t adj = (uint32_t(dy) << 16) / uint32_t(dx) << 16;

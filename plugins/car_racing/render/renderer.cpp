@@ -440,8 +440,22 @@ struct Renderer::RowRecorder {
       if (x0 > x1) return;
       r.rows_[mem_row(y)].push_back({int16_t(x0), int16_t(x1), uint8_t(a), 0, ci});
     };
-    for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op);
-    gfx_aaline(ix[n - 1], iy[n - 1], ix[0], iy[0], WINDOW_W, WINDOW_H, op);
+    // A y-major step's two pixels share the row: look its fill span up once.
+    auto pair = [&](int x, int a, int xn, int an, int y) {
+      if (unsigned(y - y0) > unsigned(y1 - y0) || r.span_m_[y] != 1) {
+        op(x, x, y, a);
+        op(xn, xn, y, an);
+        return;
+      }
+      const int l = r.span_l_[8 * y], rr = r.span_r_[8 * y];
+      std::vector<RowOp>& v = r.rows_[mem_row(y)];
+      if (a && (x < l || x > rr) && unsigned(x) < unsigned(WINDOW_W))
+        v.push_back({int16_t(x), int16_t(x), uint8_t(a), 0, ci});
+      if (an && (xn < l || xn > rr) && unsigned(xn) < unsigned(WINDOW_W))
+        v.push_back({int16_t(xn), int16_t(xn), uint8_t(an), 0, ci});
+    };
+    for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op, pair);
+    gfx_aaline(ix[n - 1], iy[n - 1], ix[0], iy[0], WINDOW_W, WINDOW_H, op, pair);
     push_fill(y0, y1, ci);
   }
   void pg(const int* ix, const int* iy, int n, uint32_t c) {
