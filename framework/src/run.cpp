@@ -1,5 +1,7 @@
 #include "il/run.h"
 
+#include <unistd.h>
+
 #include <csignal>
 #include <ctime>
 #include <nlohmann/json.hpp>
@@ -130,6 +132,25 @@ std::string make_run_id(const fs::path& experiment_dir, int64_t seed) {
   return id;
 }
 
+// The stage cache: <results_dir>/.cache/<plugin>-<key>/ holds a finished stage's outputs and
+// summary. The key hashes what determines the outputs: the resolved component, the stage seed,
+// the plugin ABI, and the size and mtime of every file path among the parameters.
+static std::string cache_key(const StageSpec& st, uint64_t seed) {
+  std::string text = component_to_yaml(st.component) + "\nseed " + std::to_string(seed) + "\nabi " +
+                     std::to_string(IL_PLUGIN_ABI_VERSION);
+  for (const auto& [k, v] : st.component.params.values())
+    if (auto s = std::get_if<std::string>(&v); s && !s->empty() && fs::exists(*s)) {
+      std::error_code ec;
+      auto t = fs::last_write_time(*s, ec).time_since_epoch().count();
+      text += "\n" + k + " " + std::to_string(fs::is_regular_file(*s) ? fs::file_size(*s) : 0) + " " + std::to_string(t);
+    }
+  uint64_t h1 = 1469598103934665603ull, h2 = 0x9E3779B97F4A7C15ull;
+  for (unsigned char c : text) h1 = (h1 ^ c) * 1099511628211ull, h2 = (h2 ^ c) * 0x100000001b3ull + 0x7f4a7c15;
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(h1), static_cast<unsigned long long>(h2));
+  return st.component.plugin + "-" + buf;
+}
+
 static void on_sigint(int) {
   if (g_stop) std::_Exit(130);  // a second Ctrl-C stops at once
   g_stop = true;
@@ -212,11 +233,32 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
       log->info("stage {}: already done, skipped", st.name);
       continue;
     }
+    const uint64_t stage_seed = mix_seed(static_cast<uint64_t>(spec.seed), st.name);
+    fs::path cache_dir = fs::path(spec.results_dir) / ".cache" / cache_key(st, stage_seed);
+    if (st.cache && fs::is_regular_file(cache_dir / "stage.json")) {
+      json cached = json::parse(read_file(cache_dir / "stage.json"));
+      json outs = json::object();
+      fs::create_directories(run_dir / st.name);
+      for (auto it = cached["outputs"].begin(); it != cached["outputs"].end(); ++it) {
+        fs::path dst = run_dir / st.name / it->get<std::string>();
+        fs::remove_all(dst);
+        fs::copy(cache_dir / it->get<std::string>(), dst, fs::copy_options::recursive);
+        outs[it.key()] = fs::relative(dst, run_dir).string();
+        artifacts.emplace_back(st.name + "/" + it.key(), dst);
+      }
+      rec = {{"status", "done"}, {"plugin", st.component.plugin}, {"outputs", outs}, {"cached_from", cache_dir.string()}};
+      json s = cached["summary"];
+      s["cached_from"] = cache_dir.string();
+      summary["stages"][st.name] = s;
+      save_state();
+      log->info("stage {}: reused the cached outputs of an identical run ({})", st.name, cache_dir.string());
+      continue;
+    }
     log->info("stage {} ({}): started", st.name, st.component.plugin);
     rec = {{"status", "running"}, {"plugin", st.component.plugin}};
     save_state();
     auto t0 = std::chrono::steady_clock::now();
-    StageContext ctx(st.name, st.component.params, mix_seed(static_cast<uint64_t>(spec.seed), st.name), threads, run_dir,
+    StageContext ctx(st.name, st.component.params, stage_seed, threads, run_dir,
                      registry, &metrics, log, &artifacts);
     try {
       auto alg = registry.create_as<Algorithm>(st.component);
@@ -245,6 +287,22 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
     s["wall_time_s"] = wall;
     summary["stages"][st.name] = s;
     save_state();
+    if (st.cache) {
+      // Copied into a temporary folder and renamed, so a cache entry is complete or absent.
+      fs::path tmp = cache_dir.string() + ".tmp." + std::to_string(::getpid());
+      fs::remove_all(tmp);
+      fs::create_directories(tmp);
+      json names = json::object();
+      for (const auto& [name, path] : ctx.outputs()) {
+        fs::copy(path, tmp / path.filename(), fs::copy_options::recursive);
+        names[name] = path.filename().string();
+      }
+      write_file_atomic(tmp / "stage.json", json{{"outputs", names}, {"summary", s}, {"spec", component_to_yaml(st.component)}}.dump(2));
+      std::error_code ec;
+      fs::rename(tmp, cache_dir, ec);
+      if (ec) fs::remove_all(tmp);  // another run cached it first
+      else log->info("stage {}: outputs cached in {}", st.name, cache_dir.string());
+    }
     log->info("stage {}: done in {:.1f} s", st.name, wall);
   }
   log->info("run complete: {}", run_dir.string());

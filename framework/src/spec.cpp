@@ -217,7 +217,7 @@ struct Validator {
 
   // Validates {plugin: NAME, params...} against NAME's schema.
   std::shared_ptr<ComponentSpec> component(const YAML::Node& n, PluginKind kind, const std::string& kp,
-                                           const Params* inherited = nullptr) {
+                                           const Params* inherited = nullptr, bool stage_level = false) {
     if (!n.IsMap()) {
       error(n, kp, std::string("expected a ") + kind_name(kind) + " component {plugin: NAME, ...}, got " + shown(n));
       return nullptr;
@@ -248,7 +248,7 @@ struct Validator {
     std::size_t errors_before = errors.size();
     for (auto it = n.begin(); it != n.end(); ++it) {
       std::string key = it->first.as<std::string>();
-      if (key == "plugin") continue;
+      if (key == "plugin" || (stage_level && key == "cache")) continue;
       if (!p->schema.find(key)) {
         std::string near = closest_match(key, p->schema.names());
         std::string known;
@@ -325,9 +325,11 @@ void apply_override(YAML::Node& root, const Override& o) {
 }
 
 void emit_value(YAML::Emitter& out, const Value& v);
+void emit_component(YAML::Emitter& out, const ComponentSpec& c, bool cache = false);
 
-void emit_component(YAML::Emitter& out, const ComponentSpec& c) {
+void emit_component(YAML::Emitter& out, const ComponentSpec& c, bool cache) {
   out << YAML::BeginMap << YAML::Key << "plugin" << YAML::Value << c.plugin;
+  if (cache) out << YAML::Key << "cache" << YAML::Value << true;
   for (const auto& [k, v] : c.params.values()) {
     if (std::holds_alternative<std::monostate>(v)) continue;
     out << YAML::Key << k << YAML::Value;
@@ -531,10 +533,18 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
   Params top;  // what stages inherit: the experiment's env
   if (spec.env) top.set("env", spec.env, spec.env->loc);
   for (const auto& name : stage_names) {
-    auto c = v.component(root[name], PluginKind::Algorithm, name, &top);
+    auto c = v.component(root[name], PluginKind::Algorithm, name, &top, true);
     if (c) {
       StageSpec st;
       st.name = name;
+      if (YAML::Node cn = root[name]["cache"]) {
+        auto b = v.to_bool(cn);
+        if (!b) v.error(cn, name + ".cache", "expected a boolean (true/false), got " + Validator::shown(cn));
+        else st.cache = *b;
+        for (const auto& [k, val] : c->params.values())
+          if (auto str = std::get_if<std::string>(&val); st.cache && str && !str->empty() && (*str)[0] == '@')
+            v.error(cn, name + ".cache", "a cached stage cannot take artifacts of this run as input ('" + k + ": " + *str + "')");
+      }
       st.component = *c;
       st.outputs = registry.get(c->plugin).outputs();
       v.earlier_stages.emplace_back(name, st.outputs);
@@ -562,7 +572,7 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
   out << YAML::EndSeq;
   for (const auto& s : spec.stages) {
     out << YAML::Key << s.name << YAML::Value;
-    emit_component(out, s.component);
+    emit_component(out, s.component, s.cache);
   }
   out << YAML::EndMap;
   spec.resolved_yaml = std::string(out.c_str()) + "\n";

@@ -121,3 +121,28 @@ TEST(Runner, PluginsCommandDocumentsParameters) {
   for (auto cmd : {" --help", " run --help", " validate --help", " plugins --help", " resume --help"})
     EXPECT_EQ(run_command(runner() + cmd).status, 0) << cmd;
 }
+
+TEST(Runner, CachedStageIsReusedByAnIdenticalRun) {
+  TempDir d;
+  std::string spec = kSpec;
+  spec.replace(spec.find("train: {plugin: cem,"), 20, "train: {plugin: cem, cache: true,");
+  write_text(d.path / "spec.yaml", spec);
+  std::string base = runner() + " " + (d.path / "spec.yaml").string() + " results_dir=" + (d.path / "results").string();
+  auto r1 = run_command(base + " --run-dir " + (d.path / "a").string());
+  ASSERT_EQ(r1.status, 0) << r1.output;
+  EXPECT_NE(r1.output.find("outputs cached in"), std::string::npos) << r1.output;
+  auto r2 = run_command(base + " --run-dir " + (d.path / "b").string());
+  ASSERT_EQ(r2.status, 0) << r2.output;
+  EXPECT_NE(r2.output.find("stage train: reused the cached outputs"), std::string::npos) << r2.output;
+  EXPECT_EQ(il::read_file(d.path / "a/train/policy/linear.json"), il::read_file(d.path / "b/train/policy/linear.json"));
+  EXPECT_EQ(read_json(d.path / "a/summary.json")["stages"]["trained"]["mean_reward"],
+            read_json(d.path / "b/summary.json")["stages"]["trained"]["mean_reward"]);
+  // Another parameter value is another cache entry.
+  auto r3 = run_command(base + " train.iterations=2 --run-dir " + (d.path / "c").string());
+  ASSERT_EQ(r3.status, 0) << r3.output;
+  EXPECT_EQ(r3.output.find("reused the cached outputs"), std::string::npos);
+  // A cached stage may not depend on this run's artifacts.
+  auto r4 = run_command(base + " trained.cache=true --run-dir " + (d.path / "e").string());
+  EXPECT_EQ(r4.status, 2) << r4.output;
+  EXPECT_NE(r4.output.find("cannot take artifacts"), std::string::npos) << r4.output;
+}

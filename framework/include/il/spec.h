@@ -8,6 +8,7 @@
 //   train:    {plugin: cem, iterations: 20}
 //   evaluate: {plugin: evaluator, checkpoint: "@train/policy", seeds: "1000:1050"}
 //
+// A stage section may also say `cache: true` (see StageSpec::cache).
 // Everything is validated against the plugins' schemas before anything runs; every error names
 // the file, line and column, the key path and what was expected. Overrides use the same dotted
 // keys as the file (Hydra style): `train.iterations=5 seed=3`, `~key` deletes a key.
@@ -38,6 +39,10 @@ struct StageSpec {
   std::string name;
   ComponentSpec component;  // kind Algorithm or Evaluator
   std::vector<std::string> outputs;
+  // `cache: true` in the stage's section: reuse the outputs of an identical earlier run of this
+  // stage (same plugin, parameters and seed) from <results_dir>/.cache instead of recomputing
+  // them (e.g. a trained expert). Only for stages without '@' artifact inputs.
+  bool cache = false;
 };
 
 struct ExperimentSpec {
