@@ -1,6 +1,17 @@
 #include "il/threadpool.h"
 
+#include <chrono>
+
 namespace il {
+
+namespace {
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+constexpr auto kSpin = std::chrono::microseconds(50);
+}  // namespace
 
 int hardware_threads() {
   unsigned n = std::thread::hardware_concurrency();
@@ -12,34 +23,43 @@ ThreadPool::ThreadPool(int threads) {
 }
 
 ThreadPool::~ThreadPool() {
+  stop_.store(true);
   {
     std::lock_guard<std::mutex> lock(mu_);
-    stop_ = true;
   }
   cv_.notify_all();
   for (auto& t : workers_) t.join();
 }
 
+void ThreadPool::run_items() {
+  for (;;) {
+    int64_t i = next_.fetch_add(1, std::memory_order_acq_rel);
+    if (i >= n_.load(std::memory_order_acquire)) return;
+    const auto* job = job_.load(std::memory_order_acquire);
+    try {
+      (*job)(i);
+    } catch (...) {
+      std::lock_guard<std::mutex> g(mu_);
+      if (!error_) error_ = std::current_exception();
+    }
+    done_.fetch_add(1, std::memory_order_acq_rel);
+  }
+}
+
 void ThreadPool::worker() {
   uint64_t seen = 0;
   for (;;) {
-    std::unique_lock<std::mutex> lock(mu_);
-    cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
-    if (stop_) return;
-    seen = generation_;
-    while (next_ < n_) {
-      int64_t i = next_++;
-      const auto* job = job_;
-      lock.unlock();
-      try {
-        (*job)(i);
-      } catch (...) {
-        std::lock_guard<std::mutex> g(mu_);
-        if (!error_) error_ = std::current_exception();
+    auto until = std::chrono::steady_clock::now() + kSpin;
+    while (generation_.load(std::memory_order_acquire) == seen && !stop_.load()) {
+      cpu_relax();
+      if (std::chrono::steady_clock::now() > until) {
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait(lock, [&] { return generation_.load() != seen || stop_.load(); });
       }
-      lock.lock();
-      if (++finished_ == n_) done_cv_.notify_all();
     }
+    if (stop_.load()) return;
+    seen = generation_.load(std::memory_order_acquire);
+    run_items();
   }
 }
 
@@ -49,32 +69,26 @@ void ThreadPool::parallel_for(int64_t n, const std::function<void(int64_t)>& fn)
     for (int64_t i = 0; i < n; ++i) fn(i);
     return;
   }
-  std::unique_lock<std::mutex> lock(mu_);
-  job_ = &fn;
-  n_ = n;
-  next_ = 0;
-  finished_ = 0;
-  error_ = nullptr;
-  ++generation_;
-  cv_.notify_all();
-  while (next_ < n_) {
-    int64_t i = next_++;
-    lock.unlock();
-    try {
-      fn(i);
-    } catch (...) {
-      std::lock_guard<std::mutex> g(mu_);
-      if (!error_) error_ = std::current_exception();
-    }
-    lock.lock();
-    ++finished_;
+  // Publish the job before resetting the index counter: a late worker of the previous call that
+  // draws an index from the new counter then also reads the new job.
+  job_.store(&fn, std::memory_order_release);
+  n_.store(n, std::memory_order_release);
+  done_.store(0, std::memory_order_release);
+  next_.store(0, std::memory_order_release);
+  generation_.fetch_add(1, std::memory_order_acq_rel);
+  {
+    std::lock_guard<std::mutex> lock(mu_);  // no lost wake-up between a worker's check and wait
   }
-  done_cv_.wait(lock, [&] { return finished_ == n_; });
-  job_ = nullptr;
-  n_ = 0;
-  auto err = error_;
-  error_ = nullptr;
-  lock.unlock();
+  cv_.notify_all();
+  run_items();
+  while (done_.load(std::memory_order_acquire) < n) cpu_relax();
+  n_.store(0, std::memory_order_release);
+  std::exception_ptr err;
+  {
+    std::lock_guard<std::mutex> g(mu_);
+    err = error_;
+    error_ = nullptr;
+  }
   if (err) std::rethrow_exception(err);
 }
 

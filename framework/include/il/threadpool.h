@@ -1,8 +1,12 @@
 // A fixed pool of worker threads for data-parallel loops (vector envs, evaluation). Work is
-// split by index, so results do not depend on the number of threads.
+// split by index, so results do not depend on the number of threads. Hand-off is lock-free with
+// a short spin before sleeping: a CarRacing state-only step is ~22 us, so a mutex/condvar
+// round trip per step would cost as much as the work.
 #pragma once
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -16,18 +20,19 @@ class ThreadPool {
   ~ThreadPool();
   int size() const { return static_cast<int>(workers_.size()) + 1; }
   // Calls fn(i) for i in [0, n), blocking until all are done; the caller takes part. The first
-  // exception thrown by fn is rethrown here.
+  // exception thrown by fn is rethrown here. Not reentrant.
   void parallel_for(int64_t n, const std::function<void(int64_t)>& fn);
 
  private:
   void worker();
+  void run_items();
   std::vector<std::thread> workers_;
-  std::mutex mu_;
-  std::condition_variable cv_, done_cv_;
-  const std::function<void(int64_t)>* job_ = nullptr;
-  int64_t n_ = 0, next_ = 0, finished_ = 0;
-  uint64_t generation_ = 0;
-  bool stop_ = false;
+  std::atomic<const std::function<void(int64_t)>*> job_{nullptr};
+  std::atomic<int64_t> n_{0}, next_{0}, done_{0};
+  std::atomic<uint64_t> generation_{0};
+  std::atomic<bool> stop_{false};
+  std::mutex mu_;  // sleeping workers and the first error
+  std::condition_variable cv_;
   std::exception_ptr error_;
 };
 
