@@ -21,6 +21,7 @@
 #include "il/algorithm.h"
 #include "il/checkpoint.h"
 #include "il/files.h"
+#include "il/nn/ppo_math.h"
 #include "il/nn/torch_policy.h"
 #include "il/progress.h"
 #include "il/stage.h"
@@ -30,13 +31,6 @@ namespace {
 
 using torch::Tensor;
 using json = nlohmann::json;
-
-// 1 - Var[y - y_pred] / Var[y] (SB3 explained_variance; NaN when Var[y] = 0).
-double explained_variance(const Tensor& y_pred, const Tensor& y) {
-  double var_y = y.var(/*unbiased=*/false).item<double>();
-  if (var_y == 0) return std::nan("");
-  return 1.0 - (y - y_pred).var(false).item<double>() / var_y;
-}
 
 class Ppo final : public il::Algorithm {
  public:
@@ -172,24 +166,7 @@ class Ppo final : public il::Algorithm {
       double rollout_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_rollout).count();
 
       // ---- GAE(lambda), backwards per copy; reset transitions are skipped ----
-      Tensor adv_buf = torch::zeros({n_steps, n_envs});
-      {
-        auto rew = rew_buf.accessor<float, 2>(), val = val_buf.accessor<float, 2>(), done = done_buf.accessor<float, 2>();
-        auto valid = valid_buf.accessor<bool, 2>();
-        auto adv = adv_buf.accessor<float, 2>();
-        auto lastv = last_values.accessor<float, 1>();
-        for (int64_t i = 0; i < n_envs; ++i) {
-          double next_value = lastv[i], next_adv = 0;
-          for (int64_t t = n_steps - 1; t >= 0; --t) {
-            if (!valid[t][i]) continue;
-            double nonterminal = 1.0 - done[t][i];
-            double delta = rew[t][i] + gamma * next_value * nonterminal - val[t][i];
-            next_adv = delta + gamma * lam * nonterminal * next_adv;
-            next_value = val[t][i];
-            adv[t][i] = static_cast<float>(next_adv);
-          }
-        }
-      }
+      Tensor adv_buf = il::nn::compute_gae(rew_buf, val_buf, done_buf, valid_buf, last_values, gamma, lam);
       Tensor ret_buf = adv_buf + val_buf;
 
       // ---- flatten the valid transitions ----
@@ -211,31 +188,19 @@ class Ppo final : public il::Algorithm {
       std::vector<double> pg_losses, value_losses, entropy_losses, clip_fractions, approx_kls;
       double last_loss = 0;
       bool continue_training = true;
+      const il::nn::PpoLossOptions loss_opts{clip, clip_vf, ent_coef, vf_coef, norm_adv};
       for (int64_t epoch = 0; epoch < n_epochs && continue_training; ++epoch) {
         Tensor perm = torch::randperm(n_batch, shuffle_gen, torch::kLong);
         for (int64_t start = 0; start < n_batch; start += batch_size) {
           Tensor mb = perm.slice(0, start, std::min(start + batch_size, n_batch));
           auto [values, logp, entropy] = ac->evaluate_actions(b_obs.index_select(0, mb), b_act.index_select(0, mb));
-          Tensor adv = b_adv.index_select(0, mb);
-          if (norm_adv && mb.size(0) > 1) adv = (adv - adv.mean()) / (adv.std() + 1e-8);
-          Tensor log_ratio = logp - b_logp.index_select(0, mb);
-          Tensor ratio = torch::exp(log_ratio);
-          Tensor pg_loss = -torch::min(adv * ratio, adv * torch::clamp(ratio, 1 - clip, 1 + clip)).mean();
-          Tensor old_v = b_val.index_select(0, mb);
-          Tensor v_pred = clip_vf > 0 ? old_v + torch::clamp(values - old_v, -clip_vf, clip_vf) : values;
-          Tensor value_loss = torch::mse_loss(b_ret.index_select(0, mb), v_pred);
-          Tensor entropy_loss = -entropy.mean();
-          Tensor loss = pg_loss + ent_coef * entropy_loss + vf_coef * value_loss;
-          double approx_kl;
-          {
-            torch::NoGradGuard ng;
-            // Schulman's low-variance KL estimator, as SB3 logs and uses for target_kl.
-            approx_kl = ((ratio - 1) - log_ratio).mean().item<double>();
-            clip_fractions.push_back((torch::abs(ratio - 1) > clip).to(torch::kFloat32).mean().item<double>());
-          }
-          pg_losses.push_back(pg_loss.item<double>());
-          value_losses.push_back(value_loss.item<double>());
-          entropy_losses.push_back(entropy_loss.item<double>());
+          il::nn::PpoLoss l = il::nn::ppo_loss(logp, b_logp.index_select(0, mb), b_adv.index_select(0, mb), values,
+                                               b_val.index_select(0, mb), b_ret.index_select(0, mb), entropy, loss_opts);
+          double approx_kl = l.approx_kl;
+          clip_fractions.push_back(l.clip_fraction);
+          pg_losses.push_back(l.pg_loss.item<double>());
+          value_losses.push_back(l.value_loss.item<double>());
+          entropy_losses.push_back(l.entropy_loss.item<double>());
           approx_kls.push_back(approx_kl);
           // SB3 stops before the step that would exceed 1.5 * target_kl.
           if (target_kl > 0 && approx_kl > 1.5 * target_kl) {
@@ -244,10 +209,10 @@ class Ppo final : public il::Algorithm {
             break;
           }
           optimizer.zero_grad();
-          loss.backward();
+          l.loss.backward();
           torch::nn::utils::clip_grad_norm_(ac->module().parameters(), max_grad_norm);
           optimizer.step();
-          last_loss = loss.item<double>();
+          last_loss = l.loss.item<double>();
         }
         ++n_updates;
       }
@@ -264,7 +229,7 @@ class Ppo final : public il::Algorithm {
       double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
       il::MetricList m = {{"train/std", torch::exp(ac->forward(b_obs.slice(0, 0, 1)).log_std).mean().item<double>()},
                           {"train/value_loss", mean(value_losses)},
-                          {"train/explained_variance", explained_variance(b_val, b_ret)},
+                          {"train/explained_variance", il::nn::explained_variance(b_val, b_ret)},
                           {"train/entropy_loss", mean(entropy_losses)},
                           {"train/policy_gradient_loss", mean(pg_losses)},
                           {"train/approx_kl", mean(approx_kls)},
@@ -323,7 +288,9 @@ void describe(il::Schema& s) {
   s.add_bool("normalize_reward", false, "Scale rewards by the running std of the discounted return (VecNormalize), clip 10");
   s.add_int("checkpoint_every", 10, "Rollout/update iterations between resumable checkpoints").range(1, 1e9);
   s.add_int("env_threads", 0, "Threads stepping the environments (0: the run's threads)").range(0, 1024);
-  X.range(0, 1024);
+  // Measured: the MLP's small matrix products are fastest on 1 thread (2 OpenMP threads made a
+  // point_mass update 30x slower on a loaded machine); the CNN gains from 2 on an idle machine.
+  s.add_int("torch_threads", 1, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
 }
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Ppo(); }
 const char* const kOutputs[] = {"policy", nullptr};

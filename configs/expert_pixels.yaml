@@ -1,0 +1,26 @@
+# The tutorial's PPO expert, reproduced faithfully: SB3 PPO("CnnPolicy") on CarRacing pixels with
+# the tutorial's hyperparameters (8 envs, n_steps 512, batch 256, 10 epochs, lr 3e-4, 200k
+# steps; everything else SB3's defaults). The tutorial's expert scored 347-416.
+# Checkpoint: results/expert_pixels/<run-id>/train/policy (pass it to `runner evaluate --policy`).
+experiment: expert_pixels
+description: Tutorial PPO CnnPolicy expert on car_racing pixels, then 50 held-out seeds
+seed: 0
+threads: 2
+env:
+  plugin: car_racing
+stages: [train, eval]
+train:
+  plugin: ppo
+  policy: {plugin: cnn_actor_critic, observation: pixels}
+  total_timesteps: 200000
+  n_envs: 8
+  n_steps: 512
+  batch_size: 256
+  n_epochs: 10
+  learning_rate: 0.0003
+  torch_threads: 2   # measured: the CNN trains faster on 2 threads (ppo_bench)
+  checkpoint_every: 5
+eval:
+  plugin: evaluator
+  checkpoint: "@train/policy"
+  seeds: "1000000:1000050"

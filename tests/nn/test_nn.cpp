@@ -1,0 +1,261 @@
+// il_nn and the torch plugins: PPO maths against hand-computed values, the Gaussian against its
+// closed form, the normaliser's statistics, checkpoint and TorchScript round trips, the BC
+// network's parameter count, and a short PPO run on point_mass that must beat the untrained policy.
+#include <gtest/gtest.h>
+#include <torch/script.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "il/checkpoint.h"
+#include "il/files.h"
+#include "il/nn/export.h"
+#include "il/nn/ppo_math.h"
+#include "il/nn/torch_policy.h"
+#include "il/progress.h"
+#include "il/registry.h"
+#include "il/run.h"
+#include "il/spec.h"
+
+namespace fs = std::filesystem;
+using torch::Tensor;
+
+namespace {
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "il_nn_test_XXXXXX").string();
+    path = ::mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+il::PluginRegistry& registry() {
+  static il::PluginRegistry r({IL_TEST_PLUGIN_DIR});
+  return r;
+}
+
+struct Spaces {
+  il::ObservationSpace obs;
+  il::ActionSpace act;
+};
+Spaces state_spaces() {  // point_mass-like
+  Spaces s;
+  s.obs.parts.push_back({"state", il::Box{{6}, il::DType::Float32, {-4.0f}, {4.0f}}});
+  s.act.box = il::Box{{2}, il::DType::Float32, {-1.0f}, {1.0f}};
+  return s;
+}
+Spaces pixel_spaces() {  // car_racing-like
+  Spaces s;
+  s.obs.parts.push_back({"pixels", il::Box{{96, 96, 3}, il::DType::UInt8, {0}, {255}}});
+  s.act.box = il::Box{{3}, il::DType::Float32, {-1, 0, 0}, {1, 1, 1}};
+  return s;
+}
+
+std::shared_ptr<il::Policy> make_policy(const std::string& yaml, const Spaces& s) {
+  auto spec = il::component_from_yaml(yaml, il::PluginKind::Policy, "test", registry());
+  il::CreateContext ctx{&s.obs, &s.act};
+  return registry().create_as<il::Policy>(spec, ctx);
+}
+
+il::ObservationBatch random_batch(const il::ObservationSpace& space, int64_t n, int seed) {
+  il::ObservationBatch b(space, n);
+  torch::manual_seed(seed);
+  auto t = il::nn::part_tensor(b, 0);
+  if (t.scalar_type() == torch::kUInt8) t.copy_(torch::randint(0, 256, t.sizes()).to(torch::kUInt8));
+  else t.copy_(torch::randn(t.sizes()) * 2);
+  return b;
+}
+
+std::vector<float> act(il::Policy& p, const il::ObservationBatch& b, int64_t act_dim) {
+  std::vector<float> a(static_cast<std::size_t>(b.size() * act_dim));
+  p.act(b, a, true);
+  return a;
+}
+
+}  // namespace
+
+TEST(Gae, HandComputedWithTruncationTerminationAndReset) {
+  // Copy 0: step 1 ends by truncation (its reward already holds the gamma * V(final obs)
+  // bootstrap), step 2 is the reset transition, step 3 terminates. Copy 1 never ends.
+  const double g = 0.5, l = 0.5;
+  Tensor rew = torch::tensor({1.f, 1.f, 2.f, 1.f, 0.f, 1.f, 2.f, 1.f, 3.f, 1.f}).view({5, 2});
+  Tensor val = torch::tensor({1.f, 0.f, 1.f, 0.f, 9.f, 0.f, 1.f, 0.f, 2.f, 0.f}).view({5, 2});
+  Tensor done = torch::tensor({0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f}).view({5, 2});
+  Tensor valid = torch::ones({5, 2}, torch::kBool);
+  valid[2][0] = false;
+  Tensor last = torch::tensor({4.f, 0.f});
+  Tensor adv = il::nn::compute_gae(rew, val, done, valid, last, g, l);
+  // Copy 0 by hand: t4 delta = 3 + 0.5*4 - 2 = 3; t3 (terminal) 2 - 1 = 1; t2 skipped;
+  // t1 (truncated) 2 - 1 = 1; t0 delta = 1 + 0.5*1 - 1 = 0.5, adv = 0.5 + 0.25*1 = 0.75.
+  std::vector<float> want0 = {0.75f, 1.f, 0.f, 1.f, 3.f};
+  // Copy 1: delta = 1 everywhere, adv_t = 1 + 0.25 adv_{t+1}.
+  std::vector<float> want1 = {1.33203125f, 1.328125f, 1.3125f, 1.25f, 1.f};
+  for (int t = 0; t < 5; ++t) {
+    EXPECT_NEAR(adv[t][0].item<float>(), want0[t], 1e-6) << "t=" << t;
+    EXPECT_NEAR(adv[t][1].item<float>(), want1[t], 1e-6) << "t=" << t;
+  }
+}
+
+TEST(PpoLoss, ClippedSurrogateAndGradientDirection) {
+  il::nn::PpoLossOptions o;
+  o.normalize_advantage = false;
+  o.vf_coef = 0;
+  auto grad_of = [&](double adv, double log_ratio) {
+    Tensor logp = torch::full({1}, log_ratio, torch::requires_grad());
+    Tensor z = torch::zeros({1});
+    auto l = il::nn::ppo_loss(logp, z, torch::full({1}, adv), z, z, z, z, o);
+    l.loss.backward();
+    return std::pair{l.pg_loss.item<double>(), logp.grad().item<double>()};
+  };
+  // Positive advantage, ratio 1: loss -A, gradient pushes log-prob up (negative gradient).
+  auto [loss, grad] = grad_of(2.0, 0.0);
+  EXPECT_NEAR(loss, -2.0, 1e-6);
+  EXPECT_NEAR(grad, -2.0, 1e-6);
+  // Ratio 1.5 > 1 + clip with A > 0: clipped, loss -1.2 A, no gradient.
+  std::tie(loss, grad) = grad_of(2.0, std::log(1.5));
+  EXPECT_NEAR(loss, -2.4, 1e-6);
+  EXPECT_EQ(grad, 0.0);
+  // Negative advantage: gradient pushes log-prob down; clipped below 1 - clip.
+  std::tie(loss, grad) = grad_of(-1.0, 0.0);
+  EXPECT_NEAR(grad, 1.0, 1e-6);
+  std::tie(loss, grad) = grad_of(-1.0, std::log(0.5));
+  EXPECT_NEAR(loss, 0.8, 1e-6);
+  EXPECT_EQ(grad, 0.0);
+  // Ratio 0.5 with A > 0 is not clipped (pessimistic bound): gradient still flows.
+  std::tie(loss, grad) = grad_of(1.0, std::log(0.5));
+  EXPECT_NEAR(grad, -0.5, 1e-6);
+
+  // Clip fraction, approx KL, value clipping.
+  Tensor logp = torch::tensor({0.0f, std::log(1.5f)}), z = torch::zeros({2});
+  il::nn::PpoLossOptions o2;
+  o2.clip_range_vf = 0.5;
+  auto l = il::nn::ppo_loss(logp, z, torch::tensor({1.f, -1.f}), torch::tensor({2.f, 0.f}), z, torch::tensor({1.f, 1.f}), z, o2);
+  EXPECT_NEAR(l.clip_fraction, 0.5, 1e-9);
+  EXPECT_NEAR(l.approx_kl, 0.5 * (0.5 - std::log(1.5)), 1e-6);
+  EXPECT_NEAR(l.value_loss.item<double>(), 0.5 * (0.25 + 1.0), 1e-6);  // value 2 clipped to 0.5
+}
+
+TEST(Gaussian, LogProbAndEntropyMatchTheClosedForm) {
+  il::nn::DiagGaussian d{torch::tensor({0.5f, -1.f}).view({1, 2}), torch::tensor({std::log(2.f), 0.f})};
+  Tensor x = torch::tensor({1.f, 0.f}).view({1, 2});
+  const double c = 0.5 * std::log(2 * M_PI);
+  double want = (-0.5 * 0.25 * 0.25 - std::log(2.0) - c) + (-0.5 - c);
+  EXPECT_NEAR(d.log_prob(x).item<double>(), want, 1e-5);
+  EXPECT_NEAR(d.entropy().item<double>(), 2 * (0.5 + c) + std::log(2.0), 1e-5);
+  // Samples have the right moments.
+  il::nn::DiagGaussian big{torch::zeros({20000, 2}) + torch::tensor({0.5f, -1.f}), d.log_std};
+  at::Generator gen = at::detail::createCPUGenerator(1);
+  Tensor s = big.sample(gen);
+  EXPECT_NEAR(s.mean(0)[0].item<double>(), 0.5, 0.05);
+  EXPECT_NEAR(s.std(0)[0].item<double>(), 2.0, 0.05);
+  EXPECT_NEAR(s.std(0)[1].item<double>(), 1.0, 0.03);
+}
+
+TEST(RunningMeanStd, MatchesTheStatisticsOfAllBatches) {
+  il::nn::RunningMeanStd rms(std::vector<int64_t>{2});
+  torch::manual_seed(3);
+  Tensor a = torch::randn({7, 2}) * 3 + 1, b = torch::randn({13, 2}) - 2;
+  rms->update(a);
+  rms->update(b);
+  Tensor all = torch::cat({a, b}).to(torch::kFloat64);
+  EXPECT_TRUE(torch::allclose(rms->mean, all.mean(0), 1e-4, 1e-4));
+  EXPECT_TRUE(torch::allclose(rms->var, all.var(0, false), 1e-3, 1e-4));
+  EXPECT_NEAR(rms->count.item<double>(), 20.0001, 1e-9);
+  Tensor n = rms->normalize(torch::tensor({1e6f, -1e6f}).view({1, 2}));
+  EXPECT_FLOAT_EQ(n[0][0].item<float>(), 10.f);  // clip 10
+  EXPECT_FLOAT_EQ(n[0][1].item<float>(), -10.f);
+}
+
+TEST(Policies, CnnHasTheTutorialParameterCount) {
+  auto p = make_policy("plugin: cnn", pixel_spaces());
+  auto* tp = dynamic_cast<il::nn::TorchPolicy*>(p.get());
+  ASSERT_NE(tp, nullptr);
+  int64_t n = 0;
+  for (const auto& t : tp->module().parameters()) n += t.numel();
+  EXPECT_EQ(n, 1125539);
+  EXPECT_EQ(p->observation_part(), "pixels");
+  // Actions are in the bounds; clip mapping: gas/brake = max(tanh, 0).
+  auto b = random_batch(pixel_spaces().obs, 4, 1);
+  auto a = act(*p, b, 3);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_GE(a[i * 3 + 1], 0.f);
+    EXPECT_GE(a[i * 3 + 2], 0.f);
+    EXPECT_LE(std::fabs(a[i * 3]), 1.f);
+  }
+  auto* reg = dynamic_cast<il::nn::ActionRegressor*>(p.get());
+  ASSERT_NE(reg, nullptr);
+  auto affine_policy = make_policy("{plugin: cnn, action_mapping: affine}", pixel_spaces());
+  auto* affine = dynamic_cast<il::nn::ActionRegressor*>(affine_policy.get());
+  Tensor y = torch::tensor({-1.f, -1.f, 0.f}).view({1, 3});
+  EXPECT_TRUE(torch::allclose(affine->to_env(y), torch::tensor({-1.f, 0.f, 0.5f}).view({1, 3})));
+  EXPECT_TRUE(torch::allclose(affine->to_network(affine->to_env(y)), y));
+}
+
+TEST(Policies, CheckpointRoundTripGivesTheSameActions) {
+  TempDir d;
+  for (auto [yaml, spaces] : {std::pair{std::string("{plugin: mlp_actor_critic, normalize_observations: true}"), state_spaces()},
+                              std::pair{std::string("plugin: cnn"), pixel_spaces()},
+                              std::pair{std::string("plugin: cnn_actor_critic"), pixel_spaces()}}) {
+    auto p = make_policy(yaml, spaces);
+    auto* tp = dynamic_cast<il::nn::TorchPolicy*>(p.get());
+    ASSERT_NE(tp, nullptr);
+    {  // perturb the weights (and normaliser) so that a load of fresh defaults would show
+      torch::NoGradGuard ng;
+      for (auto& t : tp->module().parameters()) t.add_(torch::randn(t.sizes()) * 0.05);
+      if (auto* ac = dynamic_cast<il::nn::ActorCritic*>(p.get()); ac && ac->obs_normalizer())
+        ac->obs_normalizer()->update(torch::randn({10, 6}) * 3 + 2);
+    }
+    auto b = random_batch(spaces.obs, 5, 7);
+    const int64_t dim = spaces.act.dim();
+    auto a1 = act(*p, b, dim);
+    fs::path dir = d.path / p->component().plugin;
+    il::save_policy(*p, dir, spaces.obs, spaces.act);
+    auto q = il::load_policy(dir, registry());
+    auto a2 = act(*q, b, dim);
+    ASSERT_EQ(a1.size(), a2.size());
+    for (std::size_t i = 0; i < a1.size(); ++i) EXPECT_FLOAT_EQ(a1[i], a2[i]) << yaml << " " << i;
+    auto fresh = make_policy(yaml, spaces);
+    EXPECT_NE(act(*fresh, b, dim), a1) << yaml;
+
+    // TorchScript export reproduces the deterministic actions.
+    fs::path pt = d.path / (p->component().plugin + ".pt");
+    il::nn::export_torchscript(*dynamic_cast<il::nn::TorchPolicy*>(q.get()), pt);
+    auto m = torch::jit::load(pt.string());
+    Tensor y = m.forward({il::nn::part_tensor(b, 0)}).toTensor();
+    ASSERT_EQ(y.numel(), static_cast<int64_t>(a1.size()));
+    for (std::size_t i = 0; i < a1.size(); ++i) EXPECT_NEAR(y.flatten()[static_cast<int64_t>(i)].item<float>(), a1[i], 1e-5) << yaml;
+  }
+}
+
+TEST(Ppo, ShortRunOnPointMassBeatsTheUntrainedPolicy) {
+  il::Progress::set_quiet(true);
+  TempDir d;
+  const char* spec = R"(experiment: ppo_test
+seed: 0
+env: {plugin: point_mass, max_steps: 100}
+stages: [untrained, train, trained]
+untrained: {plugin: evaluator, policy: {plugin: mlp_actor_critic}, seeds: "100:130"}
+train: {plugin: ppo, total_timesteps: 16384, n_envs: 8, n_steps: 256, batch_size: 256, learning_rate: 0.001, checkpoint_every: 2}
+trained: {plugin: evaluator, checkpoint: "@train/policy", seeds: "100:130"}
+)";
+  auto s = il::parse_spec(spec, "test", {}, registry());
+  il::RunOptions ro;
+  ro.run_dir = d.path / "run";
+  il::run_experiment(s, registry(), ro);
+  auto summary = nlohmann::json::parse(il::read_file(ro.run_dir / "summary.json"));
+  double before = summary["stages"]["untrained"]["mean_reward"], after = summary["stages"]["trained"]["mean_reward"];
+  EXPECT_GT(after, before + 20) << "untrained " << before << ", trained " << after;
+  EXPECT_TRUE(fs::exists(ro.run_dir / "train" / "checkpoint" / "state.json"));
+  // Every SB3 metric is logged.
+  std::string metrics = il::read_file(ro.run_dir / "metrics.jsonl");
+  for (auto k : {"train/std", "train/value_loss", "train/explained_variance", "train/entropy_loss", "train/policy_gradient_loss",
+                 "train/approx_kl", "train/clip_fraction", "train/loss", "train/learning_rate", "rollout/ep_rew_mean",
+                 "rollout/ep_len_mean", "time/fps"})
+    EXPECT_NE(metrics.find(k), std::string::npos) << k;
+}
