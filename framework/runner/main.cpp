@@ -157,6 +157,8 @@ int main(int argc, char** argv) {
   auto* resume = app.add_subcommand("resume", "Continue an interrupted or failed run: completed stages are skipped");
   resume->add_option("run_dir", run_dir, "The run directory (results/<experiment>/<run-id>)")->required();
   resume->add_option("--from", from_stage, "Re-run this stage and all later ones");
+  std::string only_stage;
+  resume->add_option("--only", only_stage, "Re-run just this stage (its inputs come from the run's earlier stages)");
   add_common(resume);
 
   EvaluateArgs eval_args;
@@ -199,7 +201,9 @@ int main(int argc, char** argv) {
       opt.run_dir = d;
       opt.resume = true;
       opt.from_stage = from_stage;
+      opt.only_stage = only_stage;
       if (!from_stage.empty() && !spec.stage(from_stage)) throw Error("--from: no stage '" + from_stage + "' in this run");
+      if (!only_stage.empty() && !spec.stage(only_stage)) throw Error("--only: no stage '" + only_stage + "' in this run");
       run_experiment(spec, reg, opt);
       std::cout << d.string() << "\n";
       return 0;

@@ -151,6 +151,15 @@ static std::string cache_key(const StageSpec& st, uint64_t seed) {
   return st.component.plugin + "-" + buf;
 }
 
+// Whether stage `only` (run alone) takes an artifact of stage `producer`.
+static bool artifacts_needed_later(const ExperimentSpec& spec, const std::string& producer, const std::string& only) {
+  const StageSpec* st = spec.stage(only);
+  if (!st) return false;
+  for (const auto& [k, v] : st->component.params.values())
+    if (auto s = std::get_if<std::string>(&v); s && (*s == "@" + producer || s->rfind("@" + producer + "/", 0) == 0)) return true;
+  return false;
+}
+
 static void on_sigint(int) {
   if (g_stop) std::_Exit(130);  // a second Ctrl-C stops at once
   g_stop = true;
@@ -227,7 +236,13 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
   for (const auto& st : spec.stages) {
     if (st.name == options.from_stage) rerun = true;
     json& rec = state["stages"][st.name];
-    if (options.resume && !rerun && rec.value("status", "") == "done") {
+    bool skip_other = !options.only_stage.empty() && st.name != options.only_stage;
+    if (skip_other && rec.value("status", "") != "done") {
+      if (artifacts_needed_later(spec, st.name, options.only_stage))
+        throw Error("--only " + options.only_stage + ": stage '" + st.name + "' has not completed; run it first");
+      continue;
+    }
+    if (options.resume && ((!rerun && rec.value("status", "") == "done" && st.name != options.only_stage) || skip_other)) {
       for (auto it = rec["outputs"].begin(); it != rec["outputs"].end(); ++it)
         artifacts.emplace_back(st.name + "/" + it.key(), run_dir / it->get<std::string>());
       log->info("stage {}: already done, skipped", st.name);

@@ -80,7 +80,14 @@ TEST(Runner, ResumeSkipsCompletedStagesAndFromRerunsThem) {
   EXPECT_EQ(il::read_metrics(run / "metrics.jsonl").size(), before);
   r = run_command(runner() + " resume " + run.string() + " --from train");
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_GT(il::read_metrics(run / "metrics.jsonl").size(), before);
+  auto after_from = il::read_metrics(run / "metrics.jsonl").size();
+  EXPECT_GT(after_from, before);
+  // --only re-runs one stage alone: the evaluation of the trained policy, nothing else.
+  r = run_command(runner() + " resume " + run.string() + " --only trained");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("stage expert: already done, skipped"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stage train: already done, skipped"), std::string::npos) << r.output;
+  EXPECT_EQ(il::read_metrics(run / "metrics.jsonl").size(), after_from + 1);
   // A failed stage is recorded; the run can be resumed after fixing the cause.
   std::string failing = kSpec;
   failing.replace(failing.find("\"@train/policy\""), 15, "\"" + (d.path / "spec.yaml").string() + "\"");

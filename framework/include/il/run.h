@@ -15,6 +15,7 @@ class PluginRegistry;
 struct RunOptions {
   std::filesystem::path run_dir;  // empty: results_dir/experiment/<timestamp>
   std::string from_stage;         // re-run this stage and everything after it
+  std::string only_stage;         // re-run just this stage (earlier stages' artifacts must exist)
   bool resume = false;            // continue a run directory: skip completed stages
 };
 
