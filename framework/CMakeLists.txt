@@ -42,3 +42,4 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ILFrameworkConfig.cmake ${CMAKE_CURREN
 if(IL_WITH_TORCH)
   add_subdirectory(nn)
 endif()
+add_subdirectory(report)  # il_report and `runner report`

@@ -1,0 +1,19 @@
+# il_report: result reports (plots via gnuplot, Markdown/HTML tables, the OpenCV video). Kept out
+# of il_core so the core stays free of OpenCV; used by `runner report` and the `report` plugin.
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc videoio)
+add_library(il_report SHARED report.cpp run_data.cpp video.cpp)
+add_library(il::report ALIAS il_report)
+set_target_properties(il_report PROPERTIES OUTPUT_NAME il_report VERSION ${PROJECT_VERSION} SOVERSION 0
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+target_include_directories(il_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(il_report PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(il_report PUBLIC il_core PRIVATE yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc opencv_videoio)
+target_compile_options(il_report PRIVATE ${IL_WARNINGS})
+install(TARGETS il_report LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES include/il/report.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/il)
+
+# `runner report`: its command file lives with the runner's; linked here so the runner's own
+# CMake lines stay untouched.
+target_sources(runner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runner/cmd_report.cpp)
+target_link_libraries(runner PRIVATE il_report)

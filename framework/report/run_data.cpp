@@ -1,0 +1,257 @@
+// Reading a run directory for a report: which stage is what (by plugin and by the metric keys
+// present), the evaluations with their per-episode rewards, what trained each evaluated policy.
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "il/error.h"
+#include "il/files.h"
+#include "report_data.h"
+
+namespace il::report {
+
+namespace {
+
+json load_json(const fs::path& path, bool required, const std::string& why) {
+  if (!fs::exists(path)) {
+    if (required) throw Error(path.string() + ": missing (" + why + ")");
+    return json();
+  }
+  std::string text;
+  try {
+    text = read_file(path);
+  } catch (const std::exception& e) {
+    throw Error(path.string() + ": cannot read: " + e.what());
+  }
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) throw Error(path.string() + ": malformed JSON (" + why + ")");
+  if (!j.is_object()) throw Error(path.string() + ": malformed: not a JSON object (" + why + ")");
+  return j;
+}
+
+std::optional<double> number(const json& j, const std::string& key) {
+  if (j.is_object() && j.contains(key) && j[key].is_number()) return j[key].get<double>();
+  return std::nullopt;
+}
+
+bool has_key(const std::vector<MetricRecord>& m, const std::string& stage, const std::string& key) {
+  for (const auto& r : m)
+    if (r.stage == stage)
+      for (const auto& [k, v] : r.values)
+        if (k == key) return true;
+  return false;
+}
+
+bool contains(const std::string& s, const std::string& sub) { return s.find(sub) != std::string::npos; }
+
+std::string lower(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// "@stage/output" -> stage ("" if not a reference).
+std::string ref_stage(const std::string& ref) {
+  if (ref.empty() || ref[0] != '@') return "";
+  std::string body = ref.substr(1);
+  return body.substr(0, body.find('/'));
+}
+
+}  // namespace
+
+std::optional<double> RunData::stage_number(const std::string& stage, const std::string& key) const {
+  if (stage.empty() || !summary.contains("stages") || !summary["stages"].contains(stage)) return std::nullopt;
+  return number(summary["stages"][stage], key);
+}
+
+RunData load_run(const fs::path& dir_in) {
+  RunData run;
+  run.dir = dir_in;
+  if (!fs::is_directory(run.dir)) throw Error(run.dir.string() + ": not a directory");
+  const std::string need = "a run directory holds summary.json and metrics.jsonl";
+  run.summary = load_json(run.dir / "summary.json", true, need);
+  if (!run.summary.contains("stages") || !run.summary["stages"].is_object())
+    throw Error((run.dir / "summary.json").string() + ": malformed: no 'stages' object");
+  run.state = load_json(run.dir / "state.json", false, "run state");
+
+  fs::path mpath = run.dir / "metrics.jsonl";
+  if (!fs::exists(mpath)) throw Error(mpath.string() + ": missing (" + need + ")");
+  try {
+    run.metrics = read_metrics(mpath);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(mpath.string() + ": malformed metrics: " + e.what());
+  }
+  if (run.metrics.empty() && fs::file_size(mpath) > 0)
+    throw Error(mpath.string() + ": malformed: no readable metrics record");
+
+  if (fs::exists(run.dir / "spec.yaml")) {
+    try {
+      run.spec = YAML::LoadFile((run.dir / "spec.yaml").string());
+    } catch (const std::exception& e) {
+      run.notes.push_back("spec.yaml unreadable (" + std::string(e.what()) + "): stage parameters unknown");
+      run.spec = YAML::Node();
+    }
+  }
+
+  // Stage order: the spec's list, then whatever else summary/state/metrics name.
+  std::set<std::string> seen;
+  auto add_stage = [&](const std::string& s) {
+    if (!s.empty() && seen.insert(s).second) run.stages.push_back(s);
+  };
+  if (run.spec && run.spec["stages"] && run.spec["stages"].IsSequence())
+    for (const auto& s : run.spec["stages"]) add_stage(s.as<std::string>(""));
+  for (const auto& [k, v] : run.summary["stages"].items()) add_stage(k);
+  if (run.state.is_object() && run.state.contains("stages") && run.state["stages"].is_object())
+    for (const auto& [k, v] : run.state["stages"].items()) add_stage(k);
+  for (const auto& r : run.metrics) add_stage(r.stage);
+  for (const auto& s : run.stages) {
+    std::string p;
+    const json& ss = run.summary["stages"];
+    if (ss.contains(s) && ss[s].is_object() && ss[s].contains("plugin") && ss[s]["plugin"].is_string()) p = ss[s]["plugin"];
+    else if (run.state.is_object() && run.state.contains("stages") && run.state["stages"].contains(s) &&
+             run.state["stages"][s].value("plugin", json()).is_string())
+      p = run.state["stages"][s]["plugin"];
+    else if (run.spec && run.spec[s] && run.spec[s].IsMap() && run.spec[s]["plugin"])
+      p = run.spec[s]["plugin"].as<std::string>("");
+    run.plugin[s] = p;
+  }
+
+  auto first = [&](auto pred) -> std::string {
+    for (const auto& s : run.stages)
+      if (pred(s)) return s;
+    return "";
+  };
+  run.dagger = first([&](const std::string& s) { return run.plugin[s] == "dagger" || has_key(run.metrics, s, "dagger/round"); });
+  run.ppo = first([&](const std::string& s) { return run.plugin[s] == "ppo" || has_key(run.metrics, s, "train/approx_kl"); });
+  run.bc = first([&](const std::string& s) {
+    return s != run.dagger && s != run.ppo && (run.plugin[s] == "bc" || has_key(run.metrics, s, "val/loss"));
+  });
+  run.collect = first([&](const std::string& s) {
+    return run.plugin[s] == "collect" || (run.plugin[s].empty() && fs::exists(run.dir / s / "samples.png"));
+  });
+  if (!run.ppo.empty() && run.spec && run.spec[run.ppo] && run.spec[run.ppo]["target_kl"]) {
+    double t = run.spec[run.ppo]["target_kl"].as<double>(0.0);
+    if (t > 0) run.target_kl = t;
+  }
+
+  // Evaluations.
+  std::vector<EvalInfo> evals;
+  for (const auto& s : run.stages) {
+    const json& ss = run.summary["stages"].value(s, json::object());
+    bool is_eval = run.plugin[s] == "evaluator" ||
+                   (run.plugin[s].empty() && ss.is_object() && ss.contains("mean_reward") && ss.contains("ci95_low"));
+    if (!is_eval || s == run.dagger) continue;
+    EvalInfo e;
+    e.stage = s;
+    // eval.json: the recorded artifact, else the usual names.
+    std::vector<fs::path> cands;
+    if (run.state.is_object() && run.state.contains("stages") && run.state["stages"].contains(s)) {
+      const json& outs = run.state["stages"][s].value("outputs", json::object());
+      if (outs.is_object() && outs.contains("eval") && outs["eval"].is_string()) {
+        fs::path p = outs["eval"].get<std::string>();
+        cands.push_back(p.is_absolute() ? p : run.dir / p);
+      }
+    }
+    cands.push_back(run.dir / s / "eval.json");
+    cands.push_back(run.dir / s / "eval");
+    json ej;
+    for (const auto& c : cands)
+      if (fs::is_regular_file(c)) {
+        ej = load_json(c, true, "evaluation record");
+        e.eval_json = c;
+        break;
+      }
+    const json& src = ej.is_object() ? ej : ss;
+    if (!number(src, "mean_reward")) {
+      if (ss.value("status", "") != "done") continue;  // failed or not run: nothing to report
+      throw Error((e.eval_json.empty() ? run.dir / "summary.json" : e.eval_json).string() + ": stage " + s +
+                  ": evaluation without mean_reward");
+    }
+    e.mean = *number(src, "mean_reward");
+    e.std = number(src, "std_reward").value_or(std::nan(""));
+    e.ci_lo = number(src, "ci95_low").value_or(std::nan(""));
+    e.ci_hi = number(src, "ci95_high").value_or(std::nan(""));
+    e.episodes = static_cast<int64_t>(number(src, "episodes").value_or(0));
+    e.tiles = number(src, "mean_tiles");
+    e.lap_rate = number(src, "lap_rate");
+    if (ej.is_object() && ej.contains("per_episode") && ej["per_episode"].is_array())
+      for (const auto& ep : ej["per_episode"]) {
+        if (auto r = number(ep, "reward")) e.rewards.push_back(*r);
+        if (auto sd = number(ep, "seed")) e.seeds.push_back(static_cast<int64_t>(*sd));
+      }
+    if (e.episodes == 0) e.episodes = static_cast<int64_t>(e.rewards.size());
+
+    // What was evaluated: the spec's checkpoint reference, else eval.json's checkpoint path.
+    YAML::Node st = run.spec && run.spec[s] && run.spec[s].IsMap() ? run.spec[s] : YAML::Node();
+    std::string ck_ref = st && st["checkpoint"] ? st["checkpoint"].as<std::string>("") : "";
+    e.source_stage = ref_stage(ck_ref);
+    if (!e.source_stage.empty() && run.state.is_object() && run.state.contains("stages") &&
+        run.state["stages"].contains(e.source_stage)) {
+      const json& outs = run.state["stages"][e.source_stage].value("outputs", json::object());
+      std::string want = ck_ref.find('/') != std::string::npos ? ck_ref.substr(ck_ref.find('/') + 1) : "policy";
+      if (outs.is_object() && outs.contains(want) && outs[want].is_string()) {
+        fs::path p = outs[want].get<std::string>();
+        e.checkpoint = p.is_absolute() ? p : run.dir / p;
+      }
+    }
+    if (e.source_stage.empty() && !ck_ref.empty()) e.checkpoint = ck_ref;
+    std::string ck_path = ej.is_object() ? ej.value("checkpoint", "") : "";
+    const bool plugin_policy = st && st["policy"] && ck_ref.empty();
+    if (e.source_stage.empty() && !ck_path.empty() && !plugin_policy) {
+      std::string parent = fs::path(ck_path).parent_path().filename().string();
+      if (run.plugin.count(parent)) e.source_stage = parent;
+      if (e.checkpoint.empty()) e.checkpoint = run.plugin.count(parent) ? run.dir / parent / fs::path(ck_path).filename() : fs::path(ck_path);
+    }
+    if (plugin_policy) e.policy = st["policy"];
+    if (st && st["env"]) e.env = st["env"];
+    else if (run.spec && run.spec["env"]) e.env = run.spec["env"];
+
+    const std::string src_plugin = e.source_stage.empty() ? "" : run.plugin[e.source_stage];
+    const std::string n = lower(s);
+    if (contains(n, "expert")) e.role = "expert";
+    else if (contains(n, "dagger")) e.role = "dagger";
+    else if (contains(n, "bc")) e.role = "bc";
+    else if (src_plugin == "ppo") e.role = "expert";
+    else if (src_plugin == "dagger") e.role = "dagger";
+    else if (src_plugin == "bc") e.role = "bc";
+    else e.role = "other";
+    e.label = e.role == "expert" ? "Expert" : e.role == "bc" ? "BC" : e.role == "dagger" ? "DAgger" : s;
+    std::string pol = ej.is_object() ? ej.value("policy", "") : "";
+    if (pol.empty() && e.policy && e.policy["plugin"]) pol = e.policy["plugin"].as<std::string>("");
+    if (src_plugin == "ppo") e.method = "PPO (reinforcement learning)";
+    else if (src_plugin == "bc") e.method = "behavioral cloning";
+    else if (src_plugin == "dagger") e.method = "DAgger";
+    else if (!src_plugin.empty()) e.method = src_plugin;
+    else if (!pol.empty()) e.method = "scripted (" + pol + ")";
+    else e.method = "unknown";
+    if (!pol.empty() && e.role != "other") e.label += " (" + pol + ")";
+    e.wall = run.stage_number(e.source_stage, "wall_time_s");
+
+    // Expert labels used by the training: BC = the demonstrations' transitions, DAgger = its
+    // aggregated labels as it reports them.
+    if (src_plugin == "bc" || e.role == "bc") {
+      for (const char* k : {"labels", "transitions", "samples", "train_samples"})
+        if (!e.labels) e.labels = run.stage_number(e.source_stage.empty() ? run.bc : e.source_stage, k);
+      if (!e.labels) e.labels = run.stage_number(run.collect, "transitions");
+    } else if (src_plugin == "dagger" || e.role == "dagger") {
+      std::string ds = e.source_stage.empty() ? run.dagger : e.source_stage;
+      for (const char* k : {"labels", "expert_labels", "total_labels"})
+        if (!e.labels) e.labels = run.stage_number(ds, k);
+      if (!e.labels)
+        for (const auto& r : run.metrics)
+          if (r.stage == ds)
+            for (const auto& [k, v] : r.values)
+              if (k == "dagger/labels") e.labels = v;
+    } else if (src_plugin == "ppo" || e.role == "expert") {
+      e.labels = 0;
+    }
+    evals.push_back(std::move(e));
+  }
+  for (const char* role : {"expert", "bc", "dagger", "other"})
+    for (auto& e : evals)
+      if (e.role == role) run.evals.push_back(e);
+  return run;
+}
+
+}  // namespace il::report

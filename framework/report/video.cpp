@@ -1,0 +1,130 @@
+// The report's video: one evaluation episode per policy (expert | BC | DAgger) on the same seed,
+// from the env's human rgb_array view, side by side, with the step and the reward overlaid.
+// Episodes run in lockstep and frames are written as they come, so memory stays small; a policy
+// whose episode ended holds its last frame, marked "done".
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "il/checkpoint.h"
+#include "il/env.h"
+#include "il/error.h"
+#include "il/observation.h"
+#include "il/policy.h"
+#include "il/registry.h"
+#include "il/spec.h"
+#include "report_data.h"
+
+namespace il::report {
+
+namespace {
+
+struct Player {
+  std::string label;
+  std::shared_ptr<Env> env;
+  std::shared_ptr<Policy> policy;
+  ObservationBatch obs;
+  Info info;
+  std::vector<float> action;
+  double reward = 0;
+  int64_t steps = 0;
+  bool done = false;
+  cv::Mat frame;  // BGR, last rendered
+};
+
+cv::Mat render(Env& env) {
+  std::vector<uint8_t> rgb;
+  int w = 0, h = 0;
+  if (!env.render(rgb, w, h) || w <= 0 || h <= 0 || rgb.size() < static_cast<std::size_t>(w) * h * 3) return {};
+  cv::Mat m(h, w, CV_8UC3, rgb.data()), bgr;
+  cv::cvtColor(m, bgr, cv::COLOR_RGB2BGR);
+  return bgr;
+}
+
+void overlay(cv::Mat& img, const std::vector<std::string>& lines) {
+  int y = 8;
+  for (const auto& l : lines) {
+    int base = 0;
+    cv::Size s = cv::getTextSize(l, cv::FONT_HERSHEY_SIMPLEX, 0.6, 2, &base);
+    cv::rectangle(img, cv::Rect(6, y, s.width + 8, s.height + base + 6), cv::Scalar(0, 0, 0), cv::FILLED);
+    cv::putText(img, l, cv::Point(10, y + s.height + 3), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 2,
+                cv::LINE_AA);
+    y += s.height + base + 10;
+  }
+}
+
+}  // namespace
+
+std::string write_video(const RunData& run, const ReportOptions& options, const fs::path& mp4, const fs::path& poster) {
+  PluginRegistry& reg = *options.registry;
+  std::vector<Player> players;
+  int64_t seed = options.video_seed;
+  for (const char* role : {"expert", "bc", "dagger"}) {
+    const EvalInfo* e = run.eval(role);
+    if (!e) continue;
+    if (!e->env) return "no env component for stage " + e->stage + " (spec.yaml)";
+    Player p;
+    p.label = e->label.substr(0, e->label.find(" ("));
+    ComponentSpec env_spec = component_from_yaml(YAML::Dump(e->env), PluginKind::Env, (run.dir / "spec.yaml").string(), reg);
+    p.env = reg.create_as<Env>(env_spec);
+    if (!e->checkpoint.empty()) {
+      if (!is_policy_checkpoint(e->checkpoint)) return e->stage + ": checkpoint " + e->checkpoint.string() + " is missing";
+      p.policy = load_policy(e->checkpoint, reg);
+    } else if (e->policy) {
+      ComponentSpec ps = component_from_yaml(YAML::Dump(e->policy), PluginKind::Policy, (run.dir / "spec.yaml").string(), reg);
+      CreateContext c{&p.env->observation_space(), &p.env->action_space()};
+      p.policy = reg.create_as<Policy>(ps, c);
+    } else {
+      return e->stage + ": neither a checkpoint nor a policy component to load";
+    }
+    if (seed < 0 && !e->seeds.empty()) seed = e->seeds.front();
+    players.push_back(std::move(p));
+  }
+  if (players.empty()) return "no expert, BC or DAgger evaluation in this run";
+  if (seed < 0) seed = 1000000;
+
+  for (auto& p : players) {
+    p.obs = ObservationBatch(p.env->observation_space(), 1);
+    p.action.assign(static_cast<std::size_t>(p.env->action_space().dim()), 0.f);
+    p.env->reset(static_cast<uint64_t>(seed), p.obs.at(0), p.info);
+    p.frame = render(*p.env);
+    if (p.frame.empty()) return "the env (" + p.env->component().plugin + ") has no rgb_array view (Env::render)";
+  }
+  const int w = players[0].frame.cols, h = players[0].frame.rows;
+  cv::VideoWriter vw(mp4.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), options.video_fps,
+                     cv::Size(w * static_cast<int>(players.size()), h));
+  if (!vw.isOpened()) return "OpenCV cannot write " + mp4.string() + " (mp4v)";
+  cv::Mat canvas(h, w * static_cast<int>(players.size()), CV_8UC3);
+  bool poster_written = false;
+  const int64_t cap = options.video_max_steps > 0 ? options.video_max_steps : 1000;
+  for (int64_t t = 0;; ++t) {
+    for (std::size_t i = 0; i < players.size(); ++i) {
+      auto& p = players[i];
+      cv::Mat f;
+      if (p.frame.cols == w && p.frame.rows == h) f = p.frame.clone();
+      else cv::resize(p.frame, f, cv::Size(w, h));
+      overlay(f, {p.label, "step " + std::to_string(p.steps), cv::format("reward %.1f", p.reward) + (p.done ? "  (done)" : "")});
+      f.copyTo(canvas(cv::Rect(static_cast<int>(i) * w, 0, w, h)));
+    }
+    vw.write(canvas);
+    if (!poster_written && (t == 100 || t == cap)) poster_written = cv::imwrite(poster.string(), canvas);
+    bool all_done = true;
+    for (const auto& p : players) all_done = all_done && p.done;
+    if (all_done || t >= cap) break;
+    for (auto& p : players) {
+      if (p.done) continue;
+      p.policy->act(p.obs, p.action, true);
+      StepResult r = p.env->step(p.action, p.obs.at(0), p.info);
+      p.reward += r.reward;
+      ++p.steps;
+      p.done = r.terminated || r.truncated || p.steps >= cap;
+      cv::Mat f = render(*p.env);
+      if (!f.empty()) p.frame = f;
+    }
+  }
+  vw.release();
+  if (!poster_written && !cv::imwrite(poster.string(), canvas)) return "cannot write " + poster.string();
+  return "";
+}
+
+}  // namespace il::report

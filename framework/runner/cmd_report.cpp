@@ -1,0 +1,78 @@
+// runner report RUN_DIR... [--out DIR] [--no-video] [--each]: result reports (il/report.h).
+//   one RUN_DIR        RUN_DIR/report.md, RUN_DIR/report.html and RUN_DIR/report/ (plots, data,
+//                      gnuplot scripts, summary.csv, samples.png, video.mp4)
+//   several RUN_DIRs   an aggregate report (means with 95 % CIs across runs) in --out (default:
+//                      their common parent/report-<n>); --each also re-makes every run's own
+//   a sweep directory  (it holds sweep.json) the sweep report, il::write_sweep_report
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "il/error.h"
+#include "il/registry.h"
+#include "il/report.h"
+
+namespace fs = std::filesystem;
+
+// The sweep report (il/sweep.h) lives with the sweep code; weak so the runner links with or without it.
+namespace il {
+[[gnu::weak]] void write_sweep_report(const fs::path& sweep_dir);
+}
+
+namespace {
+
+struct ReportArgs {
+  std::vector<std::string> dirs;
+  std::string out, gnuplot;
+  bool no_video = false, video = false, each = false;
+  int64_t video_seed = -1, video_steps = 1000;
+  std::vector<fs::path>* plugin_dirs = nullptr;
+} g_args;
+
+}  // namespace
+
+CLI::App* add_report_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
+  g_args.plugin_dirs = &plugin_dirs;
+  auto* c = app.add_subcommand("report", "Result report of runs (plots, tables, video): runner report RUN_DIR... ");
+  c->add_option("run_dirs", g_args.dirs, "Run directories (several: an aggregate report), or a sweep directory")->required();
+  c->add_option("--out", g_args.out, "Aggregate report folder for several runs (default: common parent/report-<n>)");
+  c->add_flag("--no-video", g_args.no_video, "Skip the side-by-side video (faster)");
+  c->add_flag("--video", g_args.video, "Make the video (the default)");
+  c->add_option("--video-seed", g_args.video_seed, "Episode seed of the video (default: the expert's first evaluation seed)");
+  c->add_option("--video-steps", g_args.video_steps, "Cap on the video episode length")->check(CLI::Range(1, 100000));
+  c->add_flag("--each", g_args.each, "With several runs: also write each run's own report");
+  c->add_option("--gnuplot", g_args.gnuplot, "The gnuplot executable (default: $IL_GNUPLOT or gnuplot on PATH)");
+  c->add_option("--plugin-path", plugin_dirs, "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
+  return c;
+}
+
+int run_report_command() {
+  if (g_args.dirs.size() == 1 && fs::is_regular_file(fs::path(g_args.dirs[0]) / "sweep.json")) {
+    if (!il::write_sweep_report) {
+      std::cerr << "error: " << g_args.dirs[0]
+                << " is a sweep directory (sweep.json), but this runner was built without the sweep report "
+                   "(il::write_sweep_report)\n";
+      return 1;
+    }
+    il::write_sweep_report(g_args.dirs[0]);
+    std::cout << (fs::path(g_args.dirs[0]) / "report").string() << "\n";
+    return 0;
+  }
+  il::PluginRegistry reg(il::PluginRegistry::default_search_path(*g_args.plugin_dirs));
+  il::ReportOptions o;
+  o.video = !g_args.no_video;
+  o.registry = &reg;
+  o.video_seed = g_args.video_seed;
+  o.video_max_steps = g_args.video_steps;
+  o.gnuplot = g_args.gnuplot;
+  o.out = g_args.out;
+  std::vector<fs::path> dirs(g_args.dirs.begin(), g_args.dirs.end());
+  auto print = [](const il::ReportResult& r) {
+    for (const auto& m : r.missing) std::cerr << "  not in this report: " << m << "\n";
+    for (const auto& n : r.notes) std::cerr << "  " << n << "\n";
+    std::cout << r.markdown.string() << "\n" << r.html.string() << "\n";
+  };
+  if (dirs.size() > 1 && g_args.each)
+    for (const auto& d : dirs) print(il::write_report(d, o));
+  print(il::write_multi_report(dirs, o));
+  return 0;
+}

@@ -1,0 +1,333 @@
+// Reports on the committed fixture runs: every file produced, the Markdown table equals the
+// fixture's numbers, valid PNG (IHDR size) and SVG, the HTML refers only to existing files,
+// missing/malformed inputs are clear errors, the CLI, and (when the plugins are built) the video.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "il/error.h"
+#include "il/files.h"
+#include "il/registry.h"
+#include "il/report.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const fs::path kFixtures = IL_REPORT_FIXTURES;
+
+class Report : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    tmp_ = fs::temp_directory_path() / ("il_report_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(tmp_);
+    fs::create_directories(tmp_);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(tmp_);
+  }
+  // A writable copy of a fixture run.
+  fs::path copy(const std::string& run) {
+    fs::path d = tmp_ / run;
+    fs::copy(kFixtures / run, d, fs::copy_options::recursive);
+    return d;
+  }
+  il::ReportOptions quiet() {
+    il::ReportOptions o;
+    o.video = false;
+    o.quiet = true;
+    return o;
+  }
+  fs::path tmp_;
+};
+
+std::pair<uint32_t, uint32_t> png_size(const fs::path& p) {
+  std::string s = il::read_file(p);
+  if (s.size() < 24 || s.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 || s.compare(12, 4, "IHDR") != 0) return {0, 0};
+  auto be = [&](int o) {
+    return (uint32_t(uint8_t(s[o])) << 24) | (uint32_t(uint8_t(s[o + 1])) << 16) | (uint32_t(uint8_t(s[o + 2])) << 8) |
+           uint32_t(uint8_t(s[o + 3]));
+  };
+  return {be(16), be(20)};
+}
+
+std::string f2(double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.2f", v);
+  return b;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const il::Error& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("NOT il::Error: ") + e.what();
+  }
+  return "";
+}
+
+// Runs a command, returns exit code; stderr into *err.
+int run(const std::string& cmd, std::string* err) {
+  std::string f = (fs::temp_directory_path() / ("il_report_cmd_" + std::to_string(::getpid()))).string();
+  int rc = std::system((cmd + " >/dev/null 2>" + f).c_str());
+  if (err) *err = il::read_file(f);
+  fs::remove(f);
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+const char* kPlots[] = {"ppo_metrics", "bc_loss", "rewards_boxplot", "dagger_curve", "shift"};
+
+void check_plot_files(const fs::path& img) {
+  for (const char* p : kPlots) {
+    for (const char* ext : {".png", ".svg", ".gp", ".dat"})
+      EXPECT_TRUE(fs::is_regular_file(img / (std::string(p) + ext))) << img / (std::string(p) + ext);
+    auto [w, h] = png_size(img / (std::string(p) + ".png"));
+    const bool grid = std::string(p) == "ppo_metrics";
+    EXPECT_EQ(w, grid ? 1200u : 800u) << p;
+    EXPECT_EQ(h, grid ? 700u : 500u) << p;
+    std::string svg = il::read_file(img / (std::string(p) + ".svg"));
+    EXPECT_NE(svg.find("<svg"), std::string::npos) << p;
+    EXPECT_NE(svg.find("</svg>"), std::string::npos) << p;
+    EXPECT_NE(svg.find(std::string("width=\"") + (std::string(p) == "ppo_metrics" ? "1200" : "800")), std::string::npos) << p;
+    EXPECT_NE(il::read_file(img / (std::string(p) + ".gp")).find(std::string(p) + ".dat"), std::string::npos) << p;
+  }
+}
+
+// Every src= / href= of the HTML that is not a data: URI or an anchor names an existing file.
+void check_html_refs(const fs::path& html) {
+  std::string s = il::read_file(html);
+  int n = 0;
+  std::vector<std::string> refs;  // (std::regex overflows its stack on the base64 images)
+  for (const std::string attr : {" src=\"", " href=\"", " poster=\""})
+    for (auto p = s.find(attr); p != std::string::npos; p = s.find(attr, p + 1)) {
+      auto b = p + attr.size();
+      refs.push_back(s.substr(b, s.find('"', b) - b));
+    }
+  for (const auto& t : refs) {
+    if (t.rfind("data:", 0) == 0 || t.rfind("#", 0) == 0) continue;
+    ++n;
+    EXPECT_TRUE(fs::is_regular_file(html.parent_path() / t)) << "report.html refers to missing " << t;
+  }
+  EXPECT_GT(n, 0);
+  EXPECT_NE(s.find("data:image/png;base64,iVBORw0KGgo"), std::string::npos);  // embedded PNGs
+}
+
+}  // namespace
+
+TEST_F(Report, FixtureRunProducesEveryFile) {
+  fs::path d = copy("run_a");
+  auto r = il::write_report(d, quiet());
+  EXPECT_EQ(r.markdown, d / "report.md");
+  EXPECT_TRUE(fs::is_regular_file(d / "report.md"));
+  EXPECT_TRUE(fs::is_regular_file(d / "report.html"));
+  EXPECT_TRUE(fs::is_regular_file(d / "report" / "summary.csv"));
+  EXPECT_TRUE(r.missing.empty()) << r.missing.front();
+  EXPECT_EQ(r.plots.size(), 5u);
+  check_plot_files(d / "report");
+  auto [w, h] = png_size(d / "report" / "samples.png");
+  EXPECT_EQ(w, 96u);
+  EXPECT_EQ(h, 24u);
+  check_html_refs(d / "report.html");
+  std::string md = il::read_file(d / "report.md");
+  for (const char* p : kPlots) EXPECT_NE(md.find(std::string("](report/") + p + ".png)"), std::string::npos) << p;
+  EXPECT_NE(md.find("](report/samples.png)"), std::string::npos);
+  EXPECT_NE(md.find("video: skipped"), std::string::npos);
+  // target_kl of the spec is drawn in the PPO grid.
+  EXPECT_NE(il::read_file(d / "report" / "ppo_metrics.gp").find("target\\_kl 0.03"), std::string::npos);
+}
+
+TEST_F(Report, MarkdownTableHasTheFixtureNumbers) {
+  fs::path d = copy("run_a");
+  il::write_report(d, quiet());
+  std::string md = il::read_file(d / "report.md");
+  json s = json::parse(il::read_file(kFixtures / "run_a" / "summary.json"))["stages"];
+  std::istringstream lines(md);
+  std::map<std::string, std::string> row;
+  for (std::string l; std::getline(lines, l);)
+    for (const char* p : {"| Expert", "| BC", "| DAgger"})
+      if (l.rfind(p, 0) == 0 && !row.count(p)) row[p] = l;
+  const std::vector<std::tuple<std::string, std::string, std::string, std::string>> want = {
+      {"| Expert", "eval_expert", "PPO (reinforcement learning)", "expert"},
+      {"| BC", "eval_bc", "behavioral cloning", "bc"},
+      {"| DAgger", "eval_dagger", "DAgger", "dagger"}};
+  for (const auto& [prefix, stage, method, train] : want) {
+    ASSERT_TRUE(row.count(prefix)) << prefix << "\n" << md;
+    const std::string& l = row[prefix];
+    const json& e = s[stage];
+    EXPECT_NE(l.find("| " + method + " |"), std::string::npos) << l;
+    EXPECT_NE(l.find("| " + f2(e["mean_reward"]) + " ± " + f2(e["std_reward"]) + " |"), std::string::npos) << l;
+    EXPECT_NE(l.find("| [" + f2(e["ci95_low"]) + ", " + f2(e["ci95_high"]) + "] |"), std::string::npos) << l;
+    char b[64];
+    std::snprintf(b, sizeof b, "| %.1f | %.0f %% |", e["mean_tiles"].get<double>(), 100 * e["lap_rate"].get<double>());
+    EXPECT_NE(l.find(b), std::string::npos) << l << " wants " << b;
+    double wall = s[train]["wall_time_s"];
+    std::snprintf(b, sizeof b, wall < 120 ? "%.1f s |" : "%.1f min |", wall < 120 ? wall : wall / 60);
+    EXPECT_NE(l.find(b), std::string::npos) << l << " wants " << b;
+  }
+  // Expert labels: BC = the demonstrations' transitions, DAgger = its aggregated labels.
+  EXPECT_NE(row["| BC"].find("| " + std::to_string(s["collect"]["transitions"].get<int64_t>()) + " |"), std::string::npos);
+  EXPECT_NE(row["| DAgger"].find("| " + std::to_string(s["dagger"]["labels"].get<int64_t>()) + " |"), std::string::npos);
+  // The shift table: BC's learner-state vs expert-state loss from the shift_bc record.
+  EXPECT_NE(md.find("learner-state loss"), std::string::npos);
+  EXPECT_NE(md.find("after round 5"), std::string::npos);
+  // The HTML carries the same table.
+  std::string html = il::read_file(d / "report.html");
+  EXPECT_NE(html.find("<td class=\"n\">" + f2(s["eval_bc"]["mean_reward"]) + " ± " + f2(s["eval_bc"]["std_reward"]) + "</td>"),
+            std::string::npos);
+}
+
+TEST_F(Report, AbsentDataIsListedNotFatal) {
+  fs::path d = copy("run_b");  // no samples.png
+  // Drop the DAgger and shift records too: those plots must be listed as absent.
+  std::string m = il::read_file(d / "metrics.jsonl"), kept;
+  std::istringstream in(m);
+  for (std::string l; std::getline(in, l);)
+    if (l.find("\"stage\":\"dagger\"") == std::string::npos && l.find("shift/") == std::string::npos) kept += l + "\n";
+  il::write_file_atomic(d / "metrics.jsonl", kept);
+  auto r = il::write_report(d, quiet());
+  std::set<std::string> miss;
+  for (const auto& x : r.missing) miss.insert(x.substr(0, x.find(':')));
+  EXPECT_EQ(miss, (std::set<std::string>{"samples", "dagger_curve", "shift"}));
+  std::string md = il::read_file(d / "report.md");
+  EXPECT_NE(md.find("### Not in this report"), std::string::npos);
+  EXPECT_NE(md.find("dagger_curve: not in this run"), std::string::npos);
+  EXPECT_NE(md.find("not measured in this run"), std::string::npos);
+  EXPECT_FALSE(fs::exists(d / "report" / "dagger_curve.png"));
+  check_html_refs(d / "report.html");
+  // No target_kl in run_b's spec: no target line.
+  EXPECT_EQ(il::read_file(d / "report" / "ppo_metrics.gp").find("target"), std::string::npos);
+}
+
+TEST_F(Report, SeveralRunsAggregateWithCIs) {
+  fs::path a = copy("run_a"), b = copy("run_b");
+  auto o = quiet();
+  EXPECT_EQ(il::default_aggregate_dir({a, b}), tmp_ / "report-1");
+  o.out = tmp_ / "agg";
+  auto r = il::write_multi_report({a, b}, o);
+  EXPECT_EQ(r.dir, tmp_ / "agg");
+  check_plot_files(tmp_ / "agg" / "report");
+  check_html_refs(tmp_ / "agg" / "report.html");
+  std::string md = il::read_file(tmp_ / "agg" / "report.md");
+  json sa = json::parse(il::read_file(a / "summary.json"))["stages"], sb = json::parse(il::read_file(b / "summary.json"))["stages"];
+  double ma = sa["eval_dagger"]["mean_reward"], mb = sb["eval_dagger"]["mean_reward"];
+  EXPECT_NE(md.find("(2 runs) | DAgger | " + f2((ma + mb) / 2) + " ± " + f2(std::abs(ma - mb) / 2) + " |"), std::string::npos) << md;
+  // The curve's data: per round, the mean over runs and a CI that contains it.
+  std::ifstream dat(tmp_ / "agg" / "report" / "dagger_curve.dat");
+  std::string line;
+  int rows = 0;
+  while (std::getline(dat, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    double x, m, lo, hi;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf %lf %lf %lf", &x, &m, &lo, &hi), 4) << line;
+    EXPECT_LT(lo, m);
+    EXPECT_GT(hi, m);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 5);
+  EXPECT_NE(il::read_file(tmp_ / "agg" / "report" / "rewards_boxplot.gp").find("n=100"), std::string::npos);
+}
+
+TEST_F(Report, MissingOrMalformedInputsAreErrorsNamingTheFile) {
+  fs::path d = copy("run_a");
+  fs::remove(d / "metrics.jsonl");
+  std::string e = error_of([&] { il::write_report(d, quiet()); });
+  EXPECT_NE(e.find("metrics.jsonl"), std::string::npos) << e;
+  EXPECT_NE(e.find("missing"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(d / "report.md"));
+
+  d = copy("run_b");
+  std::string m = il::read_file(d / "metrics.jsonl");
+  il::write_file_atomic(d / "metrics.jsonl", "{\"stage\":\"expert\",\"step\":1}\nnot json at all\n" + m);
+  e = error_of([&] { il::write_report(d, quiet()); });
+  EXPECT_NE(e.find("metrics.jsonl:2"), std::string::npos) << e;
+  il::write_file_atomic(d / "metrics.jsonl", "garbage");
+  e = error_of([&] { il::write_report(d, quiet()); });
+  EXPECT_NE(e.find("metrics.jsonl"), std::string::npos) << e;
+  il::write_file_atomic(d / "metrics.jsonl", m);
+  il::write_file_atomic(d / "summary.json", "{\"stages\": {");
+  e = error_of([&] { il::write_report(d, quiet()); });
+  EXPECT_NE(e.find("summary.json"), std::string::npos) << e;
+  EXPECT_NE(e.find("malformed"), std::string::npos) << e;
+  fs::remove(d / "summary.json");
+  e = error_of([&] { il::write_report(d, quiet()); });
+  EXPECT_NE(e.find("summary.json: missing"), std::string::npos) << e;
+  EXPECT_FALSE(fs::exists(d / "report.md"));
+  // A corrupt eval.json is named too.
+  d = tmp_ / "c";
+  fs::copy(kFixtures / "run_a", d, fs::copy_options::recursive);
+  il::write_file_atomic(d / "eval_bc" / "eval.json", "[1, 2");
+  e = error_of([&] { il::write_report(d, quiet()); });
+  EXPECT_NE(e.find("eval_bc/eval.json"), std::string::npos) << e;
+}
+
+TEST_F(Report, MissingGnuplotIsAClearError) {
+  fs::path d = copy("run_a");
+  auto o = quiet();
+  o.gnuplot = "/nonexistent/gnuplot";
+  std::string e = error_of([&] { il::write_report(d, o); });
+  EXPECT_NE(e.find("gnuplot not found"), std::string::npos) << e;
+  EXPECT_NE(e.find("gnuplot-nox"), std::string::npos) << e;
+}
+
+TEST_F(Report, CommandLine) {
+  fs::path d = copy("run_a");
+  std::string err;
+  EXPECT_EQ(run(std::string(IL_RUNNER) + " report --no-video " + d.string(), &err), 0) << err;
+  EXPECT_TRUE(fs::is_regular_file(d / "report.html"));
+  fs::path b = copy("run_b");
+  EXPECT_EQ(run(std::string(IL_RUNNER) + " report --no-video --out " + (tmp_ / "agg").string() + " " + d.string() + " " + b.string(), &err), 0)
+      << err;
+  EXPECT_TRUE(fs::is_regular_file(tmp_ / "agg" / "report.md"));
+  fs::remove(b / "summary.json");
+  EXPECT_NE(run(std::string(IL_RUNNER) + " report --no-video " + b.string(), &err), 0);
+  EXPECT_NE(err.find((b / "summary.json").string()), std::string::npos) << err;
+  // A sweep directory goes to the sweep report (or says clearly that there is none).
+  fs::create_directories(tmp_ / "sweep");
+  il::write_file_atomic(tmp_ / "sweep" / "sweep.json", "{}");
+  int rc = run(std::string(IL_RUNNER) + " report " + (tmp_ / "sweep").string(), &err);
+  EXPECT_EQ(err.find("summary.json"), std::string::npos) << "not treated as a sweep directory: " << err;
+  if (rc != 0) {
+    EXPECT_FALSE(err.empty());
+  }
+}
+
+// The video needs rendering envs and policies: CarRacing with the scripted pilot as all three
+// "policies" of a synthetic run (skipped when those plugins are not built).
+TEST_F(Report, VideoSideBySide) {
+  fs::path plugins = IL_PLUGIN_DIR;
+  if (!fs::exists(plugins / "libil_car_racing.so") || !fs::exists(plugins / "libil_car_racing_pilot.so"))
+    GTEST_SKIP() << "car_racing / car_racing_pilot plugins not built in " << plugins;
+  fs::path d = copy("run_b");
+  std::string spec = il::read_file(d / "spec.yaml");
+  for (const char* st : {"eval_expert", "eval_bc", "eval_dagger"}) {
+    std::string key = std::string(st) + ":\n  plugin: evaluator\n  checkpoint: ";
+    auto pos = spec.find(key);
+    ASSERT_NE(pos, std::string::npos);
+    auto eol = spec.find('\n', pos + key.size());
+    spec.replace(pos, eol - pos, std::string(st) + ":\n  plugin: evaluator\n  policy: {plugin: car_racing_pilot}");
+  }
+  il::write_file_atomic(d / "spec.yaml", spec);
+  il::PluginRegistry reg(il::PluginRegistry::default_search_path({plugins}));
+  auto o = quiet();
+  o.video = true;
+  o.registry = &reg;
+  o.video_max_steps = 40;
+  auto r = il::write_report(d, o);
+  ASSERT_TRUE(fs::is_regular_file(d / "report" / "video.mp4")) << (r.notes.empty() ? "" : r.notes.back());
+  EXPECT_GT(fs::file_size(d / "report" / "video.mp4"), 1000u);
+  EXPECT_EQ(il::read_file(d / "report" / "video.mp4").substr(4, 4), "ftyp");  // an MP4 (ISO BMFF) file
+  auto [w, h] = png_size(d / "report" / "video_poster.png");
+  EXPECT_EQ(h, 400u);
+  EXPECT_EQ(w, 3 * 600u);
+  check_html_refs(d / "report.html");
+  EXPECT_NE(il::read_file(d / "report.html").find("<video"), std::string::npos);
+}
