@@ -1,23 +1,89 @@
-# The main job. Until the CarRacing study lands (issue 5) this runs the example environment end
-# to end: a scripted expert, a CEM-trained linear policy, both scored by the same evaluator.
+# The study (issue 5): privileged expert -> demonstrations -> BC -> DAgger, every policy scored by
+# the same evaluator on the same 50 held-out seeds (1000000:1000050, disjoint from every demo,
+# DAgger and diagnostic seed). `runner configs/dagger.yaml`; results/dagger/<run-id>/summary.json
+# has per stage: mean_reward, std_reward, ci95_low/high, mean_tiles, lap_rate (eval stages),
+# the shift diagnostic (shift_bc, and per DAgger round in dagger/curve.json) and wall times.
+#
+# EXPERT: the scripted privileged controller `car_racing_pilot` (reads `state`; 935.7 +/- 5.7 on
+# the 50 held-out seeds, 100 % laps, no training). The PPO state expert (configs/expert_state.yaml)
+# was not available when this study was built (its config had not landed and it was still being
+# tuned below 900), and training it would not fit the 30-minute, 2-core budget next to BC and
+# DAgger. To use a trained expert instead, add a `train_expert` stage (`cache: true`) and replace
+# every `expert: {plugin: car_racing_pilot}` / `policy: {plugin: car_racing_pilot}` by
+# `expert_checkpoint: "@train_expert/policy"` / `checkpoint: "@train_expert/policy"`.
+#
+# The learner is the tutorial's `cnn` on `pixels`; the expert labels from `state` (privileged).
 experiment: dagger
-description: Placeholder study on the example environment (point_mass)
+description: CarRacing imitation study - privileged scripted expert, BC, DAgger, shift diagnostic
 seed: 0
+threads: 2
 env:
-  plugin: point_mass
-  max_steps: 200
-stages: [eval_expert, train, eval_trained]
+  plugin: car_racing
+stages: [eval_expert, demos, bc, eval_bc, shift_bc, dagger, eval_dagger]
+
 eval_expert:
   plugin: evaluator
-  policy: {plugin: reach_controller}
+  policy: {plugin: car_racing_pilot}
   seeds: "1000000:1000050"
-train:
-  plugin: cem
-  policy: {plugin: linear}
-  iterations: 20
-  population: 32
-  episodes: 4
-eval_trained:
+
+# Tutorial: 50 expert episodes (~32k transitions with this expert: its laps take ~640 steps).
+demos:
+  plugin: collect
+  policy: {plugin: car_racing_pilot}
+  seeds: "0:50"
+
+# Tutorial BC: 20 epochs, batch 64, Adam 3e-4. 10 % of the episodes (the last 5) are held out:
+# the validation loss per epoch and the expert-state half of the shift diagnostic.
+bc:
+  plugin: bc
+  dataset: "@demos/dataset"
+  policy: {plugin: cnn}
+  epochs: 20
+  batch_size: 64
+  learning_rate: 0.0003
+  val_fraction: 0.1
+  keep_best: false      # the tutorial keeps the last epoch
+  bench_batches: 60     # raw libtorch loop vs data pipeline throughput (summary: bc.bench)
+
+eval_bc:
   plugin: evaluator
-  checkpoint: "@train/policy"
+  checkpoint: "@bc/policy"
+  seeds: "1000000:1000050"
+
+# Imitation loss of BC on the held-out expert states vs on the states BC itself visits.
+shift_bc:
+  plugin: shift
+  checkpoint: "@bc/policy"
+  dataset: "@demos/dataset"
+  val_fraction: 0.1
+  expert: {plugin: car_racing_pilot}
+  seeds: "3000000:3000005"
+
+# Tutorial DAgger: 5 rounds x 10 episodes, 5 epochs per round at lr 1e-4, warm start from BC,
+# beta = 0 (constant: the learner always drives; the expert only labels). Each round retrains on
+# the whole aggregate (demos + all rounds). After each round: evaluation on the first 10 of the
+# held-out seeds (the learning curve; the full 50 are the eval_dagger stage) and the shift
+# diagnostic on 5 learner-driven episodes.
+dagger:
+  plugin: dagger
+  dataset: "@demos/dataset"
+  checkpoint: "@bc/policy"
+  expert: {plugin: car_racing_pilot}
+  rounds: 5
+  episodes_per_round: 10
+  seeds: "2000000:2000050"
+  beta_schedule: constant
+  beta: 0.0
+  epochs: 5
+  learning_rate: 0.0001
+  batch_size: 64
+  warm_start: true
+  val_fraction: 0.1
+  eval_seeds: "1000000:1000010"
+  evaluate_initial: false   # round 0 is BC: eval_bc and shift_bc report it on all 50 seeds
+  shift_seeds: "3000000:3000005"
+
+eval_dagger:
+  plugin: evaluator
+  checkpoint: "@dagger/policy"
   seeds: "1000000:1000050"

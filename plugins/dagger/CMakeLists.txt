@@ -1,0 +1,3 @@
+if(TARGET il_nn)
+  il_add_plugin(dagger SOURCES dagger.cpp LIBRARIES il_imitation)
+endif()

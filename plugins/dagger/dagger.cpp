@@ -1,0 +1,298 @@
+// dagger: Dataset Aggregation (Ross, Gordon & Bagnell 2011), as a thin loop over behaviour
+// cloning (like imitation's SimpleDAggerTrainer):
+//   0. the learner: BC on the expert dataset (bc_epochs, bc_learning_rate), or a warm start from
+//      a saved BC policy (`checkpoint`);
+//   1. for round i = 1..R: roll out the mixture for `episodes_per_round` episodes (the expert's
+//      action with probability beta_i, drawn per STEP and env copy from a seeded generator; the
+//      learner's otherwise), label EVERY visited state with the expert's action, aggregate, and
+//      retrain on everything (epochs, learning_rate; warm_start keeps the weights, otherwise a
+//      fresh `policy` is trained from scratch); evaluate with the evaluator on `eval_seeds` and run
+//      the distribution-shift diagnostic (imitation.h) on `shift_seeds`.
+// The expert (a policy plugin or a checkpoint) may read another observation part than the
+// learner: a privileged `state` expert labels a `pixels` learner. Validation (and the expert-state
+// half of the shift diagnostic) uses the held-out demo episodes (the last ceil(val_fraction * E),
+// as in `bc` and `shift`); every DAgger-collected state is training data.
+//
+// beta schedules (imitation.h, beta_for_round): `constant` beta (beta = 0, the learner always
+// drives, is the tutorial's choice), `linear` beta * (1 - (i - 1) / R), `exponential` beta_p^i.
+//
+// Outputs: policy (the final learner), curve (curve.json: one record per round with beta, labels,
+// train/val loss, evaluation, shift), dataset (only with save_dataset: the DAgger-collected
+// episodes with labels and actions_taken; the aggregate is the demos plus this file).
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "il/checkpoint.h"
+#include "il/files.h"
+#include "il/registry.h"
+#include "il/rollout.h"
+#include "il/spec.h"
+#include "imitation.h"
+
+namespace {
+
+namespace im = il::imitation;
+using nlohmann::json;
+
+std::vector<std::string> unique(std::vector<std::string> v) {
+  std::vector<std::string> out;
+  for (auto& s : v)
+    if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+  return out;
+}
+
+json num(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
+
+class Dagger final : public il::Algorithm {
+ public:
+  void run(il::StageContext& ctx) override {
+    const auto& p = ctx.params();
+    il::nn::configure_torch(im::torch_threads(ctx));
+    il::EnvFactory envs = ctx.env_factory();
+    const auto& space = envs.observation_space();
+    const auto& aspace = envs.action_space();
+    auto expert = ctx.policy_or_checkpoint("expert", "expert_checkpoint", envs);
+
+    std::shared_ptr<il::Policy> learner;
+    const bool warm = p.has("checkpoint");
+    learner = warm ? ctx.load_policy(ctx.input_path("checkpoint")) : ctx.make_policy("policy", space, aspace);
+    auto* net = as_regressor(ctx, learner);
+    learner->seed(il::mix_seed(ctx.seed(), "init"));
+    const std::string part = learner->observation_part();
+
+    const int64_t rounds = p.get_int("rounds"), per_round = p.get_int("episodes_per_round");
+    auto seeds = p.get_seeds("seeds");
+    if (static_cast<int64_t>(seeds.size()) < rounds * per_round)
+      throw il::Error(ctx.name() + ": 'seeds' holds " + std::to_string(seeds.size()) + " seeds, " +
+                      std::to_string(rounds * per_round) + " needed (rounds x episodes_per_round)");
+    const auto eval_seeds = p.get_seeds("eval_seeds");
+    const auto shift_seeds = p.get_seeds("shift_seeds");
+    const auto schedule = im::parse_beta_schedule(p.get_string("beta_schedule"));
+
+    // The aggregate: demos (if any) first, then each round's episodes.
+    il::Transitions agg(space, {part}, aspace.dim());
+    std::vector<int64_t> train_rows, val_rows;
+    int64_t demo_transitions = 0;
+    if (p.has("dataset")) {
+      il::Dataset demos = il::Dataset::load(ctx.input_path("dataset"), {part});
+      auto split = im::split_by_episode(im::first_episodes(demos.episode_rows(), p.get_int("demo_episodes")),
+                                        p.get_float("val_fraction"));
+      agg.reserve(demos.transitions().size() + rounds * per_round * p.get_int("reserve_episode_steps"));
+      agg.append(demos.transitions());
+      train_rows = split.train, val_rows = split.val;
+      demo_transitions = static_cast<int64_t>(split.train.size() + split.val.size());
+      ctx.log().info("{}: demos {} transitions for training ({} episodes), {} held out ({} episodes)", ctx.name(),
+                     split.train.size(), split.train_episodes, split.val.size(), split.val_episodes);
+    }
+    // The same evaluator plugin as the evaluation stages (built here: as a nested component its
+    // stage-level rule "policy or checkpoint" would not hold).
+    il::ComponentSpec ev;
+    ev.plugin = p.get_string("evaluator");
+    ev.kind = il::PluginKind::Evaluator;
+    ev.key_path = ctx.name() + ".evaluator";
+    ev.params.set("parallel_envs", p.get_int("eval_parallel_envs"));
+    ev.params.set("deterministic", true);
+    auto evaluator = ctx.plugins().create_as<il::Evaluator>(ev);
+
+    im::MixtureOptions mix;
+    mix.parallel_envs = static_cast<int>(p.get_int("parallel_envs"));
+    mix.threads = ctx.threads();
+    mix.store_parts = {part};
+
+    std::unique_ptr<il::DatasetWriter> writer;
+    std::vector<std::string> writer_parts;
+    if (p.get_bool("save_dataset")) {
+      writer_parts = unique({part, expert->observation_part()});
+      il::DatasetMeta meta;
+      meta.env = il::component_to_yaml(p.get_component("env"));
+      meta.source = "dagger labels by expert:\n" + il::component_to_yaml(expert->component());
+      std::vector<int64_t> used(seeds.begin(), seeds.begin() + rounds * per_round);
+      meta.seeds = used;
+      writer = std::make_unique<il::DatasetWriter>(ctx.output_path("dataset", "dagger_dataset.h5"), space, aspace, meta,
+                                                   writer_parts, true);
+    }
+
+    json curve = json::array();
+    auto train = [&](int64_t epochs, double lr, int64_t round) {
+      im::TrainOptions o;
+      o.epochs = epochs;
+      o.batch_size = p.get_int("batch_size");
+      o.lr = lr;
+      o.patience = p.get_int("patience");
+      o.keep_best = p.get_bool("keep_best");
+      o.seed = il::mix_seed(ctx.seed(), "shuffle/" + std::to_string(round));
+      auto obs = im::obs_tensor(agg, part);
+      auto labels = im::label_tensor(agg);
+      return im::train_regressor(*net, obs, labels, train_rows, val_rows, o, [&](const im::EpochStats& e) {
+        ctx.log().info("{}: round {} epoch {}/{} train loss {:.5f} val loss {:.5f} ({:.0f} samples/s)", ctx.name(), round,
+                       e.epoch, epochs, e.train_loss, e.val_loss, e.samples_per_s);
+      });
+    };
+    // Evaluation + shift diagnostic + metrics for the learner after round `round`.
+    auto report = [&](int64_t round, double beta, const im::TrainResult* tr, const im::LabelledRollout* roll) {
+      json rec = {{"round", round}, {"beta", beta}, {"labels", agg.size()}, {"train_transitions", train_rows.size()}};
+      il::MetricList m = {{"dagger/round", static_cast<double>(round)},
+                          {"dagger/beta", beta},
+                          {"dagger/labels", static_cast<double>(agg.size())}};
+      if (roll) {
+        double r = 0;
+        for (const auto& e : roll->episodes) r += e.reward;
+        r /= std::max<double>(1, static_cast<double>(roll->episodes.size()));
+        double frac = roll->steps ? static_cast<double>(roll->expert_steps) / static_cast<double>(roll->steps) : 0;
+        m.insert(m.end(), {{"dagger/new_labels", static_cast<double>(roll->data.size())},
+                           {"dagger/expert_step_fraction", frac},
+                           {"rollout/ep_rew_mean", r}});
+        rec["new_labels"] = roll->data.size();
+        rec["expert_step_fraction"] = frac;
+        rec["rollout_mean_reward"] = r;
+      }
+      if (tr && !tr->epochs.empty()) {
+        m.emplace_back("train/loss", tr->epochs.back().train_loss);
+        m.emplace_back("time/samples_per_s", tr->samples_per_s);
+        rec["train_loss"] = tr->epochs.back().train_loss;
+        rec["samples_per_s"] = tr->samples_per_s;
+        if (!std::isnan(tr->epochs.back().val_loss)) {
+          m.emplace_back("val/loss", tr->epochs.back().val_loss);
+          rec["val_loss"] = tr->epochs.back().val_loss;
+        }
+      }
+      if (!eval_seeds.empty()) {
+        auto t0 = std::chrono::steady_clock::now();
+        auto r = evaluator->evaluate(*learner, envs, eval_seeds, &ctx);
+        json j = il::eval_result_to_json(r);
+        j.erase("per_episode");
+        rec["eval"] = j;
+        m.insert(m.end(), {{"eval/mean_reward", r.mean_reward},
+                           {"eval/std_reward", r.std_reward},
+                           {"eval/ci95_low", r.ci95_low},
+                           {"eval/ci95_high", r.ci95_high}});
+        if (j.contains("lap_rate")) m.emplace_back("eval/lap_rate", j["lap_rate"].get<double>());
+        if (j.contains("mean_tiles")) m.emplace_back("eval/mean_tiles", j["mean_tiles"].get<double>());
+        ctx.log().info("{}: round {} eval mean reward {:.1f} +/- {:.1f} (95% CI [{:.1f}, {:.1f}]) in {:.0f} s", ctx.name(),
+                       round, r.mean_reward, r.std_reward, r.ci95_low, r.ci95_high,
+                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      }
+      if (p.get_bool("shift")) {
+        auto obs = im::obs_tensor(agg, part);
+        auto labels = im::label_tensor(agg);
+        im::MixtureOptions o = mix;
+        o.seed = il::mix_seed(ctx.seed(), "shift/" + std::to_string(round));
+        auto s = im::shift_diagnostic(*net, *expert, envs, obs, labels, val_rows, shift_seeds, o);
+        auto sm = im::shift_metrics(s);
+        m.insert(m.end(), sm.begin(), sm.end());
+        rec["shift"] = {{"expert_states_loss", num(s.expert_states_loss)}, {"learner_states_loss", num(s.learner_states_loss)},
+                        {"expert_states", s.expert_states},             {"learner_states", s.learner_states},
+                        {"learner_mean_reward", s.learner_mean_reward}};
+        ctx.log().info("{}: round {} imitation loss on expert states {:.5f}, on the learner's own states {:.5f}", ctx.name(),
+                       round, s.expert_states_loss, s.learner_states_loss);
+      }
+      ctx.log_metrics(round, m);
+      curve.push_back(rec);
+    };
+
+    // Round 0: the initial learner.
+    im::TrainResult bc_result;
+    if (!warm) {
+      if (train_rows.empty()) throw il::Error(ctx.name() + ": without a 'checkpoint', a 'dataset' of demonstrations is needed");
+      bc_result = train(p.get_int("bc_epochs"), p.get_float("bc_learning_rate"), 0);
+    }
+    if (p.get_bool("evaluate_initial")) report(0, 1.0, warm ? nullptr : &bc_result, nullptr);
+
+    for (int64_t i = 1; i <= rounds && !il::StageContext::stop_requested(); ++i) {
+      const double beta = im::beta_for_round(schedule, i, rounds, p.get_float("beta"), p.get_float("beta_p"));
+      std::vector<int64_t> round_seeds(seeds.begin() + (i - 1) * per_round, seeds.begin() + i * per_round);
+      im::MixtureOptions o = mix;
+      o.beta = beta;
+      o.seed = il::mix_seed(ctx.seed(), "mixture/" + std::to_string(i));
+      o.writer = writer.get();
+      o.writer_parts = writer_parts;
+      auto t0 = std::chrono::steady_clock::now();
+      auto roll = im::rollout_labelled(*learner, *expert, envs, round_seeds, o);
+      const int64_t begin = agg.size();
+      agg.append(roll.data);
+      for (int64_t r = begin; r < agg.size(); ++r) train_rows.push_back(r);
+      ctx.log().info("{}: round {} beta {:.3f}: {} new labelled states ({:.0f} % expert-driven) in {:.0f} s, {} in total", ctx.name(),
+                     i, beta, roll.data.size(), 100.0 * static_cast<double>(roll.expert_steps) / std::max<int64_t>(1, roll.steps),
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), agg.size());
+      if (!p.get_bool("warm_start")) {
+        learner = ctx.make_policy("policy", space, aspace);
+        net = as_regressor(ctx, learner);
+        learner->seed(il::mix_seed(ctx.seed(), "init/" + std::to_string(i)));
+      }
+      auto tr = train(p.get_int("epochs"), p.get_float("learning_rate"), i);
+      report(i, beta, &tr, &roll);
+    }
+    if (writer) writer->commit();
+    il::save_policy(*learner, ctx.output_path("policy"), space, aspace);
+    il::write_file_atomic(ctx.output_path("curve", "curve.json"), curve.dump(2) + "\n");
+
+    auto& s = ctx.summary();
+    s["rounds"] = curve;
+    s["labels"] = agg.size();
+    s["demo_transitions"] = demo_transitions;
+    s["dagger_transitions"] = agg.size() - demo_transitions;
+    if (!curve.empty() && curve.back().contains("eval")) s["final_eval"] = curve.back()["eval"];
+  }
+
+ private:
+  static il::nn::ActionRegressor* as_regressor(il::StageContext& ctx, const std::shared_ptr<il::Policy>& p) {
+    auto* net = dynamic_cast<il::nn::ActionRegressor*>(p.get());
+    if (!net)
+      throw il::Error(ctx.name() + ": learner '" + p->component().plugin + "' is not an action regressor (e.g. cnn or mlp)");
+    return net;
+  }
+};
+
+void describe(il::Schema& s) {
+  s.add_component("env", il::PluginKind::Env, "Environment (default: the experiment's env)");
+  s.add_artifact("dataset", "Expert demonstrations ('@collect_stage/dataset'); aggregated with the DAgger data").optional();
+  s.add_int("demo_episodes", 0, "Use only the first N demo episodes (0: all); for label-budget studies").range(0, 1 << 30);
+  s.add_component("policy", il::PluginKind::Policy, "The learner (an action regressor), trained from scratch by BC first")
+      .default_plugin("cnn");
+  s.add_artifact("checkpoint", "Warm start: a saved learner (e.g. '@bc/policy') instead of the initial BC").optional();
+  s.add_component("expert", il::PluginKind::Policy, "The expert labelling every state, as a policy plugin").optional();
+  s.add_artifact("expert_checkpoint", "The expert as a saved policy ('@stage/policy' or a path)").optional();
+  s.add_int("rounds", 5, "DAgger rounds R").range(0, 10000);
+  s.add_int("episodes_per_round", 10, "Mixture-policy episodes per round").range(1, 1 << 20);
+  s.add_seeds("seeds", "2000000:2001000", "Rollout seeds; round i uses the i-th block of episodes_per_round");
+  s.add_string("beta_schedule", "constant", "beta_i schedule").choices({"constant", "linear", "exponential"});
+  s.add_float("beta", 0.0, "beta0: constant value, or the linear schedule's round-1 value").range(0, 1);
+  s.add_float("beta_p", 0.5, "Exponential schedule: beta_i = beta_p^i").range(0, 1);
+  s.add_int("epochs", 5, "Epochs of retraining per round (over the whole aggregate)").range(0, 100000);
+  s.add_float("learning_rate", 1e-4, "Adam learning rate of the per-round retraining").range(0, 10);
+  s.add_bool("warm_start", true, "Keep the learner's weights between rounds (false: retrain a fresh `policy`)");
+  s.add_int("bc_epochs", 20, "Initial BC epochs (without 'checkpoint')").range(0, 100000);
+  s.add_float("bc_learning_rate", 3e-4, "Initial BC learning rate").range(0, 10);
+  s.add_int("batch_size", 64, "Minibatch size").range(1, 1 << 20);
+  s.add_float("val_fraction", 0.1, "Demo episodes held out (the last ones): validation and the shift diagnostic").range(0, 0.9);
+  s.add_int("patience", 0, "Early stopping within a round's training (0: off)").range(0, 100000);
+  s.add_bool("keep_best", false, "End each round's training with its best-validation weights");
+  s.add_string("evaluator", "evaluator", "Evaluator plugin scoring the learner after each round (deterministic actions)");
+  s.add_int("eval_parallel_envs", 8, "The evaluator's parallel_envs").range(1, 1024);
+  s.add_seeds("eval_seeds", "1000000:1000050", "Evaluation seeds per round (empty list: no evaluation)");
+  s.add_bool("evaluate_initial", true, "Evaluate and diagnose the initial learner too (round 0)");
+  s.add_bool("shift", true, "Run the distribution-shift diagnostic after each round");
+  s.add_seeds("shift_seeds", "3000000:3000004", "Learner-driven episodes of the shift diagnostic");
+  s.add_int("parallel_envs", 8, "Environment copies stepped together").range(1, 1024);
+  s.add_bool("save_dataset", false, "Write the DAgger-collected episodes as an HDF5 dataset (output 'dataset')");
+  s.add_int("reserve_episode_steps", 1000, "Memory reserved per round episode (steps), to avoid re-copying the aggregate")
+      .range(0, 1 << 20);
+  s.add_int("torch_threads", 0, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
+}
+
+void validate(const il::Params& p) {
+  if (p.has("expert") == p.has("expert_checkpoint"))
+    throw il::Error("give exactly one of 'expert' (a policy plugin) or 'expert_checkpoint' (a saved policy)");
+  if (!p.has("dataset") && !p.has("checkpoint"))
+    throw il::Error("give 'dataset' (demonstrations for the initial BC) and/or 'checkpoint' (a BC warm start)");
+}
+
+il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Dagger(); }
+const char* const kOutputs[] = {"policy", "curve", "dataset", nullptr};
+
+}  // namespace
+
+IL_PLUGIN_V(il::PluginKind::Algorithm, "DAgger: expert-labelled mixture rollouts aggregated round by round, BC retraining",
+            nullptr, describe, create, kOutputs, validate)
