@@ -8,7 +8,8 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(il_core SHARED
   src/error.cpp src/files.cpp src/spaces.cpp src/observation.cpp src/params.cpp src/env.cpp
   src/registry.cpp src/spec.cpp src/metrics.cpp src/progress.cpp src/stats.cpp src/threadpool.cpp
-  src/checkpoint.cpp src/run.cpp src/rollout.cpp src/vec_env.cpp src/dataset.cpp)
+  src/checkpoint.cpp src/run.cpp src/rollout.cpp src/vec_env.cpp src/dataset.cpp
+  src/sweep.cpp src/sweep_report.cpp)
 add_library(il::core ALIAS il_core)
 set_target_properties(il_core PROPERTIES OUTPUT_NAME il_core EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION 0
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -19,7 +20,8 @@ target_link_libraries(il_core PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog
 target_compile_options(il_core PRIVATE ${IL_WARNINGS})
 target_compile_features(il_core PUBLIC cxx_std_20)
 
-add_executable(runner runner/main.cpp runner/commands.cpp runner/cmd_evaluate.cpp runner/cmd_trace.cpp runner/cmd_bench.cpp)
+add_executable(runner runner/main.cpp runner/commands.cpp runner/cmd_evaluate.cpp runner/cmd_trace.cpp runner/cmd_bench.cpp
+  runner/cmd_sweep.cpp)
 set_target_properties(runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 find_package(ZLIB REQUIRED)  # PNG frames of `runner trace`

@@ -7,12 +7,15 @@ CLI::App* add_trace_command(CLI::App& app, std::vector<std::filesystem::path>& p
 int run_trace_command();
 CLI::App* add_bench_command(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs);
 int run_bench_command();
+CLI::App* add_sweep_command(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs);
+int run_sweep_command();
 CLI::App* add_report_command(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs);
 int run_report_command();
 
 namespace {
 CLI::App* g_trace = nullptr;
 CLI::App* g_bench = nullptr;
+CLI::App* g_sweep = nullptr;
 CLI::App* g_report = nullptr;
 }  // namespace
 
@@ -20,6 +23,7 @@ CLI::App* g_report = nullptr;
 void register_tool_commands(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs) {
   g_trace = add_trace_command(app, plugin_dirs);
   g_bench = add_bench_command(app, plugin_dirs);
+  g_sweep = add_sweep_command(app, plugin_dirs);
   g_report = add_report_command(app, plugin_dirs);
 }
 
@@ -27,6 +31,7 @@ int run_tool_command(CLI::App& app) {
   (void)app;
   if (g_trace && *g_trace) return run_trace_command();
   if (g_bench && *g_bench) return run_bench_command();
+  if (g_sweep && *g_sweep) return run_sweep_command();
   if (g_report && *g_report) return run_report_command();
   throw il::Error("no command given; see runner --help");
 }
