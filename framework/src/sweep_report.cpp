@@ -288,7 +288,7 @@ void write_sweep_report(const fs::path& sweep_dir) {
     gp << "# gnuplot " << base << ".gp  (run in this folder)\n";
     gp << "set title " << gp_quote("Sweep " + m.value("id", std::string()) + ": " + objective + " vs " + key) << " noenhanced\n";
     gp << "set xlabel " << gp_quote(key) << " noenhanced\nset ylabel " << gp_quote(objective) << " noenhanced\n";
-    gp << "set grid\nset key bottom right\n";
+    gp << "set grid\nset key outside bottom center horizontal\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
     if (logx) gp << "set logscale x\n";
     if (!numeric) gp << "set xrange [-0.5:" << values.size() - 0.5 << "]\n";
     else if (values.size() == 1) gp << "set xrange [" << num(xs[values[0]] - 1) << ":" << num(xs[values[0]] + 1) << "]\n";
