@@ -1,0 +1,357 @@
+// Imitation-learning tests (one torch executable): BC reduces its loss, the split is by episode,
+// beta schedules, DAgger labels every state with the expert's action and aggregates the right
+// counts (point_mass + reach_controller expert + mlp learner, through the runner), and the
+// end-to-end mini study (configs/dagger_mini.yaml on car_racing) produces every output.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <numeric>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "il/checkpoint.h"
+#include "il/dataset.h"
+#include "il/files.h"
+#include "il/metrics.h"
+#include "il/registry.h"
+#include "il/spec.h"
+#include "imitation.h"
+
+namespace fs = std::filesystem;
+namespace im = il::imitation;
+using nlohmann::json;
+
+namespace {
+
+il::PluginRegistry registry() { return il::PluginRegistry({IL_TEST_PLUGIN_DIR}); }
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "il_imitation_XXXXXX").string();
+    path = ::mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+std::pair<int, std::string> run_command(const std::string& cmd) {
+  std::string out;
+  FILE* f = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!f) return {-1, ""};
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, n);
+  int st = ::pclose(f);
+  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+}
+
+json read_json(const fs::path& p) { return json::parse(il::read_file(p)); }
+
+// The only run directory under results/<experiment>/.
+fs::path run_dir_of(const fs::path& results, const std::string& experiment) {
+  fs::path found;
+  for (const auto& e : fs::directory_iterator(results / experiment))
+    if (e.is_directory()) found = e.path();
+  return found;
+}
+
+std::shared_ptr<il::Policy> make(il::PluginRegistry& reg, const std::string& yaml, const il::ObservationSpace& obs,
+                                 const il::ActionSpace& act) {
+  auto spec = il::component_from_yaml(yaml, il::PluginKind::Policy, "test", reg);
+  il::CreateContext c{&obs, &act};
+  return reg.create_as<il::Policy>(spec, c);
+}
+
+il::ObservationSpace state_space(int64_t n) {
+  il::ObservationSpace s;
+  s.parts.push_back({"state", il::Box{{n}, il::DType::Float32, {-4.0f}, {4.0f}}});
+  return s;
+}
+il::ActionSpace box_actions(int64_t n) {
+  il::ActionSpace a;
+  a.box = il::Box{{n}, il::DType::Float32, {-1.0f}, {1.0f}};
+  return a;
+}
+
+}  // namespace
+
+TEST(Imitation, BetaSchedules) {
+  using S = im::BetaSchedule;
+  EXPECT_EQ(im::parse_beta_schedule("linear"), S::Linear);
+  EXPECT_THROW(im::parse_beta_schedule("cosine"), il::Error);
+  for (int i = 1; i <= 5; ++i) {
+    EXPECT_DOUBLE_EQ(im::beta_for_round(S::Constant, i, 5, 0.0, 0.5), 0.0);
+    EXPECT_DOUBLE_EQ(im::beta_for_round(S::Constant, i, 5, 0.3, 0.5), 0.3);
+    EXPECT_DOUBLE_EQ(im::beta_for_round(S::Exponential, i, 5, 0.0, 0.5), std::pow(0.5, i));
+  }
+  EXPECT_DOUBLE_EQ(im::beta_for_round(S::Linear, 1, 5, 1.0, 0.5), 1.0);
+  EXPECT_DOUBLE_EQ(im::beta_for_round(S::Linear, 2, 5, 1.0, 0.5), 0.8);
+  EXPECT_DOUBLE_EQ(im::beta_for_round(S::Linear, 5, 5, 1.0, 0.5), 0.2);
+  EXPECT_DOUBLE_EQ(im::beta_for_round(S::Linear, 6, 5, 1.0, 0.5), 0.0);
+  EXPECT_DOUBLE_EQ(im::beta_for_round(S::Linear, 3, 4, 0.5, 0.5), 0.25);
+}
+
+TEST(Imitation, SplitIsByEpisode) {
+  im::EpisodeRows eps = {{0, 3}, {3, 5}, {5, 9}, {9, 10}, {10, 14}};
+  auto s = im::split_by_episode(eps, 0.3);  // ceil(1.5) = 2 episodes held out: the last two
+  EXPECT_EQ(s.val_episodes, 2);
+  EXPECT_EQ(s.train_episodes, 3);
+  EXPECT_EQ(s.train, (std::vector<int64_t>{0, 1, 2, 3, 4, 5, 6, 7, 8}));
+  EXPECT_EQ(s.val, (std::vector<int64_t>{9, 10, 11, 12, 13}));
+  EXPECT_TRUE(im::split_by_episode(eps, 0.0).val.empty());
+  auto one = im::split_by_episode({{0, 7}}, 0.5);  // one episode: nothing can be held out
+  EXPECT_EQ(one.train.size(), 7u);
+  EXPECT_TRUE(one.val.empty());
+  EXPECT_EQ(im::split_by_episode(eps, 0.9).train_episodes, 1);  // at least one training episode
+  EXPECT_EQ(im::first_episodes(eps, 2).size(), 2u);
+  EXPECT_EQ(im::rows_of(im::first_episodes(eps, 2)).size(), 5u);
+}
+
+TEST(Imitation, BcReducesItsLoss) {
+  il::nn::configure_torch(1);
+  auto reg = registry();
+  auto obs_space = state_space(6);
+  auto act_space = box_actions(2);
+  auto policy = make(reg, "{plugin: mlp, layers: [32, 32]}", obs_space, act_space);
+  auto* net = dynamic_cast<il::nn::ActionRegressor*>(policy.get());
+  ASSERT_NE(net, nullptr);
+  // A tiny dataset: 12 "episodes" of 40 states, labels a clipped linear controller.
+  torch::manual_seed(0);
+  il::Transitions t(obs_space, {"state"}, 2);
+  il::ObservationBatch b(obs_space, 1);
+  im::EpisodeRows eps;
+  auto gen = at::make_generator<at::CPUGeneratorImpl>(7);
+  for (int e = 0; e < 12; ++e) {
+    int64_t begin = t.size();
+    for (int k = 0; k < 40; ++k) {
+      auto x = torch::randn({6}, gen);
+      std::memcpy(b.part<float>("state"), x.data_ptr<float>(), 6 * sizeof(float));
+      float a[2] = {std::clamp(0.8f * x[0].item<float>() - 0.5f * x[2].item<float>(), -1.0f, 1.0f),
+                    std::clamp(0.6f * x[1].item<float>() - 0.4f * x[3].item<float>(), -1.0f, 1.0f)};
+      t.add(b.at(0), a);
+    }
+    eps.emplace_back(begin, t.size());
+  }
+  auto split = im::split_by_episode(eps, 0.25);
+  ASSERT_EQ(split.val.size(), 3u * 40u);
+  auto obs = im::obs_tensor(t, "state");
+  auto labels = im::label_tensor(t);
+  const double before_train = im::regression_loss(*net, obs, labels, split.train);
+  const double before_val = im::regression_loss(*net, obs, labels, split.val);
+  im::TrainOptions o;
+  o.epochs = 40;
+  o.batch_size = 32;
+  o.lr = 3e-3;
+  o.seed = 1;
+  int calls = 0;
+  auto r = im::train_regressor(*net, obs, labels, split.train, split.val, o, [&](const im::EpochStats& e) {
+    ++calls;
+    EXPECT_EQ(e.samples, static_cast<int64_t>(split.train.size()));
+    EXPECT_FALSE(std::isnan(e.val_loss));
+  });
+  EXPECT_EQ(calls, 40);
+  EXPECT_LT(r.epochs.back().train_loss, 0.2 * before_train) << before_train;
+  EXPECT_LT(r.best_val_loss, 0.3 * before_val) << before_val;
+  EXPECT_GE(r.best_epoch, 1);
+  // keep_best: the weights in the end are the best epoch's.
+  EXPECT_NEAR(im::regression_loss(*net, obs, labels, split.val), r.best_val_loss, 1e-6);
+  // The env-space imitation loss equals the network-space loss for mlp (identity to_network) up to clipping.
+  EXPECT_LE(im::action_mse(*net, obs, labels, split.val), r.best_val_loss + 1e-6);
+
+  // Early stopping: with patience 1 and a huge learning rate the val loss stops improving soon.
+  auto p2 = make(reg, "{plugin: mlp, layers: [32, 32]}", obs_space, act_space);
+  o.lr = 5.0;
+  o.patience = 1;
+  o.epochs = 50;
+  auto r2 = im::train_regressor(*dynamic_cast<il::nn::ActionRegressor*>(p2.get()), obs, labels, split.train, split.val, o);
+  EXPECT_TRUE(r2.stopped_early);
+  EXPECT_LT(r2.epochs.size(), 50u);
+
+  // Same seed, same data: the same result (seeded shuffling).
+  auto a1 = make(reg, "{plugin: mlp, layers: [8]}", obs_space, act_space);
+  auto a2 = make(reg, "{plugin: mlp, layers: [8]}", obs_space, act_space);
+  auto* n1 = dynamic_cast<il::nn::ActionRegressor*>(a1.get());
+  auto* n2 = dynamic_cast<il::nn::ActionRegressor*>(a2.get());
+  {
+    torch::NoGradGuard ng;
+    auto p1 = n1->module().parameters(), q = n2->module().parameters();
+    for (std::size_t i = 0; i < p1.size(); ++i) q[i].copy_(p1[i]);
+  }
+  o = im::TrainOptions{};
+  o.epochs = 2, o.batch_size = 16, o.seed = 5;
+  auto ra = im::train_regressor(*n1, obs, labels, split.train, {}, o);
+  auto rb = im::train_regressor(*n2, obs, labels, split.train, {}, o);
+  EXPECT_DOUBLE_EQ(ra.epochs.back().train_loss, rb.epochs.back().train_loss);
+}
+
+// DAgger through the runner on point_mass: demos by reach_controller, an mlp learner, 2 rounds.
+TEST(Imitation, DaggerLabelsEveryStateWithTheExpertAndAggregates) {
+  TempDir d;
+  const std::string spec = R"(experiment: dagger_pm
+seed: 3
+threads: 2
+env: {plugin: point_mass, max_steps: 25}
+stages: [demos, dagger]
+demos:
+  plugin: collect
+  policy: {plugin: reach_controller}
+  seeds: "0:4"
+dagger:
+  plugin: dagger
+  dataset: "@demos/dataset"
+  policy: {plugin: mlp, layers: [16]}
+  expert: {plugin: reach_controller}
+  rounds: 2
+  episodes_per_round: 3
+  seeds: "100:106"
+  beta_schedule: exponential
+  beta_p: 0.5
+  bc_epochs: 3
+  epochs: 2
+  val_fraction: 0.25
+  eval_seeds: "1000:1003"
+  shift_seeds: "2000:2002"
+  save_dataset: true
+  reserve_episode_steps: 25
+)";
+  {
+    std::ofstream(d.path / "spec.yaml") << spec;
+  }
+  auto [rc, out] = run_command(std::string(IL_TEST_RUNNER) + " " + (d.path / "spec.yaml").string() +
+                               " results_dir=" + (d.path / "results").string());
+  ASSERT_EQ(rc, 0) << out;
+  fs::path run = run_dir_of(d.path / "results", "dagger_pm");
+  auto reg = registry();
+  il::Dataset demos = il::Dataset::load(run / "demos" / "dataset.h5");
+  il::Dataset agg = il::Dataset::load(run / "dagger" / "dagger_dataset.h5");
+  EXPECT_EQ(agg.episodes().size(), 6u);  // 2 rounds x 3 episodes
+  std::vector<int64_t> seeds;
+  for (const auto& e : agg.episodes()) seeds.push_back(e.seed);
+  std::sort(seeds.begin(), seeds.end());
+  EXPECT_EQ(seeds, (std::vector<int64_t>{100, 101, 102, 103, 104, 105}));
+
+  // Every stored label is the expert's action on the stored state.
+  const il::Transitions& t = agg.transitions();
+  ASSERT_GT(t.size(), 0);
+  auto expert = make(reg, "{plugin: reach_controller}", agg.observation_space(), agg.action_space());
+  std::vector<int64_t> rows(static_cast<std::size_t>(t.size()));
+  std::iota(rows.begin(), rows.end(), 0);
+  il::ObservationBatch batch;
+  std::vector<float> labels;
+  t.gather(rows, batch, &labels);
+  std::vector<float> acts(labels.size());
+  expert->act(batch, acts, true);
+  for (std::size_t i = 0; i < acts.size(); ++i) ASSERT_FLOAT_EQ(acts[i], labels[i]) << "row " << i / 2;
+
+  // Counts: the aggregate is the demos plus every state visited in the rounds.
+  json summary = read_json(run / "summary.json")["stages"]["dagger"];
+  const int64_t n_demo = demos.transitions().size();
+  EXPECT_EQ(summary["demo_transitions"].get<int64_t>(), n_demo);
+  EXPECT_EQ(summary["labels"].get<int64_t>(), n_demo + t.size());
+  json curve = read_json(run / "dagger" / "curve.json");
+  ASSERT_EQ(curve.size(), 3u);  // round 0 (BC) + 2 rounds
+  EXPECT_EQ(curve[0]["labels"].get<int64_t>(), n_demo);
+  int64_t round_steps[3] = {0, 0, 0};
+  for (std::size_t e = 0; e < agg.episodes().size(); ++e) round_steps[agg.episodes()[e].seed < 103 ? 1 : 2] += agg.episodes()[e].length;
+  EXPECT_EQ(curve[1]["new_labels"].get<int64_t>(), round_steps[1]);
+  EXPECT_EQ(curve[2]["new_labels"].get<int64_t>(), round_steps[2]);
+  EXPECT_EQ(curve[2]["labels"].get<int64_t>(), n_demo + round_steps[1] + round_steps[2]);
+  EXPECT_DOUBLE_EQ(curve[1]["beta"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(curve[2]["beta"].get<double>(), 0.25);
+  // The mixture: some steps by the expert, most by the learner (beta 0.5, then 0.25).
+  EXPECT_GT(curve[1]["expert_step_fraction"].get<double>(), 0.2);
+  EXPECT_LT(curve[1]["expert_step_fraction"].get<double>(), 0.8);
+  for (const auto& r : curve) {
+    EXPECT_TRUE(r.contains("eval"));
+    EXPECT_EQ(r["eval"]["episodes"].get<int>(), 3);
+    EXPECT_GT(r["shift"]["learner_states"].get<int64_t>(), 0);
+    EXPECT_GT(r["shift"]["expert_states"].get<int64_t>(), 0);  // the last demo episode is held out
+  }
+  // The learner checkpoint loads and acts.
+  auto learner = il::load_policy(run / "dagger" / "policy", reg);
+  EXPECT_EQ(learner->component().plugin, "mlp");
+  // Metrics per round with the documented names.
+  int rounds_logged = 0;
+  for (const auto& rec : il::read_metrics(run / "metrics.jsonl")) {
+    if (rec.stage != "dagger") continue;
+    std::map<std::string, double> m(rec.values.begin(), rec.values.end());
+    if (!m.count("dagger/round")) continue;
+    ++rounds_logged;
+    for (const char* k : {"dagger/beta", "dagger/labels", "eval/mean_reward", "eval/ci95_low", "eval/ci95_high",
+                          "shift/expert_states_loss", "shift/learner_states_loss"})
+      EXPECT_TRUE(m.count(k)) << k;
+  }
+  EXPECT_EQ(rounds_logged, 3);
+}
+
+// beta = 1: the expert drives every step, so the executed actions are the labels.
+TEST(Imitation, MixtureWithBetaOneIsTheExpert) {
+  il::nn::configure_torch(1);
+  auto reg = registry();
+  auto env_spec = il::component_from_yaml("{plugin: point_mass, max_steps: 20}", il::PluginKind::Env, "test", reg);
+  il::EnvFactory envs(reg, env_spec);
+  auto learner = make(reg, "{plugin: mlp, layers: [4]}", envs.observation_space(), envs.action_space());
+  auto expert = make(reg, "{plugin: reach_controller}", envs.observation_space(), envs.action_space());
+  im::MixtureOptions o;
+  o.beta = 1.0;
+  o.parallel_envs = 2;
+  auto roll = im::rollout_labelled(*learner, *expert, envs, {1, 2, 3}, o);
+  EXPECT_EQ(roll.expert_steps, roll.steps);
+  EXPECT_EQ(roll.data.size(), roll.steps);
+  ASSERT_EQ(roll.episode_rows.size(), 3u);
+  // Same episodes as the expert alone: rewards equal an expert rollout.
+  o.beta = 0.0;
+  auto alone = im::rollout_labelled(*expert, *expert, envs, {1, 2, 3}, o);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(roll.episodes[i].reward, alone.episodes[i].reward);
+  o.beta = 0.0;
+  auto learner_only = im::rollout_labelled(*learner, *expert, envs, {1, 2, 3}, o);
+  EXPECT_EQ(learner_only.expert_steps, 0);
+}
+
+// The end-to-end mini study: every stage's outputs exist and parse.
+TEST(Imitation, MiniStudyEndToEnd) {
+  TempDir d;
+  auto t0 = std::chrono::steady_clock::now();
+  auto [rc, out] = run_command(std::string(IL_TEST_RUNNER) + " " + IL_TEST_SOURCE_DIR + "/configs/dagger_mini.yaml results_dir=" +
+                               (d.path / "results").string());
+  ASSERT_EQ(rc, 0) << out;
+  double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("mini study: %.1f s\n", wall);
+  fs::path run = run_dir_of(d.path / "results", "dagger_mini");
+  auto reg = registry();
+  json summary = read_json(run / "summary.json");
+  for (const char* st : {"eval_expert", "demos", "bc", "eval_bc", "shift_bc", "dagger", "eval_dagger"})
+    EXPECT_EQ(summary["stages"][st]["status"], "done") << st;
+  for (const char* st : {"eval_expert", "eval_bc", "eval_dagger"}) {
+    json e = read_json(run / st / "eval.json");
+    EXPECT_EQ(e["episodes"].get<int>(), 3) << st;
+    for (const char* k : {"mean_reward", "std_reward", "ci95_low", "ci95_high", "lap_rate", "mean_tiles", "per_episode"})
+      EXPECT_TRUE(e.contains(k)) << st << " " << k;
+  }
+  il::Dataset demos = il::Dataset::load(run / "demos" / "dataset.h5");
+  EXPECT_EQ(demos.episodes().size(), 6u);
+  EXPECT_TRUE(fs::is_regular_file(run / "demos" / "samples.png"));
+  EXPECT_EQ(il::load_policy(run / "bc" / "policy", reg)->component().plugin, "cnn");
+  EXPECT_EQ(il::load_policy(run / "dagger" / "policy", reg)->component().plugin, "cnn");
+  json bc = summary["stages"]["bc"];
+  EXPECT_GT(bc["bench"]["raw_samples_per_s"].get<double>(), 0);
+  EXPECT_GT(bc["bench"]["pipeline_samples_per_s"].get<double>(), 0);
+  json shift = read_json(run / "shift_bc" / "shift.json");
+  EXPECT_GT(shift["expert_states"].get<int64_t>(), 0);
+  EXPECT_GT(shift["learner_states"].get<int64_t>(), 0);
+  EXPECT_TRUE(shift["learner_states_loss"].is_number());
+  json curve = read_json(run / "dagger" / "curve.json");
+  EXPECT_EQ(curve.size(), 2u);
+  il::Dataset agg = il::Dataset::load(run / "dagger" / "dagger_dataset.h5");
+  EXPECT_EQ(agg.episodes().size(), 4u);
+  EXPECT_FALSE(il::read_metrics(run / "metrics.jsonl").empty());
+}
