@@ -631,19 +631,14 @@ json objective_value(const json& summary, const std::string& path) {
 std::vector<std::string> Sweep::trial_command(const SweepTrial& t, const SweepOptions& opt) const {
   fs::path run_dir = dir / ("trial_" + std::to_string(t.index));
   std::vector<std::string> argv = {opt.runner.string()};
-  if (fs::exists(run_dir / "state.json")) {
-    // A retried trial continues its run: completed stages are kept (the spec is the stored one).
-    argv.push_back("resume");
-    argv.push_back(run_dir.string());
-  } else {
-    argv.push_back("run");
-    argv.push_back(spec.base.string());
-    for (const auto& f : spec.fixed) argv.push_back(f);
-    if (pass_threads) argv.push_back("threads=" + std::to_string(trial_threads));
-    for (const auto& o : t.overrides) argv.push_back(o);
-    argv.push_back("--run-dir");
-    argv.push_back(run_dir.string());
-  }
+  // A retried trial starts afresh (begin_trial moves an earlier attempt to .attempts/).
+  argv.push_back("run");
+  argv.push_back(spec.base.string());
+  for (const auto& f : spec.fixed) argv.push_back(f);
+  if (pass_threads) argv.push_back("threads=" + std::to_string(trial_threads));
+  for (const auto& o : t.overrides) argv.push_back(o);
+  argv.push_back("--run-dir");
+  argv.push_back(run_dir.string());
   for (const auto& p : opt.plugin_dirs) {
     argv.push_back("--plugin-path");
     argv.push_back(fs::absolute(p).string());
@@ -860,6 +855,15 @@ struct TrialStart {
 TrialStart begin_trial(const Sweep& sw, const SweepTrial& t, const std::vector<std::string>& argv) {
   TrialStart s;
   s.run_dir = sw.dir / ("trial_" + std::to_string(t.index));
+  if (fs::exists(s.run_dir / "state.json")) {
+    // An earlier, unfinished attempt: keep it for diagnosis under .attempts/ and start afresh.
+    fs::path keep = sw.dir / ".attempts";
+    fs::create_directories(keep);
+    fs::path dst;
+    for (int k = 1; fs::exists(dst = keep / ("trial_" + std::to_string(t.index) + "." + std::to_string(k))); ++k) {
+    }
+    fs::rename(s.run_dir, dst);
+  }
   fs::create_directories(s.run_dir);
   s.out = s.run_dir / "runner.out";
   std::error_code ec;
@@ -894,7 +898,8 @@ TrialStart begin_trial(const Sweep& sw, const SweepTrial& t, const std::vector<s
 }
 
 // Records a finished trial process; returns true when the trial is done.
-bool finish_trial(const Sweep& sw, const SweepTrial& t, const TrialStart& s, int wait_status, std::string* message) {
+bool finish_trial(const Sweep& sw, const SweepTrial& t, const TrialStart& s, int wait_status, std::string* message,
+                  bool interrupted = false) {
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - s.t0).count();
   bool exited = WIFEXITED(wait_status);
   int code = exited ? WEXITSTATUS(wait_status) : -1;
@@ -910,9 +915,10 @@ bool finish_trial(const Sweep& sw, const SweepTrial& t, const TrialStart& s, int
   }
   std::string err;
   if (!done) {
-    if (WIFSIGNALED(wait_status)) err = "killed by signal " + std::to_string(WTERMSIG(wait_status));
-    std::string lines = last_error_lines(s.out, s.out_offset);
-    if (!lines.empty()) err = err.empty() ? lines : err + ": " + lines;
+    if (interrupted) err = "interrupted (the sweep was stopped); re-run the sweep to resume it";
+    else if (WIFSIGNALED(wait_status)) err = "killed by signal " + std::to_string(WTERMSIG(wait_status));
+    std::string lines = err.empty() ? last_error_lines(s.out, s.out_offset) : "";
+    if (!lines.empty()) err = lines;
     if (err.empty()) err = "exit status " + std::to_string(code);
   }
   update_manifest(sw.dir, [&](json& m) {
@@ -1027,7 +1033,7 @@ class LocalLauncher : public Launcher {
       auto it = running.find(pid);
       if (it == running.end()) continue;
       std::string msg;
-      bool ok = finish_trial(sw, sw.spec.trials[it->second.first], it->second.second, st, &msg);
+      bool ok = finish_trial(sw, sw.spec.trials[it->second.first], it->second.second, st, &msg, stopping);
       if (!ok) ++failures;
       ++finished;
       if (!opt.quiet)

@@ -392,6 +392,7 @@ TEST(SweepLocal, FailedTrialsAreIsolatedAndRetried) {
   EXPECT_EQ(m["trials"][0]["attempts"], 1);
   EXPECT_EQ(m["trials"][1]["attempts"], 2);
   EXPECT_EQ(m["trials"][1]["status"], "failed");
+  EXPECT_TRUE(fs::exists(dir / ".attempts" / "trial_1.1" / "state.json"));  // the first attempt, kept
 }
 
 TEST(SweepLocal, KilledSweepResumesWithoutRerunningCompletedTrials) {
@@ -411,11 +412,18 @@ TEST(SweepLocal, KilledSweepResumesWithoutRerunningCompletedTrials) {
   }
   // kill -9 the sweep once the first trial is done and the second has started
   bool killed = false;
+  int killed_trial = -1;
   for (int i = 0; i < 3000 && !killed; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
     try {
       json m = manifest(dir);
-      if (count_status(m, "done") >= 1 && count_status(m, "running") >= 1) {
+      int running = -1;
+      for (const auto& t : m["trials"])
+        if (t["status"] == "running") running = t["index"];
+      // ... and its run has started (an unfinished run directory to retry)
+      if (count_status(m, "done") >= 1 && running >= 0 &&
+          fs::exists(dir / ("trial_" + std::to_string(running)) / "state.json")) {
+        killed_trial = running;
         ::kill(pid, SIGKILL);
         killed = true;
       }
@@ -444,6 +452,8 @@ TEST(SweepLocal, KilledSweepResumesWithoutRerunningCompletedTrials) {
     EXPECT_EQ(fs::last_write_time(dir / ("trial_" + std::to_string(idx)) / "state.json"), mt) << idx;
   }
   EXPECT_NE(r.output.find(std::to_string(done_before) + " already done"), std::string::npos) << r.output;
+  EXPECT_EQ(after["trials"][killed_trial]["attempts"], 2);
+  EXPECT_TRUE(fs::exists(dir / ".attempts" / ("trial_" + std::to_string(killed_trial) + ".1")));
 }
 
 TEST(SweepLocal, TrialByIndex) {
