@@ -732,7 +732,7 @@ Sweep prepare_sweep(const SweepSpec& spec, PluginRegistry& registry, const Sweep
   sw.id = spec.name + "-" + std::string(hex).substr(0, 8);
   sw.dir = opt.sweep_dir.empty() ? fs::path(base.results_dir) / base.experiment / ("sweep-" + sw.id) : opt.sweep_dir;
   sw.dir = fs::absolute(sw.dir).lexically_normal();
-  if (opt.dry_run && !fs::exists(sw.dir / "sweep.json")) return sw;
+  if (opt.dry_run) return sw;  // a dry run writes nothing
   fs::create_directories(sw.dir);
 
   update_manifest(sw.dir, [&](json& m) {
