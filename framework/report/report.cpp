@@ -299,7 +299,7 @@ void Report::ppo_grid() {
   if (!any) return missing("ppo_metrics", "not in this run (no PPO stage with train/* metrics)");
   std::string header = "timesteps";
   for (const auto& p : panels) header += std::string(" | ") + p.key + " mean lo hi";
-  std::string body = "set datafile missing 'NaN'\nset multiplot layout 2,3 title " +
+  std::string body = "set datafile missing 'NaN'\nset autoscale xfixmax\nset multiplot layout 2,3 title " +
                      gp_quote(std::string("PPO expert training") + (multi() ? " (mean and 95 % CI over runs)" : "") +
                               " — stage " + runs_[0].ppo) +
                      "\nset grid\nset xlabel 'timesteps'\nset format x '%.0s%c'\n";
@@ -317,7 +317,7 @@ void Report::ppo_grid() {
     body += "set title " + gp_quote(panels[i].title) + "\n";
     if (cols[i].empty()) {
       body += "set key off\nset label 1 'not logged' at graph 0.5,0.5 center\nset xrange [0:1]\nset yrange [0:1]\n"
-              "plot 2 notitle\nunset label 1\nset autoscale\n";
+              "plot 2 notitle\nunset label 1\nset autoscale\nset autoscale xfixmax\n";
       continue;
     }
     int col = 2 + static_cast<int>(i) * 3;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <stdexcept>
 
 #include "il/error.h"
 #include "il/files.h"
@@ -63,7 +64,19 @@ std::optional<double> RunData::stage_number(const std::string& stage, const std:
   return number(summary["stages"][stage], key);
 }
 
+RunData load_run_checked(const fs::path& dir_in);
+
 RunData load_run(const fs::path& dir_in) {
+  try {
+    return load_run_checked(dir_in);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {  // a JSON/YAML value of an unexpected type
+    throw Error(dir_in.string() + ": unexpected content in summary.json / state.json / spec.yaml / eval.json: " + e.what());
+  }
+}
+
+RunData load_run_checked(const fs::path& dir_in) {
   RunData run;
   run.dir = dir_in;
   if (!fs::is_directory(run.dir)) throw Error(run.dir.string() + ": not a directory");
@@ -88,6 +101,7 @@ RunData load_run(const fs::path& dir_in) {
   if (fs::exists(run.dir / "spec.yaml")) {
     try {
       run.spec = YAML::LoadFile((run.dir / "spec.yaml").string());
+      if (!run.spec.IsMap()) throw std::runtime_error("not a mapping");
     } catch (const std::exception& e) {
       run.notes.push_back("spec.yaml unreadable (" + std::string(e.what()) + "): stage parameters unknown");
       run.spec = YAML::Node();

@@ -3,7 +3,7 @@ if(TARGET il_report)
   add_executable(report_tests test_report.cpp)
   target_link_libraries(report_tests PRIVATE il_report il_core GTest::gtest_main)
   target_compile_options(report_tests PRIVATE ${IL_WARNINGS})
-  add_dependencies(report_tests runner)
+  add_dependencies(report_tests runner report point_mass reach_controller cem linear evaluator)
   target_compile_definitions(report_tests PRIVATE
     IL_REPORT_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
     IL_RUNNER="$<TARGET_FILE:runner>"

@@ -331,3 +331,35 @@ TEST_F(Report, VideoSideBySide) {
   check_html_refs(d / "report.html");
   EXPECT_NE(il::read_file(d / "report.html").find("<video"), std::string::npos);
 }
+
+// A study ending with the `report` stage (example env: no rgb_array view, so no video).
+TEST_F(Report, ReportStageEndsAStudy) {
+  fs::path plugins = IL_PLUGIN_DIR;
+  for (const char* p : {"point_mass", "reach_controller", "cem", "linear", "evaluator", "report"})
+    ASSERT_TRUE(fs::exists(plugins / (std::string("libil_") + p + ".so"))) << p;
+  il::write_file_atomic(tmp_ / "study.yaml", R"(experiment: report_stage
+seed: 0
+env: {plugin: point_mass, max_steps: 50}
+stages: [eval_expert, train, eval_trained, report]
+eval_expert: {plugin: evaluator, policy: {plugin: reach_controller}, seeds: "1000:1010"}
+train: {plugin: cem, policy: {plugin: linear}, iterations: 3, population: 8, episodes: 2}
+eval_trained: {plugin: evaluator, checkpoint: "@train/policy", seeds: "1000:1010"}
+report: {plugin: report}
+)");
+  std::string err;
+  ASSERT_EQ(run(std::string(IL_RUNNER) + " " + (tmp_ / "study.yaml").string() + " --run-dir " + (tmp_ / "run").string() +
+                    " --plugin-path " + plugins.string(),
+                &err),
+            0)
+      << err;
+  std::string md = il::read_file(tmp_ / "run" / "report.md");
+  json s = json::parse(il::read_file(tmp_ / "run" / "summary.json"))["stages"];
+  EXPECT_EQ(s["report"]["status"], "done");
+  EXPECT_NE(md.find("| Expert (reach_controller) | scripted (reach_controller) | " + f2(s["eval_expert"]["mean_reward"]) + " ± "),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| eval_trained | cem | " + f2(s["eval_trained"]["mean_reward"])), std::string::npos) << md;
+  EXPECT_NE(md.find("no rgb_array view"), std::string::npos) << md;
+  EXPECT_TRUE(fs::is_regular_file(tmp_ / "run" / "report" / "rewards_boxplot.png"));
+  check_html_refs(tmp_ / "run" / "report.html");
+}
