@@ -482,7 +482,11 @@ void Report::shift() {
   for (const auto* v : {&e, &l})
     for (const auto& b : *v) positive = positive && b.lo > 0 && b.mean > 0;
   std::string body = "set datafile missing 'NaN'\nset grid\nset xlabel 'round (0 = BC)'\nset ylabel 'MSE to the expert''s action'\n"
-                     "set key top right\nset xtics 1\nset offsets 0.2, 0.2, 0, 0\n";
+                     "set key top right\nset xtics 1\n";
+  double xmin = 1e300, xmax = -1e300;
+  for (const auto* v : {&e, &l})
+    for (const auto& b : *v) xmin = std::min(xmin, b.x), xmax = std::max(xmax, b.x);
+  body += "set xrange [" + num(xmin - 0.3) + ":" + num(xmax + 0.3) + "]\n";
   if (positive) body += "set yrange [0:*]\n";
   body += "set title " + gp_quote("Distribution shift: imitation loss on expert vs learner states" +
                                   std::string(multi() ? " (mean, 95 % CI over runs)" : "")) + "\n";

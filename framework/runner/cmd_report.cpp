@@ -10,13 +10,9 @@
 #include "il/error.h"
 #include "il/registry.h"
 #include "il/report.h"
+#include "il/sweep.h"
 
 namespace fs = std::filesystem;
-
-// The sweep report (il/sweep.h) lives with the sweep code; weak so the runner links with or without it.
-namespace il {
-[[gnu::weak]] void write_sweep_report(const fs::path& sweep_dir);
-}
 
 namespace {
 
@@ -47,12 +43,6 @@ CLI::App* add_report_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) 
 
 int run_report_command() {
   if (g_args.dirs.size() == 1 && fs::is_regular_file(fs::path(g_args.dirs[0]) / "sweep.json")) {
-    if (!il::write_sweep_report) {
-      std::cerr << "error: " << g_args.dirs[0]
-                << " is a sweep directory (sweep.json), but this runner was built without the sweep report "
-                   "(il::write_sweep_report)\n";
-      return 1;
-    }
     il::write_sweep_report(g_args.dirs[0]);
     std::cout << (fs::path(g_args.dirs[0]) / "report").string() << "\n";
     return 0;
