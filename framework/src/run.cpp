@@ -236,13 +236,15 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
   for (const auto& st : spec.stages) {
     if (st.name == options.from_stage) rerun = true;
     json& rec = state["stages"][st.name];
+    // A stage that never started has no record yet (null).
+    const std::string status = rec.is_object() ? rec.value("status", "") : "";
     bool skip_other = !options.only_stage.empty() && st.name != options.only_stage;
-    if (skip_other && rec.value("status", "") != "done") {
+    if (skip_other && status != "done") {
       if (artifacts_needed_later(spec, st.name, options.only_stage))
         throw Error("--only " + options.only_stage + ": stage '" + st.name + "' has not completed; run it first");
       continue;
     }
-    if (options.resume && ((!rerun && rec.value("status", "") == "done" && st.name != options.only_stage) || skip_other)) {
+    if (options.resume && ((!rerun && status == "done" && st.name != options.only_stage) || skip_other)) {
       for (auto it = rec["outputs"].begin(); it != rec["outputs"].end(); ++it)
         artifacts.emplace_back(st.name + "/" + it.key(), run_dir / it->get<std::string>());
       log->info("stage {}: already done, skipped", st.name);

@@ -99,6 +99,14 @@ TEST(Runner, ResumeSkipsCompletedStagesAndFromRerunsThem) {
   EXPECT_EQ(state["stages"]["trained"]["status"], "failed");
   EXPECT_EQ(state["stages"]["train"]["status"], "done");
   EXPECT_NE(state["stages"]["trained"]["error"].get<std::string>().find("not a policy checkpoint"), std::string::npos);
+  // A run interrupted before its later stages started resumes (they have no record yet).
+  auto st = read_json(run2 / "state.json");
+  st["stages"].erase("trained");
+  st["stages"]["train"] = nullptr;
+  il::write_file_atomic(run2 / "state.json", st.dump());
+  r = run_command(runner() + " resume " + run2.string());
+  EXPECT_EQ(r.status, 1) << r.output;  // the same failure, reached again
+  EXPECT_NE(r.output.find("stage train (cem): started"), std::string::npos) << r.output;
 }
 
 TEST(Runner, SameSeedSameNumbers) {
