@@ -10,6 +10,7 @@ packages=(
   libtorch-dev libopenblas0-openmp
   libhdf5-dev
   gnuplot-nox
+  slurm-wlm munge                               # the real single-node Slurm test of `runner sweep` (tests/sweep)
 )
 missing=()
 for p in "${packages[@]}"; do
