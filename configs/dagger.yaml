@@ -19,7 +19,7 @@ seed: 0
 threads: 2
 env:
   plugin: car_racing
-stages: [eval_expert, demos, bc, eval_bc, shift_bc, dagger, eval_dagger]
+stages: [eval_expert, demos, bc, eval_bc, shift_bc, dagger, eval_dagger, report]
 
 eval_expert:
   plugin: evaluator
@@ -87,3 +87,8 @@ eval_dagger:
   plugin: evaluator
   checkpoint: "@dagger/policy"
   seeds: "1000000:1000050"
+
+# report.md, report.html and report/ (plots, tables, expert | BC | DAgger video) in the run directory;
+# re-made any time with `runner report RUN_DIR` (docs/report.md).
+report:
+  plugin: report
