@@ -162,6 +162,7 @@ class Report {
   void boxplot();
   void dagger_curve();
   void shift();
+  void label_budget();
   void video();
   void tables();
   void write_files();
@@ -502,6 +503,45 @@ void Report::shift() {
        800, 500, band_data("round | shift/expert_states_loss mean lo hi | shift/learner_states_loss mean lo hi", {e, l}), body);
 }
 
+// Several runs: reward against the number of expert labels, one point per run and method (the
+// classic DAgger plot when the runs differ in their label budgets).
+void Report::label_budget() {
+  if (!multi()) return;
+  std::string data = "# one block per method (gnuplot index i): expert labels, mean reward, ci95_low, ci95_high, run\n";
+  std::string pl = "plot ";
+  int block = 0;
+  std::set<double> xs;
+  for (const auto& [role, color, name] : {std::tuple{"bc", kRed, "BC"}, std::tuple{"dagger", kBlue, "DAgger"}}) {
+    std::string rows;
+    for (const auto& r : runs_)
+      if (const auto* e = r.eval(role); e && e->labels && *e->labels > 0) {
+        rows += num(*e->labels) + " " + num(e->mean) + " " + num(e->ci_lo) + " " + num(e->ci_hi) + " " +
+                r.dir.filename().string() + "\n";
+        xs.insert(*e->labels);
+      }
+    if (rows.empty()) continue;
+    if (block) data += "\n\n", pl += ", ";
+    data += "# " + std::string(name) + "\n" + rows;
+    pl += "'label_budget.dat' index " + std::to_string(block) + " using 1:2:3:4 with yerrorbars pt 7 lc rgb '" + color +
+          "' title " + gp_quote(std::string(name) + " (95 % CI over episodes)");
+    ++block;
+  }
+  if (block == 0 || xs.size() < 2) return missing("label_budget", "not in these runs (no BC/DAgger label counts that differ)");
+  std::string body = "set grid\nset key below horizontal\nset xlabel 'expert labels used'\nset ylabel 'mean evaluation reward'\n"
+                     "set offsets graph 0.05, graph 0.05, 0, 0\n";
+  body += "set title 'Reward against the expert-label budget (one point per run)'\n";
+  std::vector<double> expert;
+  for (const auto& r : runs_)
+    if (const auto* e = r.eval("expert")) expert.push_back(e->mean);
+  if (!expert.empty()) {
+    double m = summarize(expert).mean;
+    pl += ", " + num(m) + " with lines dt 2 lw 2 lc rgb '" + kGreen + "' title 'expert (mean over runs) " + fmt("%.1f", m) + "'";
+  }
+  body += pl + "\n";
+  plot("label_budget", "Label budget", "Mean evaluation reward of BC and DAgger against the number of expert labels each used, one point per run "
+       "(bars: the evaluation's 95 % CI); dashed: the expert's mean over runs.", 800, 500, data, body);
+}
+
 void Report::video() {
   if (!opt_.video) {
     res_.notes.push_back("video: skipped (--no-video)");
@@ -787,6 +827,7 @@ ReportResult Report::make() {
   boxplot();
   dagger_curve();
   shift();
+  label_budget();
   video();
   tables();
   write_files();

@@ -234,6 +234,11 @@ TEST_F(Report, SeveralRunsAggregateWithCIs) {
   }
   EXPECT_EQ(rows, 5);
   EXPECT_NE(il::read_file(tmp_ / "agg" / "report" / "rewards_boxplot.gp").find("n=100"), std::string::npos);
+  // The label-budget plot: one point per run and method.
+  EXPECT_EQ(png_size(tmp_ / "agg" / "report" / "label_budget.png"), (std::pair<uint32_t, uint32_t>{800, 500}));
+  EXPECT_NE(il::read_file(tmp_ / "agg" / "report" / "label_budget.dat").find(std::to_string(sa["dagger"]["labels"].get<int64_t>())),
+            std::string::npos);
+  EXPECT_EQ(r.plots.size(), 6u);
 }
 
 TEST_F(Report, MissingOrMalformedInputsAreErrorsNamingTheFile) {
