@@ -435,6 +435,10 @@ void Report::dagger_curve() {
   double xmin = m.front().x, xmax = m.back().x;
   body += "set xrange [" + num(xmin - 0.3) + ":" + num(xmax + 0.3) + "]\n";
   int obj = 1;
+  double ylo = 1e300, yhi = -1e300;  // the y range holds the curve, its band and the baselines' means
+  for (const auto& b : m)
+    for (double v : {b.mean, band ? b.lo : b.mean, band ? b.hi : b.mean})
+      if (std::isfinite(v)) ylo = std::min(ylo, v), yhi = std::max(yhi, v);
   for (const auto& [role, color, name] : {std::tuple{"expert", kGreen, "expert"}, std::tuple{"bc", kRed, "BC"}}) {
     std::vector<double> means;
     double clo = 0, chi = 0;
@@ -448,6 +452,11 @@ void Report::dagger_curve() {
               " fc rgb '" + color + "' fs transparent solid 0.12 noborder behind\n";
     base += ", " + num(s.mean) + " with lines dt 2 lw 2 lc rgb '" + color + "' title " +
             gp_quote(std::string(name) + " " + fmt("%.1f", s.mean));
+    ylo = std::min(ylo, s.mean), yhi = std::max(yhi, s.mean);
+  }
+  if (ylo < yhi) {
+    double pad = 0.06 * (yhi - ylo);
+    body += "set yrange [" + num(ylo - pad) + ":" + num(yhi + pad) + "]\n";
   }
   body += "plot " + band_elems("dagger_curve.dat", 2, kBlue, "DAgger", band) + base + "\n";
   plot("dagger_curve", "DAgger learning curve",
