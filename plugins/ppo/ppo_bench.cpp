@@ -107,8 +107,10 @@ int main(int argc, char** argv) {
       std::cout << results.back().dump() << std::endl;
       // The state expert's configuration (configs/expert_state.yaml).
       // Keep in step with configs/expert_state.yaml.
-      std::string state = "  plugin: ppo\n  policy: {plugin: mlp_actor_critic, observation: state, normalize_observations: true}\n"
-                          "  n_envs: 16\n  n_steps: 256\n  batch_size: 512\n  n_epochs: 10\n  torch_threads: 1\n"
+      std::string state = "  plugin: ppo\n  policy: {plugin: mlp_actor_critic, observation: state, pi_layers: [128, 128],\n"
+                          "    vf_layers: [128, 128], log_std_init: -1.0, normalize_observations: true}\n"
+                          "  n_envs: 16\n  n_steps: 256\n  batch_size: 512\n  n_epochs: 10\n  normalize_reward: true\n"
+                          "  torch_threads: 1\n"
                           "  total_timesteps: " + std::to_string(4096 * iterations) + "\n";
       results.push_back(run_ppo(reg, "state_mlp_actor_critic", state, threads));
       std::cout << results.back().dump() << std::endl;
