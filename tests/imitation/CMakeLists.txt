@@ -7,5 +7,8 @@ if(TARGET il_imitation)
                    cnn mlp bc dagger shift)
   target_compile_definitions(imitation_tests PRIVATE IL_TEST_PLUGIN_DIR="${IL_PLUGIN_BUILD_DIR}"
                              IL_TEST_RUNNER="$<TARGET_FILE:runner>" IL_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(imitation_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(imitation_tests TEST_FILTER "-*MiniStudy*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # The end-to-end mini study (configs/dagger_mini.yaml) measured 174 s on the shared 2-core
+  # machine under load (> 90 s), so it is labelled `long`: ctest -L long runs it.
+  gtest_discover_tests(imitation_tests TEST_FILTER "*MiniStudy*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS long)
 endif()
