@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Result table of the label-budget study from its runs' summary.json files.
 
-usage: summarize.py RESULTS_DIR OUT_DIR   (RESULTS_DIR holds seed*/summary.json)
+usage: summarize.py RESULTS_DIR[,RESULTS_DIR...] OUT_DIR   (each RESULTS_DIR holds seed*/summary.json;
+several dirs: runs of the same spec made for different budgets are pooled per seed)
 Per (method, budget): the mean reward over the seeds that finished, a 95 % Student-t CI over the
 seed means (n-1 dof; none with one seed), the pooled episode mean, lap rate and tiles, and the
 number of labelled transitions used. Writes OUT_DIR/results.md and OUT_DIR/results.csv.
@@ -17,7 +18,7 @@ T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8:
 
 res_dir, out_dir = sys.argv[1], sys.argv[2]
 rows = {}
-for path in sorted(glob.glob(os.path.join(res_dir, "seed*", "summary.json"))):
+for path in sorted(p for d in res_dir.split(",") for p in glob.glob(os.path.join(d, "seed*", "summary.json"))):
     seed = re.search(r"seed(\d+)", path).group(1)
     st = json.load(open(path))["stages"]
     for name, s in st.items():
