@@ -15,7 +15,6 @@
 #include "il/nn/torch_policy.h"
 #include "il/progress.h"
 #include "il/registry.h"
-#include "il/run.h"
 #include "il/spec.h"
 
 namespace fs = std::filesystem;
@@ -244,10 +243,14 @@ untrained: {plugin: evaluator, policy: {plugin: mlp_actor_critic}, seeds: "100:1
 train: {plugin: ppo, total_timesteps: 16384, n_envs: 8, n_steps: 256, batch_size: 256, learning_rate: 0.001, checkpoint_every: 2}
 trained: {plugin: evaluator, checkpoint: "@train/policy", seeds: "100:130"}
 )";
-  auto s = il::parse_spec(spec, "test", {}, registry());
-  il::RunOptions ro;
-  ro.run_dir = d.path / "run";
-  il::run_experiment(s, registry(), ro);
+  // Through the runner binary, like a user runs it.
+  struct Run {
+    fs::path run_dir;
+  } ro{d.path / "run"};
+  il::write_file_atomic(d.path / "spec.yaml", spec);
+  std::string cmd = std::string(IL_TEST_RUNNER) + " run " + (d.path / "spec.yaml").string() + " --run-dir " +
+                    ro.run_dir.string() + " --plugin-path " + IL_TEST_PLUGIN_DIR + " > " + (d.path / "out.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << il::read_file(d.path / "out.txt");
   auto summary = nlohmann::json::parse(il::read_file(ro.run_dir / "summary.json"));
   double before = summary["stages"]["untrained"]["mean_reward"], after = summary["stages"]["trained"]["mean_reward"];
   EXPECT_GT(after, before + 20) << "untrained " << before << ", trained " << after;
