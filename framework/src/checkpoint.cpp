@@ -1,5 +1,7 @@
 #include "il/checkpoint.h"
 
+#include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "il/files.h"
@@ -11,15 +13,34 @@ namespace il {
 using nlohmann::json;
 static const char* kFormat = "il-policy-checkpoint-1";
 
+// JSON has no infinities: non-finite bounds are written as the strings "inf", "-inf", "nan"
+// (Python: float("inf")); a null (files written before this) reads as -inf in low, +inf in high.
+static json bounds_json(const std::vector<float>& v) {
+  json a = json::array();
+  for (float x : v) {
+    if (std::isfinite(x)) a.push_back(x);
+    else a.push_back(std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf"));
+  }
+  return a;
+}
+static std::vector<float> bounds_from(const json& a, float null_value) {
+  std::vector<float> v;
+  for (const auto& x : a) {
+    if (x.is_null()) v.push_back(null_value);
+    else if (x.is_string()) v.push_back(std::stof(x.get<std::string>()));
+    else v.push_back(x.get<float>());
+  }
+  return v;
+}
 static json box_json(const Box& b) {
-  return {{"shape", b.shape}, {"dtype", dtype_name(b.dtype)}, {"low", b.low}, {"high", b.high}};
+  return {{"shape", b.shape}, {"dtype", dtype_name(b.dtype)}, {"low", bounds_json(b.low)}, {"high", bounds_json(b.high)}};
 }
 static Box box_from(const json& j) {
   Box b;
   b.shape = j.at("shape").get<std::vector<int64_t>>();
   b.dtype = j.at("dtype").get<std::string>() == "uint8" ? DType::UInt8 : DType::Float32;
-  b.low = j.at("low").get<std::vector<float>>();
-  b.high = j.at("high").get<std::vector<float>>();
+  b.low = bounds_from(j.at("low"), -std::numeric_limits<float>::infinity());
+  b.high = bounds_from(j.at("high"), std::numeric_limits<float>::infinity());
   return b;
 }
 

@@ -4,6 +4,8 @@
 
 #include <hdf5.h>
 
+#include <cmath>
+
 #include "il/dataset.h"
 #include "test_util.h"
 
@@ -12,7 +14,8 @@ namespace {
 il::ObservationSpace space() {
   il::ObservationSpace s;
   s.parts.push_back({"pixels", il::Box{{4, 5, 3}, il::DType::UInt8, {0}, {255}}});
-  s.parts.push_back({"state", il::Box{{2}, il::DType::Float32, {-10}, {10}}});
+  // Infinite bounds (like car_racing's state part) must survive the JSON round trip.
+  s.parts.push_back({"state", il::Box{{2}, il::DType::Float32, {-INFINITY}, {INFINITY}}});
   return s;
 }
 
@@ -75,6 +78,8 @@ TEST(Dataset, RoundTrip) {
   EXPECT_EQ(ds.episodes()[1].length, 5);
   EXPECT_TRUE(ds.episodes()[1].truncated);
   EXPECT_EQ(ds.meta().env, "plugin: point_mass\n");
+  EXPECT_EQ(ds.observation_space().at("state").box.low_at(0), -INFINITY);
+  EXPECT_EQ(ds.observation_space().at("state").box.high_at(1), INFINITY);
   EXPECT_EQ(ds.meta().seeds, (std::vector<int64_t>{11, 12}));
   const auto& t = ds.transitions();
   ASSERT_EQ(t.size(), 8);
