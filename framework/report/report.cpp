@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <iostream>
 #include <map>
 #include <set>
@@ -51,10 +52,20 @@ std::string labels_str(const std::optional<double>& v) {
   if (!v) return "—";
   return fmt("%.0f", *v);
 }
-std::string gp_quote(const std::string& s) {  // a gnuplot single-quoted string
+std::string gp_quote(const std::string& s) {  // a gnuplot single-quoted string (file names)
   std::string o = "'";
   for (char c : s) o += c == '\'' ? std::string("''") : std::string(1, c);
   return o + "'";
+}
+// A title or label: the terminals are `enhanced`, where _ ^ @ & ~ { } are markup (a stage named
+// train_expert would print a subscript), so they are escaped.
+std::string gp_text(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (std::strchr("_^@&~{}", c) && c) o += '\\';
+    o += c;
+  }
+  return gp_quote(o);
 }
 std::string html_escape(const std::string& s) {
   std::string o;
@@ -245,8 +256,8 @@ std::string band_elems(const std::string& file, int col, const std::string& colo
   if (band)
     s += gp_quote(file) + " using 1:" + std::to_string(col + 1) + ":" + std::to_string(col + 2) +
          " with filledcurves fc rgb '" + color + "' fs transparent solid 0.2 noborder title " +
-         gp_quote(title + " 95 % CI") + ", ";
-  s += gp_quote(file) + " using 1:" + c + " with " + style + " lw 2 lc rgb '" + color + "' title " + gp_quote(title);
+         gp_text(title + " 95 % CI") + ", ";
+  s += gp_quote(file) + " using 1:" + c + " with " + style + " lw 2 lc rgb '" + color + "' title " + gp_text(title);
   return s;
 }
 // Rows "x mean lo hi" of several aligned band lists.
@@ -301,9 +312,9 @@ void Report::ppo_grid() {
   std::string header = "timesteps";
   for (const auto& p : panels) header += std::string(" | ") + p.key + " mean lo hi";
   std::string body = "set datafile missing 'NaN'\nset autoscale xfixmax\nset multiplot layout 2,3 title " +
-                     gp_quote(std::string("PPO expert training") + (multi() ? " (mean and 95 % CI over runs)" : "") +
+                     gp_text(std::string("PPO expert training") + (multi() ? " (mean and 95 % CI over runs)" : "") +
                               " — stage " + runs_[0].ppo) +
-                     "\nset grid\nset xlabel 'timesteps'\nset format x '%.0s%c'\n";
+                     "\nset grid\nset xlabel 'timesteps'\n";
   double xmax = 0;
   for (const auto& c : cols)
     for (const auto& b : c) xmax = std::max(xmax, b.x);
@@ -311,11 +322,17 @@ void Report::ppo_grid() {
     double raw = xmax / 4, mag = std::pow(10.0, std::floor(std::log10(raw)));
     double step = raw / mag < 2 ? mag : raw / mag < 5 ? 2 * mag : 5 * mag;
     if (step < 1) step = 1;
-    body += "set xtics " + num(step) + "\n";
-    if (step < 1000) body += "set format x '%g'\n";
+    // Explicit labels: gnuplot's '%.0s%c' prints 1.5M as "2M".
+    std::string xt;
+    for (double x = 0; x <= xmax * (1 + 1e-9); x += step) {
+      const char* unit = x >= 1e6 ? "M" : x >= 1e3 ? "k" : "";
+      const double v = x >= 1e6 ? x / 1e6 : x >= 1e3 ? x / 1e3 : x;
+      xt += (xt.empty() ? "" : ", ") + gp_quote(fmt("%g", v) + unit) + " " + num(x);
+    }
+    body += "set xtics (" + xt + ")\n";
   }
   for (std::size_t i = 0; i < cols.size(); ++i) {
-    body += "set title " + gp_quote(panels[i].title) + "\n";
+    body += "set title " + gp_text(panels[i].title) + "\n";
     if (cols[i].empty()) {
       body += "set key off\nset label 1 'not logged' at graph 0.5,0.5 center\nset xrange [0:1]\nset yrange [0:1]\n"
               "plot 2 notitle\nunset label 1\nset autoscale\nset autoscale xfixmax\n";
@@ -341,7 +358,7 @@ void Report::bc_loss() {
   auto t = aggregate(tr), v = aggregate(va);
   if (t.empty() && v.empty()) return missing("bc_loss", "not in this run (no BC stage with train/loss or val/loss)");
   std::string body = "set datafile missing 'NaN'\nset grid\nset xlabel 'epoch'\nset ylabel 'MSE loss'\nset key top right\n";
-  body += "set title " + gp_quote("Behavioral cloning loss per epoch" + std::string(multi() ? " (mean, 95 % CI over runs)" : "")) + "\n";
+  body += "set title " + gp_text("Behavioral cloning loss per epoch" + std::string(multi() ? " (mean, 95 % CI over runs)" : "")) + "\n";
   std::vector<std::string> el;
   if (!t.empty()) el.push_back(band_elems("bc_loss.dat", 2, kBlue, "train", multi()));
   if (!v.empty()) el.push_back(band_elems("bc_loss.dat", 5, kOrange, "validation", multi()));
@@ -394,14 +411,14 @@ void Report::boxplot() {
     data += "# " + groups[i].first + " (" + std::to_string(groups[i].second.size()) + " episodes)\n";
     for (double v : groups[i].second) data += num(v) + "\n";
     std::string label = groups[i].first + " (n=" + std::to_string(groups[i].second.size()) + ")";
-    xt += (i ? ", " : "") + gp_quote(label) + " " + std::to_string(i + 1);
+    xt += (i ? ", " : "") + gp_text(label) + " " + std::to_string(i + 1);
     pl += std::string(i ? ", " : "") + "'rewards_boxplot.dat' index " + std::to_string(i) + " using (" +
           std::to_string(i + 1) + "):1 with boxplot lc rgb '" + colors[i % 6] + "' notitle";
   }
   std::string body = "set style boxplot outliers pointtype 7\nset style fill solid 0.35 border -1\nset boxwidth 0.5\n"
                      "set grid ytics\nset key off\nset ylabel 'episode reward'\n";
   body += xt + ") scale 0\nset xrange [0.4:" + std::to_string(groups.size()) + ".6]\n";
-  body += "set title " + gp_quote("Evaluation episode rewards" + std::string(multi() ? " (all runs pooled)" : "")) + "\n";
+  body += "set title " + gp_text("Evaluation episode rewards" + std::string(multi() ? " (all runs pooled)" : "")) + "\n";
   body += pl + "\n";
   plot("rewards_boxplot", "Episode rewards",
        "Boxplot of evaluation episode rewards per policy (box: quartiles, whiskers: 1.5 IQR, points: outliers), from each evaluator's eval.json.",
@@ -429,7 +446,7 @@ void Report::dagger_curve() {
   std::string data = band_data("round | eval/mean_reward mean lo hi | dagger/labels mean lo hi", {m, lab});
   std::string body = "set datafile missing 'NaN'\nset grid\nset xlabel 'DAgger round'\nset ylabel 'mean evaluation reward'\n"
                      "set key below horizontal\nset xtics 1\n";
-  body += "set title " + gp_quote(std::string("DAgger learning curve") +
+  body += "set title " + gp_text(std::string("DAgger learning curve") +
                                   (multi() ? " (mean and 95 % CI over runs)" : " (95 % CI over evaluation episodes)")) + "\n";
   std::string base;
   double xmin = m.front().x, xmax = m.back().x;
@@ -451,7 +468,7 @@ void Report::dagger_curve() {
       body += "set object " + std::to_string(obj++) + " rect from graph 0, first " + num(clo) + " to graph 1, first " + num(chi) +
               " fc rgb '" + color + "' fs transparent solid 0.12 noborder behind\n";
     base += ", " + num(s.mean) + " with lines dt 2 lw 2 lc rgb '" + color + "' title " +
-            gp_quote(std::string(name) + " " + fmt("%.1f", s.mean));
+            gp_text(std::string(name) + " " + fmt("%.1f", s.mean));
     ylo = std::min(ylo, s.mean), yhi = std::max(yhi, s.mean);
   }
   if (ylo < yhi) {
@@ -498,7 +515,7 @@ void Report::shift() {
     for (const auto& b : *v) xmin = std::min(xmin, b.x), xmax = std::max(xmax, b.x);
   body += "set xrange [" + num(xmin - 0.3) + ":" + num(xmax + 0.3) + "]\n";
   if (positive) body += "set yrange [0:*]\n";
-  body += "set title " + gp_quote("Distribution shift: imitation loss on expert vs learner states" +
+  body += "set title " + gp_text("Distribution shift: imitation loss on expert vs learner states" +
                                   std::string(multi() ? " (mean, 95 % CI over runs)" : "")) + "\n";
   std::vector<std::string> el;
   if (!e.empty()) el.push_back(band_elems("shift.dat", 2, kGreen, "held-out expert states", multi()));
@@ -532,7 +549,7 @@ void Report::label_budget() {
     if (block) data += "\n\n", pl += ", ";
     data += "# " + std::string(name) + "\n" + rows;
     pl += "'label_budget.dat' index " + std::to_string(block) + " using 1:2:3:4 with yerrorbars pt 7 lc rgb '" + color +
-          "' title " + gp_quote(std::string(name) + " (95 % CI over episodes)");
+          "' title " + gp_text(std::string(name) + " (95 % CI over episodes)");
     ++block;
   }
   if (block == 0 || xs.size() < 2) return missing("label_budget", "not in these runs (no BC/DAgger label counts that differ)");

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -143,6 +144,27 @@ TEST_F(Report, FixtureRunProducesEveryFile) {
   EXPECT_NE(md.find("video: skipped"), std::string::npos);
   // target_kl of the spec is drawn in the PPO grid.
   EXPECT_NE(il::read_file(d / "report" / "ppo_metrics.gp").find("target\\_kl 0.03"), std::string::npos);
+}
+
+// Stage names go into plot titles; gnuplot's enhanced text would make "_e" a subscript.
+TEST_F(Report, UnderscoresInTitlesAreEscaped) {
+  fs::path d = copy("run_a");
+  auto rename = [&](const fs::path& f, const std::vector<std::pair<std::string, std::string>>& subs) {
+    std::string s = il::read_file(f);
+    for (const auto& [from, to] : subs)
+      for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size()))
+        s.replace(at, from.size(), to);
+    il::write_file_atomic(f, s);
+  };
+  rename(d / "spec.yaml", {{"[expert,", "[train_expert,"}, {"\nexpert:", "\ntrain_expert:"}, {"@expert/", "@train_expert/"}});
+  for (const char* f : {"metrics.jsonl", "summary.json", "state.json"})
+    rename(d / f, {{"\"expert\"", "\"train_expert\""}, {"\"expert/", "\"train_expert/"}});
+  auto r = il::write_report(d, quiet());
+  ASSERT_NE(std::find(r.plots.begin(), r.plots.end(), "ppo_metrics"), r.plots.end());
+  const std::string gp = il::read_file(d / "report" / "ppo_metrics.gp");
+  EXPECT_NE(gp.find("stage train\\_expert'"), std::string::npos) << gp.substr(0, 400);
+  // File names stay literal.
+  EXPECT_NE(gp.find("'ppo_metrics.png'"), std::string::npos);
 }
 
 TEST_F(Report, MarkdownTableHasTheFixtureNumbers) {
