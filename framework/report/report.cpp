@@ -176,6 +176,7 @@ class Report {
   void label_budget();
   void video();
   void tables();
+  void answer();
   void write_files();
 
   std::vector<RunData> runs_;
@@ -184,6 +185,7 @@ class Report {
   std::string gnuplot_;
   ReportResult res_;
   std::vector<Figure> figures_;
+  std::string answer_md_, answer_html_;
   std::string summary_md_, summary_html_, shift_md_, shift_html_, stages_md_, stages_html_;
   bool have_video_ = false;
 };
@@ -758,6 +760,111 @@ void Report::tables() {
   stages_html_ = html_table(sh, srows, 4);
 }
 
+// The question of the study in a few sentences, from the same numbers as the tables: is DAgger's
+// reward above BC's (Welch 95 % interval of the difference over episodes; over runs, paired by
+// run), how far each is from the expert, and the shift ratio before and after DAgger.
+void Report::answer() {
+  struct Line {
+    std::string lead, rest;
+  };
+  std::vector<Line> lines;
+  // Per-episode rewards (one run) or per-run means (several runs) of a role, paired by run.
+  auto samples = [&](const char* role) {
+    std::vector<double> v;
+    if (!multi()) {
+      if (const auto* e = runs_[0].eval(role)) v = e->rewards;
+    } else {
+      for (const auto& r : runs_)
+        if (const auto* e = r.eval(role)) v.push_back(e->mean);
+    }
+    return v;
+  };
+  auto diff = [&](const char* a, const char* b) -> std::optional<Difference> {
+    auto x = samples(a), y = samples(b);
+    if (x.empty() || y.empty()) return std::nullopt;
+    if (!multi()) {
+      // The evaluators ran the same seeds (tracks): pair the episodes by seed.
+      const auto *ea = runs_[0].eval(a), *eb = runs_[0].eval(b);
+      if (ea->seeds.size() == x.size() && ea->seeds == eb->seeds && x.size() == y.size() && x.size() > 1) {
+        std::vector<double> d(x.size());
+        for (std::size_t i = 0; i < x.size(); ++i) d[i] = x[i] - y[i];
+        Summary sd = summarize(d);
+        return Difference{sd.mean, sd.ci95_low, sd.ci95_high, double(sd.n - 1)};
+      }
+      return welch_difference(x, y);
+    }
+    // Runs are paired (same seed, same run): the interval of the per-run differences.
+    std::vector<double> d;
+    for (const auto& r : runs_)
+      if (const auto *ea = r.eval(a), *eb = r.eval(b); ea && eb) d.push_back(ea->mean - eb->mean);
+    if (d.empty()) return std::nullopt;
+    Summary sd = summarize(d);
+    return Difference{sd.mean, sd.ci95_low, sd.ci95_high, double(sd.n - 1)};
+  };
+  auto ci = [](const Difference& d) { return fmt("%+.1f", d.diff) + " (95 % CI [" + fmt("%.1f", d.lo) + ", " + fmt("%.1f", d.hi) + "])"; };
+  auto over = [&](const char* a, const char* b) -> std::string {
+    if (multi()) return " over " + std::to_string(runs_.size()) + " runs, paired by run";
+    const auto *ea = runs_[0].eval(a), *eb = runs_[0].eval(b);
+    return ea && eb && !ea->seeds.empty() && ea->seeds == eb->seeds ? ", paired by evaluation seed"
+                                                                       : ", Welch interval over episodes";
+  };
+  auto expert_mean = [&]() -> std::optional<double> {
+    auto v = samples("expert");
+    if (v.empty()) return std::nullopt;
+    return summarize(v).mean;
+  };
+  auto rel = [&](const Difference& d) {
+    auto m = expert_mean();
+    return m && *m != 0 ? " = " + fmt("%.1f", 100 * std::fabs(d.diff / *m)) + " % of the expert's reward" : std::string();
+  };
+  if (auto d = diff("dagger", "bc")) {
+    if (d->lo > 0) lines.push_back({"Yes: DAgger beats BC.", "DAgger - BC reward " + ci(*d) + over("dagger", "bc") + rel(*d) + "."});
+    else if (d->hi < 0) lines.push_back({"No: BC beats DAgger.", "DAgger - BC reward " + ci(*d) + over("dagger", "bc") + rel(*d) + "."});
+    else lines.push_back({"No significant difference between DAgger and BC.", "DAgger - BC reward " + ci(*d) + over("dagger", "bc") + rel(*d) + "; the interval contains 0."});
+  } else {
+    lines.push_back({"Not answered:", std::string("the ") + (multi() ? "runs lack" : "run lacks") + " a BC or a DAgger evaluation."});
+  }
+  auto ex = diff("bc", "expert"), dx = diff("dagger", "expert");
+  auto mean_of = [&](const char* role) -> std::optional<double> {
+    auto v = samples(role);
+    if (v.empty()) return std::nullopt;
+    return summarize(v).mean;
+  };
+  auto me = expert_mean(), mb = mean_of("bc"), md = mean_of("dagger");
+  auto vs_expert = [&](const char* name, const char* role, const std::optional<Difference>& d, const std::optional<double>& m) {
+    if (!d || !me || !m) return;
+    std::string where = d->hi < 0 ? "below the expert" : d->lo > 0 ? "above the expert" : "not significantly different from the expert";
+    lines.push_back({std::string(name) + " vs expert:", fmt("%.1f", *m) + " against " + fmt("%.1f", *me) + ", " + where +
+                                                           " (" + name + " - expert " + ci(*d) + over(role, "expert") + ")."});
+  };
+  vs_expert("BC", "bc", ex, mb);
+  vs_expert("DAgger", "dagger", dx, md);
+  if (ex && ex->hi < 0 && me && mb && md)
+    lines.push_back({"Gap closed:", "DAgger recovers " + fmt("%.0f", 100 * (*md - *mb) / (*me - *mb)) +
+                                       " % of the expert - BC gap."});
+  auto ratio = [&](bool last) -> std::optional<double> {
+    std::vector<std::optional<double>> q;
+    for (const auto& r : runs_) {
+      auto sh = shift_at(r, last);
+      if (sh.expert && sh.learner && *sh.expert > 0) q.push_back(*sh.learner / *sh.expert);
+    }
+    return mean_opt(q);
+  };
+  if (auto r0 = ratio(false)) {
+    std::string s = "BC's imitation loss on the states it visits itself is " + fmt("%.1f", *r0) +
+                    "x its loss on held-out expert states";
+    if (auto r1 = ratio(true)) s += "; after the last DAgger round the learner's ratio is " + fmt("%.1f", *r1) + "x";
+    lines.push_back({"Distribution shift:", s + "."});
+  }
+  answer_md_.clear();
+  answer_html_ = "<ul>\n";
+  for (const auto& l : lines) {
+    answer_md_ += "- **" + l.lead + "** " + l.rest + "\n";
+    answer_html_ += "<li><strong>" + html_escape(l.lead) + "</strong> " + html_escape(l.rest) + "</li>\n";
+  }
+  answer_html_ += "</ul>\n";
+}
+
 // ---------------------------------------------------------------- output
 
 std::string rel_to(const fs::path& p, const fs::path& base) { return fs::relative(p, base).generic_string(); }
@@ -790,6 +897,8 @@ void Report::write_files() {
   md += info + ".\nMade by `runner report` from metrics.jsonl, summary.json, state.json, spec.yaml and the stages' files only.\n\n";
   html += hinfo + ".<br>Made by <code>runner report</code> from metrics.jsonl, summary.json, state.json, spec.yaml and the stages' files only.</p>\n";
 
+  md += "## Did DAgger fix BC's distribution shift?\n\n" + answer_md_ + "\n";
+  html += "<h2>Did DAgger fix BC's distribution shift?</h2>\n" + answer_html_;
   md += "## Summary\n\n" + summary_md_ + "\n## Distribution shift\n\n" + shift_md_ + "\n";
   html += "<h2>Summary</h2>\n" + summary_html_ + "<h2>Distribution shift</h2>\n" + shift_html_;
 
@@ -856,6 +965,7 @@ ReportResult Report::make() {
   label_budget();
   video();
   tables();
+  answer();
   write_files();
   say("wrote " + res_.markdown.string() + " and " + res_.html.string() + " (" + std::to_string(res_.plots.size()) + " plots)");
   return res_;

@@ -80,4 +80,21 @@ Summary summarize(const std::vector<double>& x) {
   return s;
 }
 
+Difference welch_difference(const std::vector<double>& a, const std::vector<double>& b) {
+  Difference d;
+  if (a.empty() || b.empty()) return d;
+  const Summary sa = summarize(a), sb = summarize(b);
+  d.diff = d.lo = d.hi = sa.mean - sb.mean;
+  if (sa.n < 2 || sb.n < 2) return d;
+  // Sample variances of the means (n - 1 in the variance).
+  const double va = sa.std * sa.std / (sa.n - 1), vb = sb.std * sb.std / (sb.n - 1);
+  const double se2 = va + vb;
+  if (!(se2 > 0)) return d;
+  d.dof = se2 * se2 / (va * va / (sa.n - 1) + vb * vb / (sb.n - 1));
+  const double half = student_t_quantile(0.95, std::max(1, static_cast<int>(d.dof))) * std::sqrt(se2);
+  d.lo = d.diff - half;
+  d.hi = d.diff + half;
+  return d;
+}
+
 }  // namespace il

@@ -229,6 +229,43 @@ TEST_F(Report, AbsentDataIsListedNotFatal) {
   EXPECT_EQ(il::read_file(d / "report" / "ppo_metrics.gp").find("target"), std::string::npos);
 }
 
+// The answer section: DAgger - BC paired by evaluation seed (one run) or by run (several), from
+// the fixture's eval.json files.
+TEST_F(Report, AnswerStatesTheVerdictWithTheFixtureNumbers) {
+  fs::path a = copy("run_a"), b = copy("run_b");
+  auto rewards = [](const fs::path& run, const char* stage) {
+    std::vector<double> v;
+    const json j = json::parse(il::read_file(run / stage / "eval.json"));
+    for (const auto& e : j["per_episode"]) v.push_back(e["reward"]);
+    return v;
+  };
+  auto mean = [](const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return s / static_cast<double>(v.size());
+  };
+  auto fmt1 = [](double v, const char* f) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, f, v);
+    return std::string(buf);
+  };
+  il::write_report(a, quiet());
+  std::string md = il::read_file(a / "report.md");
+  const double e = mean(rewards(a, "eval_expert")), bc = mean(rewards(a, "eval_bc")), dg = mean(rewards(a, "eval_dagger"));
+  EXPECT_NE(md.find("## Did DAgger fix BC's distribution shift?"), std::string::npos);
+  EXPECT_NE(md.find("- **Yes: DAgger beats BC.** DAgger - BC reward " + fmt1(dg - bc, "%+.1f") + " (95 % CI ["), std::string::npos) << md;
+  EXPECT_NE(md.find("paired by evaluation seed"), std::string::npos);
+  EXPECT_NE(md.find("DAgger recovers " + fmt1(100 * (dg - bc) / (e - bc), "%.0f") + " % of the expert - BC gap"), std::string::npos) << md;
+  EXPECT_NE(md.find("**Distribution shift:** BC's imitation loss"), std::string::npos);
+  auto o = quiet();
+  o.out = tmp_ / "agg";
+  il::write_multi_report({a, b}, o);
+  md = il::read_file(tmp_ / "agg" / "report.md");
+  const double d2 = mean(rewards(b, "eval_dagger")) - mean(rewards(b, "eval_bc"));
+  EXPECT_NE(md.find("DAgger - BC reward " + fmt1(((dg - bc) + d2) / 2, "%+.1f") + " (95 % CI ["), std::string::npos) << md;
+  EXPECT_NE(md.find("over 2 runs, paired by run"), std::string::npos);
+}
+
 TEST_F(Report, SeveralRunsAggregateWithCIs) {
   fs::path a = copy("run_a"), b = copy("run_b");
   auto o = quiet();
