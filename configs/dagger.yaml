@@ -1,20 +1,22 @@
-# The study (issue 5): privileged expert -> demonstrations -> BC -> DAgger, every policy scored by
-# the same evaluator on the same 50 held-out seeds (1000000:1000050, disjoint from every demo,
-# DAgger and diagnostic seed). `runner configs/dagger.yaml`; results/dagger/<run-id>/summary.json
-# has per stage: mean_reward, std_reward, ci95_low/high, mean_tiles, lap_rate (eval stages),
-# the shift diagnostic (shift_bc, and per DAgger round in dagger/curve.json) and wall times.
+# The study (issue 5): privileged expert -> demonstrations -> BC -> DAgger, every policy scored
+# by the same evaluator on the same 50 held-out seeds (1000000:1000050, disjoint from every demo,
+# DAgger and diagnostic seed). `runner configs/dagger.yaml`, ~15 min on the 2-core machine;
+# results/dagger/<run-id>/summary.json has per stage: mean_reward, std_reward, ci95_low/high,
+# mean_tiles, lap_rate (eval stages), the shift diagnostic (shift_bc, and per DAgger round in
+# dagger/curve.json) and wall times; report.md / report.html answer the question.
 #
-# EXPERT: the scripted privileged controller `car_racing_pilot` (reads `state`; 935.7 +/- 5.7 on
-# the 50 held-out seeds, 100 % laps, no training). The PPO state expert (configs/expert_state.yaml)
-# was not available when this study was built (its config had not landed and it was still being
-# tuned below 900), and training it would not fit the 30-minute, 2-core budget next to BC and
-# DAgger. To use a trained expert instead, add a `train_expert` stage (`cache: true`) and replace
-# every `expert: {plugin: car_racing_pilot}` / `policy: {plugin: car_racing_pilot}` by
-# `expert_checkpoint: "@train_expert/policy"` / `checkpoint: "@train_expert/policy"`.
+# EXPERT: the scripted privileged controller `car_racing_pilot` (reads `state`: minimum-curvature
+# line, pure pursuit, speed profile from curvature and braking distance): 935.7 +/- 5.7 on the 50
+# held-out seeds, every lap completed in ~640 steps, deterministic, no training. It is the
+# strongest expert we have and, driving at the grip limit on look-ahead the camera barely shows,
+# the hard one to imitate from pixels: the setting where BC's errors compound.
+# configs/dagger_ppo_expert.yaml is the same study with a PPO-trained state expert (910, laps
+# ~720 steps): its smoother, slower driving is cloned almost perfectly by BC at this data size
+# (see the README's results), so that study shows little difference between BC and DAgger.
 #
 # The learner is the tutorial's `cnn` on `pixels`; the expert labels from `state` (privileged).
 experiment: dagger
-description: CarRacing imitation study - privileged scripted expert, BC, DAgger, shift diagnostic
+description: CarRacing imitation study - scripted privileged expert (car_racing_pilot), BC, DAgger, shift diagnostic
 seed: 0
 threads: 2
 env:
