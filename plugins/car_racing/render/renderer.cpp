@@ -588,7 +588,14 @@ struct Renderer::Px8 {
       for (int i = 0; i < n; ++i) p[i] = uint8_t(ci);
       return;
     }
-    for (int i = 0; i + 16 <= n; i += 16) _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i), v);
+    int i = 0;
+    for (; i + 64 <= n; i += 64) {  // four stores a turn: the background run is the whole row
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i), v);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i + 16), v);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i + 32), v);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i + 48), v);
+    }
+    for (; i + 16 <= n; i += 16) _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i), v);
     _mm_storeu_si128(reinterpret_cast<__m128i*>(p + n - 16), v);
   }
   int blend(int x, uint32_t c, int a) {
@@ -613,12 +620,21 @@ struct Renderer::Px8 {
 
 namespace {
 
-// A set of canvas columns (bits 0..999) covered by opaque writes.
+// A set of canvas columns covered by opaque writes. Column x is bit x + 64; the padding bits
+// around 0..999 start set, so the row ends count as covered (no boundary is marked there) and
+// x = -1 or 1000 need no range check.
 struct Coverage {
-  uint64_t w[16] = {};
+  static constexpr int kOff = 64, kWords = (WINDOW_W + 1 + kOff + 63) / 64;
+  uint64_t w[kWords] = {};
+  Coverage() {
+    w[0] = ~uint64_t(0);
+    w[kWords - 1] = ~uint64_t(0) << ((WINDOW_W + kOff) & 63);
+  }
   static uint64_t from(int k) { return ~uint64_t(0) << k; }        // bits k..63
   static uint64_t upto(int k) { return ~uint64_t(0) >> (63 - k); }  // bits 0..k
   bool all(int a, int b) const {
+    a += kOff;
+    b += kOff;
     const int wa = a >> 6, wb = b >> 6;
     if (wa == wb) {
       const uint64_t m = from(a & 63) & upto(b & 63);
@@ -630,6 +646,8 @@ struct Coverage {
     return (w[wb] & upto(b & 63)) == upto(b & 63);
   }
   void set(int a, int b) {
+    a += kOff;
+    b += kOff;
     const int wa = a >> 6, wb = b >> 6;
     if (wa == wb) {
       w[wa] |= from(a & 63) & upto(b & 63);
@@ -639,8 +657,11 @@ struct Coverage {
     for (int i = wa + 1; i < wb; ++i) w[i] = ~uint64_t(0);
     w[wb] |= upto(b & 63);
   }
-  bool bit(int x) const {  // the row ends count as covered: no boundary is marked there
-    return x < 0 || x >= WINDOW_W || (w[x >> 6] >> (x & 63) & 1);
+  bool bit(int x) const { return w[(x + kOff) >> 6] >> ((x + kOff) & 63) & 1; }  // x in -1..1000
+  bool full() const {
+    uint64_t a = ~uint64_t(0);
+    for (uint64_t v : w) a &= v;
+    return a == ~uint64_t(0);
   }
 };
 
@@ -651,6 +672,9 @@ struct Coverage {
 // A write of [x0, x1] can only make pixels differ across x0 and x1 + 1, and only if one of the
 // two pixels there is not repainted later: marking the output cells holding those boundaries
 // leaves every unmarked cell provably uniform.
+// No opaque run follows a live blend on its pixel, so the live runs can all be painted first and
+// the live blends after them (each list in drawing order): same pixels, and two tight loops
+// instead of one whose branches follow the op type.
 template <class Px>
 bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
   const std::vector<RowOp>& ops = rows_[row];
@@ -660,40 +684,38 @@ bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
     marks[j >> 6] |= uint64_t(1) << (j & 63);
   };
   marks[0] = marks[1] = 0;
-  const size_t n = ops.size();
-  uint8_t* flags = flags_.data();
+  const int n = int(ops.size());
+  RowOp* runs = live_.data();  // live runs from the end down, pad = boundary flags
+  RowOp* blends = live_.data() + n;  // live blends, likewise
+  int nr = 0, nb = 0;
   Coverage cov;
-  for (size_t i = n; i-- > 0;) {
-    const RowOp& op = ops[i];
-    if (op.a == 255) {
-      if (cov.all(op.x0, op.x1)) {
-        flags[i] = 0;
-        continue;
-      }
-      uint8_t f = 1;
-      if (!(cov.bit(op.x0 - 1) && cov.bit(op.x0))) f |= 2;
-      if (!(cov.bit(op.x1) && cov.bit(op.x1 + 1))) f |= 4;
-      flags[i] = f;
-      cov.set(op.x0, op.x1);
-    } else {
-      flags[i] = cov.bit(op.x0) ? 0 : 7;
+  for (int i = n; i-- > 0;) {
+    RowOp op = ops[i];
+    if (op.a != 255) {
+      blends[nb] = op;
+      nb += !cov.bit(op.x0);
+      continue;
     }
+    if (cov.all(op.x0, op.x1)) continue;
+    op.pad = uint8_t((cov.bit(op.x0 - 1) && cov.bit(op.x0) ? 0 : 2) |
+                     (cov.bit(op.x1) && cov.bit(op.x1 + 1) ? 0 : 4));
+    runs[nr++] = op;
+    cov.set(op.x0, op.x1);
   }
-  if (!cov.all(0, WINDOW_W - 1)) px.clear();
-  for (size_t i = 0; i < n; ++i) {
-    const uint8_t f = flags[i];
-    if (!f) continue;
-    const RowOp& op = ops[i];
-    const uint32_t c = colors_[op.ci];
-    if (op.a == 255) {
-      px.fill(op.x0, op.x1, c, op.ci);
-    } else {
-      const int r = px.blend(op.x0, c, op.a);
-      if (r == 0) return false;
-      if (r == 1) continue;
-    }
-    if (f & 2) mark(op.x0);
-    if (f & 4) mark(op.x1 + 1);
+  if (!cov.full()) px.clear();
+  for (int k = nr; k-- > 0;) {
+    const RowOp& op = runs[k];
+    px.fill(op.x0, op.x1, colors_[op.ci], op.ci);
+    if (op.pad & 2) mark(op.x0);
+    if (op.pad & 4) mark(op.x1 + 1);
+  }
+  for (int k = nb; k-- > 0;) {
+    const RowOp& op = blends[k];
+    const int r = px.blend(op.x0, colors_[op.ci], op.a);
+    if (r == 0) return false;
+    if (r == 1) continue;
+    mark(op.x0);
+    mark(op.x0 + 1);
   }
   return true;
 }
@@ -714,7 +736,7 @@ Renderer::Renderer()
       rowbuf8_(WINDOW_W + 16),
       pal_(256),
       wide_(256),
-      flags_(1 << 16) {
+      live_(1 << 16) {
   // Cell j covers samples last[j-1] .. last[j]; a colour change between b-1 and b lies in the
   // one cell with last[j-1] < b <= last[j]. Boundaries 0 and 1000 (row ends) map to a spare bit.
   cell_of_.assign(WINDOW_W + 1, STATE_W);
@@ -760,7 +782,7 @@ void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
       std::memcpy(dst, dst - STATE_W * 3, STATE_W * 3);
       continue;
     }
-    if (rows_[row].size() > flags_.size()) flags_.resize(rows_[row].size());
+    if (2 * rows_[row].size() > live_.size()) live_.resize(2 * rows_[row].size());
     Px8 p8{rowbuf8_.data(), pal_.data(), wide_.data()};
     if (!palette_full_ && replay_row(row, p8, marks)) {
       xpass_row_marked(p8, marks, dst);

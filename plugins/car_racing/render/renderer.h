@@ -98,7 +98,7 @@ class Renderer {
   std::vector<uint64_t> wide_;  // the same colours with channels spread for summing
   std::vector<uint32_t> colors_;  // fast path: this frame's polygon colours
   bool palette_full_ = false;
-  mutable std::vector<uint8_t> flags_;  // replay scratch: per op, alive and boundary marks
+  mutable std::vector<RowOp> live_;  // replay scratch: the row's live runs and blends
 };
 
 }  // namespace car_racing
