@@ -420,6 +420,17 @@ struct Renderer::RowRecorder {
       vx[i] = ix[i];
       vy[i] = iy[i];
     }
+    // Entirely beside or above/below the recorded rows (visible() keeps a wide margin): the
+    // fill spans lie within the vertices' box and the clipper rejects every edge outside the
+    // canvas, so nothing would be recorded.
+    int minx = vx[0], maxx = vx[0], miny = vy[0], maxy = vy[0];
+    for (int i = 1; i < n; ++i) {
+      minx = std::min(minx, vx[i]);
+      maxx = std::max(maxx, vx[i]);
+      miny = std::min(miny, vy[i]);
+      maxy = std::max(maxy, vy[i]);
+    }
+    if (maxx < 0 || minx > WINDOW_W - 1 || maxy < row_lo() || miny > WINDOW_H - 1) return;
     const PolyRec p = make_poly(true, vx, vy, n, c);
     const int y0 = std::max(p.miny, row_lo()), y1 = std::min(p.maxy, WINDOW_H - 1);
     spans(p, y0, y1);
@@ -852,20 +863,29 @@ const uint8_t* Renderer::uniform_row(uint32_t c) {
 // Unmarked cells are uniform, and neighbouring unmarked cells share a sample, so a run of them
 // has one colour: copy that colour's precomputed x-pass values. Marked cells are summed exactly.
 template <class Px>
-void Renderer::xpass_row_marked(const Px& src, const uint64_t* marks, uint8_t* dst) {
-  const ShrinkAxis& ax = sx96_;
+void Renderer::xpass_row_marked(const Px& src_ref, const uint64_t* marks, uint8_t* dst) {
+  // Local copies: the byte stores to dst could alias members, which would reload them per cell.
+  const Px src = src_ref;
+  const int* const full0 = sx96_.full0.data();
+  const int* const full1 = sx96_.full1.data();
+  const int* const frac_in = sx96_.frac_in.data();
+  const int* const cnt = sx96_.cnt.data();
+  const int recip = sx96_.recip;
+  const uint64_t m0 = marks[0], m1 = marks[1];
   auto next_marked = [&](int j) {  // first marked cell >= j, or STATE_W
-    for (; j < STATE_W; j = (j | 63) + 1) {
-      uint64_t m = marks[j >> 6] >> (j & 63);
-      if (m) return std::min(j + __builtin_ctzll(m), STATE_W);
+    if (j < 64) {
+      const uint64_t m = m0 >> j;
+      if (m) return j + __builtin_ctzll(m);
+      j = 64;
     }
-    return STATE_W;
+    const uint64_t m = m1 >> (j - 64);
+    return m ? std::min(j + __builtin_ctzll(m), STATE_W) : STATE_W;
   };
   int j = 0;
   while (j < STATE_W) {
     int k = next_marked(j);
     if (k > j) {
-      const uint32_t c = src.at(j ? ax.full0[j] - 1 : 0);
+      const uint32_t c = src.at(j ? full0[j] - 1 : 0);
       const UniformRow& hit = urow_[(c * 2654435761u) >> 26];
       const uint8_t* u = hit.c == c ? hit.v : uniform_row(c);
       // 16-byte copies may run up to 15 bytes past the run: later cells overwrite them.
@@ -875,14 +895,18 @@ void Renderer::xpass_row_marked(const Px& src, const uint64_t* marks, uint8_t* d
       j = k;
       if (j >= STATE_W) break;
     }
-    const int lo = j ? ax.full0[j] - 1 : 0, hi = ax.last[j];
+    // last[j] == full1[j]: the cell sums [full0, full1), then weighs full0 - 1 and full1.
+    const int f0 = full0[j], f1 = full1[j];
     uint64_t sum = 0;
-    for (int x = ax.full0[j]; x < ax.full1[j]; ++x) sum += src.wide_at(x);
-    const uint32_t p_in = j ? src.at(lo) : 0, p_last = src.at(hi);
-    const uint32_t sums[3] = {uint32_t(sum & 0x1fffff), uint32_t(sum >> 21 & 0x1fffff), uint32_t(sum >> 42)};
-    for (int ch = 0; ch < 3; ++ch)
-      dst[3 * j + ch] = uint8_t(shrink_value(sums[ch], p_in >> (8 * ch) & 255, ax.frac_in[j],
-                                             p_last >> (8 * ch) & 255, ax.cnt[j], ax.recip));
+    for (int x = f0; x < f1; ++x) sum += src.wide_at(x);
+    const uint32_t p_in = j ? src.at(f0 - 1) : 0, p_last = src.at(f1);
+    const int fi = frac_in[j], cn = cnt[j];
+    const uint32_t v0 = shrink_value(uint32_t(sum & 0x1fffff), p_in & 255, fi, p_last & 255, cn, recip);
+    const uint32_t v1 = shrink_value(uint32_t(sum >> 21 & 0x1fffff), p_in >> 8 & 255, fi, p_last >> 8 & 255, cn, recip);
+    const uint32_t v2 = shrink_value(uint32_t(sum >> 42), p_in >> 16 & 255, fi, p_last >> 16 & 255, cn, recip);
+    dst[3 * j] = uint8_t(v0);
+    dst[3 * j + 1] = uint8_t(v1);
+    dst[3 * j + 2] = uint8_t(v2);
     ++j;
   }
 }
