@@ -3,9 +3,13 @@
 // network's parameter count, and a short PPO run on point_mass that must beat the untrained policy.
 #include <gtest/gtest.h>
 #include <torch/script.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "il/checkpoint.h"
@@ -262,3 +266,68 @@ trained: {plugin: evaluator, checkpoint: "@train/policy", seeds: "100:130"}
                  "rollout/ep_len_mean", "time/fps"})
     EXPECT_NE(metrics.find(k), std::string::npos) << k;
 }
+
+// A training killed with SIGKILL (no chance to save anything) resumes from its last periodic
+// checkpoint: `runner resume` continues at the checkpoint's timestep count, not from zero, and
+// finishes the budget.
+TEST(Ppo, KilledTrainingResumesFromItsLastCheckpoint) {
+  il::Progress::set_quiet(true);
+  TempDir d;
+  const int64_t total = 100 * 512;  // whole rollouts of 4 x 128
+  il::write_file_atomic(d.path / "spec.yaml", "experiment: ppo_resume\nseed: 0\nenv: {plugin: point_mass, max_steps: 100}\n"
+                                              "stages: [train]\ntrain: {plugin: ppo, total_timesteps: " + std::to_string(total) +
+                                              ", n_envs: 4, n_steps: 128, batch_size: 256, checkpoint_every: 1}\n");
+  const fs::path run = d.path / "run", state = run / "train" / "checkpoint" / "state.json";
+  const std::string spec = (d.path / "spec.yaml").string(), rd = run.string(), out = (d.path / "out1.txt").string();
+  pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    FILE* f = std::freopen(out.c_str(), "w", stderr);
+    (void)f;
+    execl(IL_TEST_RUNNER, IL_TEST_RUNNER, "run", spec.c_str(), "--run-dir", rd.c_str(), "--plugin-path", IL_TEST_PLUGIN_DIR,
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill once two checkpoints exist (the second one replaced the first atomically).
+  int64_t at = 0;
+  for (int i = 0; i < 6000 && at < 2 * 512; ++i) {
+    usleep(10000);
+    try {
+      if (fs::exists(state)) at = nlohmann::json::parse(il::read_file(state)).at("num_timesteps").get<int64_t>();
+    } catch (const std::exception&) {
+    }
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_GE(at, 2 * 512) << il::read_file(d.path / "out1.txt");
+  ASSERT_LT(at, total) << "the training finished before it could be killed";
+  ASSERT_FALSE(fs::exists(run / "train" / "policy")) << "killed before the end: no final policy yet";
+  const int64_t checkpoint_at = nlohmann::json::parse(il::read_file(state)).at("num_timesteps").get<int64_t>();
+
+  std::string cmd = std::string(IL_TEST_RUNNER) + " resume " + rd + " --plugin-path " + IL_TEST_PLUGIN_DIR + " > " +
+                    (d.path / "out2.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << il::read_file(d.path / "out2.txt");
+  const std::string log = il::read_file(d.path / "out2.txt");
+  EXPECT_NE(log.find("resumed from"), std::string::npos) << log;
+  EXPECT_NE(log.find("at " + std::to_string(checkpoint_at) + " timesteps"), std::string::npos) << log;
+  EXPECT_TRUE(fs::exists(run / "train" / "policy" / "policy.json"));
+  auto summary = nlohmann::json::parse(il::read_file(run / "summary.json"));
+  EXPECT_EQ(summary["stages"]["train"]["timesteps"].get<int64_t>(), total);
+  // The resumed part logged only the remaining updates: its first record is past the checkpoint.
+  std::istringstream lines(il::read_file(run / "metrics.jsonl"));
+  int64_t prev = 0, restarts = 0, last = 0;
+  for (std::string line; std::getline(lines, line);) {
+    auto j = nlohmann::json::parse(line);
+    if (!j.contains("train/loss")) continue;
+    const int64_t step = j["step"].get<int64_t>();
+    if (step <= prev) {
+      ++restarts;
+      EXPECT_GT(step, checkpoint_at) << "the resumed training restarted below its checkpoint";
+    }
+    prev = last = step;
+  }
+  EXPECT_LE(restarts, 1);
+  EXPECT_EQ(last, total);
+}
+
