@@ -591,7 +591,8 @@ struct Renderer::Px8 {
   int next = kBase;
   void clear() { std::memset(buf, 0, WINDOW_W); }  // palette entry 0 is black
   void fill(int a, int b, uint32_t, int ci) {
-    // Spans are short (mostly < 300 bytes): plain 16-byte stores beat memset's rep stos here.
+    // Most spans are short: plain 16-byte stores beat a memset call there; from 256 bytes on
+    // (the background's run is the whole row) libc's wider stores win (measured).
     const __m128i v = _mm_set1_epi8(char(ci));
     uint8_t* p = buf + a;
     const int n = b - a + 1;
@@ -599,8 +600,12 @@ struct Renderer::Px8 {
       for (int i = 0; i < n; ++i) p[i] = uint8_t(ci);
       return;
     }
+    if (n >= 256) {
+      std::memset(p, ci, size_t(n));
+      return;
+    }
     int i = 0;
-    for (; i + 64 <= n; i += 64) {  // four stores a turn: the background run is the whole row
+    for (; i + 64 <= n; i += 64) {  // four stores a turn
       _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i), v);
       _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i + 16), v);
       _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i + 32), v);
