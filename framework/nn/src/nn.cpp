@@ -1,6 +1,8 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
 
+#include <malloc.h>
+
 #include <cmath>
 
 #include "il/error.h"
@@ -14,7 +16,21 @@ namespace il::nn {
 // ---- runtime ----
 static int g_threads = 0;
 
+// glibc serves blocks above its mmap threshold (dynamic, at most 32 MB) with fresh mmaps and trims
+// the heap top beyond 128 KB: every training step's activations then come back as page faults
+// that the kernel zeroes (18 % of a pixel PPO run's samples were in the kernel). Keeping freed
+// memory in the process: pixel PPO 262 -> 309 timesteps/s on the 2-core machine.
+static void keep_freed_memory() {
+  static bool done = false;
+  if (done) return;
+  done = true;
+  mallopt(M_MMAP_THRESHOLD, 32 * 1024 * 1024);  // glibc's maximum on 64-bit
+  mallopt(M_TRIM_THRESHOLD, 1024 * 1024 * 1024);
+  mallopt(M_TOP_PAD, 64 * 1024 * 1024);
+}
+
 void configure_torch(int threads) {
+  keep_freed_memory();
   threads = std::max(1, threads);
   // oneDNN (mkldnn) convolutions: ~3x the training rate of the native ones on these machines.
   at::globalContext().setUserEnabledMkldnn(true);
