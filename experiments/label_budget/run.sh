@@ -23,3 +23,4 @@ for s in $(echo "$seeds" | tr ',' ' '); do
   $runner run --run-dir "$results/label_budget/seed$s" "$here/spec.yaml" $over
 done
 python3 "$here/summarize.py" "$results/label_budget" "$here"
+(cd "$here" && gnuplot plot.gp)   # label_budget.png from results.csv
