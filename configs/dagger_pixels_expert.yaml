@@ -3,8 +3,8 @@
 # (configs/expert_pixels.yaml: 200k steps, 8 envs, n_steps 512, batch 256, 10 epochs, lr 3e-4;
 # the tutorial's expert scored 347-416). Everything after the expert is the same as dagger.yaml:
 # demos, BC, the shift diagnostic and DAgger, with the PPO policy as demonstrator and labeller
-# (it reads the same `pixels` as the learner). Slow on 2 cores (the PPO training dominates: hours,
-# see configs/expert_pixels.yaml); `cache: true` on the expert stage reuses an identical earlier
+# (it reads the same `pixels` as the learner). The PPO training takes ~12 min on the idle 2-core
+# machine (configs/expert_pixels.yaml: 335 +/- 206); `cache: true` on the expert stage reuses an identical earlier
 # training run (the framework's stage cache, results/.cache/).
 experiment: dagger_pixels_expert
 description: CarRacing imitation study with the tutorial's pixel PPO expert
