@@ -808,13 +808,13 @@ void Report::answer() {
     return ea && eb && !ea->seeds.empty() && ea->seeds == eb->seeds ? ", paired by evaluation seed"
                                                                        : ", Welch interval over episodes";
   };
-  auto expert_mean = [&]() -> std::optional<double> {
-    auto v = samples("expert");
+  auto mean_of = [&](const char* role) -> std::optional<double> {
+    auto v = samples(role);
     if (v.empty()) return std::nullopt;
     return summarize(v).mean;
   };
   auto rel = [&](const Difference& d) {
-    auto m = expert_mean();
+    auto m = mean_of("expert");
     return m && *m != 0 ? " = " + fmt("%.1f", 100 * std::fabs(d.diff / *m)) + " % of the expert's reward" : std::string();
   };
   if (auto d = diff("dagger", "bc")) {
@@ -825,12 +825,7 @@ void Report::answer() {
     lines.push_back({"Not answered:", std::string("the ") + (multi() ? "runs lack" : "run lacks") + " a BC or a DAgger evaluation."});
   }
   auto ex = diff("bc", "expert"), dx = diff("dagger", "expert");
-  auto mean_of = [&](const char* role) -> std::optional<double> {
-    auto v = samples(role);
-    if (v.empty()) return std::nullopt;
-    return summarize(v).mean;
-  };
-  auto me = expert_mean(), mb = mean_of("bc"), md = mean_of("dagger");
+  auto me = mean_of("expert"), mb = mean_of("bc"), md = mean_of("dagger");
   auto vs_expert = [&](const char* name, const char* role, const std::optional<Difference>& d, const std::optional<double>& m) {
     if (!d || !me || !m) return;
     std::string where = d->hi < 0 ? "below the expert" : d->lo > 0 ? "above the expert" : "not significantly different from the expert";
