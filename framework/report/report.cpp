@@ -70,11 +70,16 @@ std::string gp_text(const std::string& s) {
 std::string html_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '&') o += "&amp;";
-    else if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '"') o += "&quot;";
-    else o += c;
+    if (c == '&')
+      o += "&amp;";
+    else if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '"')
+      o += "&quot;";
+    else
+      o += c;
   }
   return o;
 }
@@ -131,14 +136,13 @@ std::string run_gnuplot(const std::string& exe, const fs::path& dir, const std::
     ::_exit(127);
   }
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
   std::string text;
   try {
     text = read_file(log);
-  } catch (...) {
-  }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(dir / (name + ".png")) && fs::exists(dir / (name + ".svg"))) {
+  } catch (...) {}
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::exists(dir / (name + ".png")) &&
+      fs::exists(dir / (name + ".svg"))) {
     std::error_code ec;
     if (text.find_first_not_of(" \n\t") == std::string::npos) fs::remove(log, ec);
     return "";
@@ -293,12 +297,9 @@ void Report::ppo_grid() {
     const char* key;
     const char* title;
   };
-  const Panel panels[] = {{"train/std", "action std (train/std)"},
-                          {"train/explained_variance", "explained variance"},
-                          {"train/value_loss", "value loss"},
-                          {"train/entropy_loss", "entropy loss"},
-                          {"train/approx_kl", "approx KL"},
-                          {"train/clip_fraction", "clip fraction"}};
+  const Panel panels[] = {{"train/std", "action std (train/std)"}, {"train/explained_variance", "explained variance"},
+                          {"train/value_loss", "value loss"},      {"train/entropy_loss", "entropy loss"},
+                          {"train/approx_kl", "approx KL"},        {"train/clip_fraction", "clip fraction"}};
   bool any = false;
   std::vector<std::vector<Band>> cols;
   std::optional<double> target_kl;
@@ -315,7 +316,7 @@ void Report::ppo_grid() {
   for (const auto& p : panels) header += std::string(" | ") + p.key + " mean lo hi";
   std::string body = "set datafile missing 'NaN'\nset autoscale xfixmax\nset multiplot layout 2,3 title " +
                      gp_text(std::string("PPO expert training") + (multi() ? " (mean and 95 % CI over runs)" : "") +
-                              " — stage " + runs_[0].ppo) +
+                             " — stage " + runs_[0].ppo) +
                      "\nset grid\nset xlabel 'timesteps'\n";
   double xmax = 0;
   for (const auto& c : cols)
@@ -336,15 +337,18 @@ void Report::ppo_grid() {
   for (std::size_t i = 0; i < cols.size(); ++i) {
     body += "set title " + gp_text(panels[i].title) + "\n";
     if (cols[i].empty()) {
-      body += "set key off\nset label 1 'not logged' at graph 0.5,0.5 center\nset xrange [0:1]\nset yrange [0:1]\n"
-              "plot 2 notitle\nunset label 1\nset autoscale\nset autoscale xfixmax\n";
+      body +=
+          "set key off\nset label 1 'not logged' at graph 0.5,0.5 center\nset xrange [0:1]\nset yrange [0:1]\n"
+          "plot 2 notitle\nunset label 1\nset autoscale\nset autoscale xfixmax\n";
       continue;
     }
     int col = 2 + static_cast<int>(i) * 3;
     bool kl = std::string(panels[i].key) == "train/approx_kl" && target_kl;
     body += kl ? "set key top right\nset offsets 0, 0, graph 0.3, 0\n" : "set key off\nset offsets 0, 0, 0, 0\n";
     body += "plot " + band_elems("ppo_metrics.dat", col, kBlue, "mean", multi(), "lines");
-    if (kl) body += ", " + num(*target_kl) + " with lines dt 2 lw 2 lc rgb '" + kRed + "' title 'target\\_kl " + num(*target_kl) + "'";
+    if (kl)
+      body += ", " + num(*target_kl) + " with lines dt 2 lw 2 lc rgb '" + kRed + "' title 'target\\_kl " +
+              num(*target_kl) + "'";
     body += "\n";
   }
   body += "unset multiplot\n";
@@ -359,16 +363,20 @@ void Report::bc_loss() {
   for (const auto& r : runs_) tr.push_back(series(r, r.bc, "train/loss")), va.push_back(series(r, r.bc, "val/loss"));
   auto t = aggregate(tr), v = aggregate(va);
   if (t.empty() && v.empty()) return missing("bc_loss", "not in this run (no BC stage with train/loss or val/loss)");
-  std::string body = "set datafile missing 'NaN'\nset grid\nset xlabel 'epoch'\nset ylabel 'MSE loss'\nset key top right\n";
-  body += "set title " + gp_text("Behavioral cloning loss per epoch" + std::string(multi() ? " (mean, 95 % CI over runs)" : "")) + "\n";
+  std::string body =
+      "set datafile missing 'NaN'\nset grid\nset xlabel 'epoch'\nset ylabel 'MSE loss'\nset key top right\n";
+  body += "set title " +
+          gp_text("Behavioral cloning loss per epoch" + std::string(multi() ? " (mean, 95 % CI over runs)" : "")) +
+          "\n";
   std::vector<std::string> el;
   if (!t.empty()) el.push_back(band_elems("bc_loss.dat", 2, kBlue, "train", multi()));
   if (!v.empty()) el.push_back(band_elems("bc_loss.dat", 5, kOrange, "validation", multi()));
   body += "plot ";
   for (std::size_t i = 0; i < el.size(); ++i) body += (i ? ", " : "") + el[i];
   body += "\n";
-  plot("bc_loss", "BC training loss", "Behavioral cloning: training and held-out validation loss (MSE to the expert's action) per epoch.",
-       800, 500, band_data("epoch | train/loss mean lo hi | val/loss mean lo hi", {t, v}), body);
+  plot("bc_loss", "BC training loss",
+       "Behavioral cloning: training and held-out validation loss (MSE to the expert's action) per epoch.", 800, 500,
+       band_data("epoch | train/loss mean lo hi | val/loss mean lo hi", {t, v}), body);
 }
 
 void Report::samples() {
@@ -417,13 +425,16 @@ void Report::boxplot() {
     pl += std::string(i ? ", " : "") + "'rewards_boxplot.dat' index " + std::to_string(i) + " using (" +
           std::to_string(i + 1) + "):1 with boxplot lc rgb '" + colors[i % 6] + "' notitle";
   }
-  std::string body = "set style boxplot outliers pointtype 7\nset style fill solid 0.35 border -1\nset boxwidth 0.5\n"
-                     "set grid ytics\nset key off\nset ylabel 'episode reward'\n";
+  std::string body =
+      "set style boxplot outliers pointtype 7\nset style fill solid 0.35 border -1\nset boxwidth 0.5\n"
+      "set grid ytics\nset key off\nset ylabel 'episode reward'\n";
   body += xt + ") scale 0\nset xrange [0.4:" + std::to_string(groups.size()) + ".6]\n";
-  body += "set title " + gp_text("Evaluation episode rewards" + std::string(multi() ? " (all runs pooled)" : "")) + "\n";
+  body +=
+      "set title " + gp_text("Evaluation episode rewards" + std::string(multi() ? " (all runs pooled)" : "")) + "\n";
   body += pl + "\n";
   plot("rewards_boxplot", "Episode rewards",
-       "Boxplot of evaluation episode rewards per policy (box: quartiles, whiskers: 1.5 IQR, points: outliers), from each evaluator's eval.json.",
+       "Boxplot of evaluation episode rewards per policy (box: quartiles, whiskers: 1.5 IQR, points: outliers), from "
+       "each evaluator's eval.json.",
        800, 500, data, body);
 }
 
@@ -436,7 +447,8 @@ void Report::dagger_curve() {
     labels.push_back(series(r, r.dagger, "dagger/labels", "dagger/round"));
   }
   auto m = aggregate(mean);
-  if (m.empty()) return missing("dagger_curve", "not in this run (no DAgger stage with dagger/round and eval/mean_reward)");
+  if (m.empty())
+    return missing("dagger_curve", "not in this run (no DAgger stage with dagger/round and eval/mean_reward)");
   bool band = multi();
   if (!multi()) {  // one run: the evaluation's own 95 % CI over episodes
     for (auto& b : m) {
@@ -446,10 +458,13 @@ void Report::dagger_curve() {
   }
   auto lab = aggregate(labels);
   std::string data = band_data("round | eval/mean_reward mean lo hi | dagger/labels mean lo hi", {m, lab});
-  std::string body = "set datafile missing 'NaN'\nset grid\nset xlabel 'DAgger round'\nset ylabel 'mean evaluation reward'\n"
-                     "set key below horizontal\nset xtics 1\n";
-  body += "set title " + gp_text(std::string("DAgger learning curve") +
-                                  (multi() ? " (mean and 95 % CI over runs)" : " (95 % CI over evaluation episodes)")) + "\n";
+  std::string body =
+      "set datafile missing 'NaN'\nset grid\nset xlabel 'DAgger round'\nset ylabel 'mean evaluation reward'\n"
+      "set key below horizontal\nset xtics 1\n";
+  body += "set title " +
+          gp_text(std::string("DAgger learning curve") +
+                  (multi() ? " (mean and 95 % CI over runs)" : " (95 % CI over evaluation episodes)")) +
+          "\n";
   std::string base;
   double xmin = m.front().x, xmax = m.back().x;
   body += "set xrange [" + num(xmin - 0.3) + ":" + num(xmax + 0.3) + "]\n";
@@ -467,8 +482,8 @@ void Report::dagger_curve() {
     Summary s = summarize(means);
     if (s.n > 1) clo = s.ci95_low, chi = s.ci95_high;
     if (std::isfinite(clo) && std::isfinite(chi))
-      body += "set object " + std::to_string(obj++) + " rect from graph 0, first " + num(clo) + " to graph 1, first " + num(chi) +
-              " fc rgb '" + color + "' fs transparent solid 0.12 noborder behind\n";
+      body += "set object " + std::to_string(obj++) + " rect from graph 0, first " + num(clo) + " to graph 1, first " +
+              num(chi) + " fc rgb '" + color + "' fs transparent solid 0.12 noborder behind\n";
     base += ", " + num(s.mean) + " with lines dt 2 lw 2 lc rgb '" + color + "' title " +
             gp_text(std::string(name) + " " + fmt("%.1f", s.mean));
     ylo = std::min(ylo, s.mean), yhi = std::max(yhi, s.mean);
@@ -503,22 +518,26 @@ std::map<double, double> shift_series(const RunData& r, const std::string& key) 
 void Report::shift() {
   std::vector<std::map<double, double>> ex, le;
   for (const auto& r : runs_)
-    ex.push_back(shift_series(r, "shift/expert_states_loss")), le.push_back(shift_series(r, "shift/learner_states_loss"));
+    ex.push_back(shift_series(r, "shift/expert_states_loss")),
+        le.push_back(shift_series(r, "shift/learner_states_loss"));
   auto e = aggregate(ex), l = aggregate(le);
   if (e.empty() && l.empty())
     return missing("shift", "not in this run (no shift/expert_states_loss or shift/learner_states_loss metrics)");
   bool positive = true;
   for (const auto* v : {&e, &l})
     for (const auto& b : *v) positive = positive && b.lo > 0 && b.mean > 0;
-  std::string body = "set datafile missing 'NaN'\nset grid\nset xlabel 'round (0 = BC)'\nset ylabel 'MSE to the expert''s action'\n"
-                     "set key top right\nset xtics 1\n";
+  std::string body =
+      "set datafile missing 'NaN'\nset grid\nset xlabel 'round (0 = BC)'\nset ylabel 'MSE to the expert''s action'\n"
+      "set key top right\nset xtics 1\n";
   double xmin = 1e300, xmax = -1e300;
   for (const auto* v : {&e, &l})
     for (const auto& b : *v) xmin = std::min(xmin, b.x), xmax = std::max(xmax, b.x);
   body += "set xrange [" + num(xmin - 0.3) + ":" + num(xmax + 0.3) + "]\n";
   if (positive) body += "set yrange [0:*]\n";
-  body += "set title " + gp_text("Distribution shift: imitation loss on expert vs learner states" +
-                                  std::string(multi() ? " (mean, 95 % CI over runs)" : "")) + "\n";
+  body += "set title " +
+          gp_text("Distribution shift: imitation loss on expert vs learner states" +
+                  std::string(multi() ? " (mean, 95 % CI over runs)" : "")) +
+          "\n";
   std::vector<std::string> el;
   if (!e.empty()) el.push_back(band_elems("shift.dat", 2, kGreen, "held-out expert states", multi()));
   if (!l.empty()) el.push_back(band_elems("shift.dat", 5, kRed, "learner's own states", multi()));
@@ -527,8 +546,10 @@ void Report::shift() {
   body += "\n";
   plot("shift", "Distribution-shift diagnostic",
        "Imitation loss (MSE to the expert's action) on held-out expert states and on the states the learner itself "
-       "visits (labelled by the expert), for BC (round 0) and after each DAgger round. The gap is the distribution shift.",
-       800, 500, band_data("round | shift/expert_states_loss mean lo hi | shift/learner_states_loss mean lo hi", {e, l}), body);
+       "visits (labelled by the expert), for BC (round 0) and after each DAgger round. The gap is the distribution "
+       "shift.",
+       800, 500,
+       band_data("round | shift/expert_states_loss mean lo hi | shift/learner_states_loss mean lo hi", {e, l}), body);
 }
 
 // Several runs: reward against the number of expert labels, one point per run and method (the
@@ -554,20 +575,25 @@ void Report::label_budget() {
           "' title " + gp_text(std::string(name) + " (95 % CI over episodes)");
     ++block;
   }
-  if (block == 0 || xs.size() < 2) return missing("label_budget", "not in these runs (no BC/DAgger label counts that differ)");
-  std::string body = "set grid\nset key below horizontal\nset xlabel 'expert labels used'\nset ylabel 'mean evaluation reward'\n"
-                     "set offsets graph 0.05, graph 0.05, 0, 0\n";
+  if (block == 0 || xs.size() < 2)
+    return missing("label_budget", "not in these runs (no BC/DAgger label counts that differ)");
+  std::string body =
+      "set grid\nset key below horizontal\nset xlabel 'expert labels used'\nset ylabel 'mean evaluation reward'\n"
+      "set offsets graph 0.05, graph 0.05, 0, 0\n";
   body += "set title 'Reward against the expert-label budget (one point per run)'\n";
   std::vector<double> expert;
   for (const auto& r : runs_)
     if (const auto* e = r.eval("expert")) expert.push_back(e->mean);
   if (!expert.empty()) {
     double m = summarize(expert).mean;
-    pl += ", " + num(m) + " with lines dt 2 lw 2 lc rgb '" + kGreen + "' title 'expert (mean over runs) " + fmt("%.1f", m) + "'";
+    pl += ", " + num(m) + " with lines dt 2 lw 2 lc rgb '" + kGreen + "' title 'expert (mean over runs) " +
+          fmt("%.1f", m) + "'";
   }
   body += pl + "\n";
-  plot("label_budget", "Label budget", "Mean evaluation reward of BC and DAgger against the number of expert labels each used, one point per run "
-       "(bars: the evaluation's 95 % CI); dashed: the expert's mean over runs.", 800, 500, data, body);
+  plot("label_budget", "Label budget",
+       "Mean evaluation reward of BC and DAgger against the number of expert labels each used, one point per run "
+       "(bars: the evaluation's 95 % CI); dashed: the expert's mean over runs.",
+       800, 500, data, body);
 }
 
 void Report::video() {
@@ -626,7 +652,8 @@ std::string html_table(const std::vector<std::string>& head, const std::vector<R
   s += "</tr></thead>\n<tbody>\n";
   for (const auto& r : rows) {
     s += "<tr>";
-    for (std::size_t i = 0; i < r.cells.size(); ++i) s += (i >= left ? "<td class=\"n\">" : "<td>") + html_escape(r.cells[i]) + "</td>";
+    for (std::size_t i = 0; i < r.cells.size(); ++i)
+      s += (i >= left ? "<td class=\"n\">" : "<td>") + html_escape(r.cells[i]) + "</td>";
     s += "</tr>\n";
   }
   return s + "</tbody>\n</table>\n";
@@ -661,8 +688,8 @@ ShiftNumbers shift_at(const RunData& r, bool last) {
 
 void Report::tables() {
   // Summary table.
-  const std::vector<std::string> head = {"Policy", "Training method", "Mean reward ± std", "95 % CI", "Tiles visited",
-                                         "Lap completion", "Expert labels", "Training wall time"};
+  const std::vector<std::string> head = {"Policy",        "Training method", "Mean reward ± std", "95 % CI",
+                                         "Tiles visited", "Lap completion",  "Expert labels",     "Training wall time"};
   std::vector<Row> rows;
   if (!multi()) {
     for (const auto& e : runs_[0].evals)
@@ -696,16 +723,17 @@ void Report::tables() {
     summary_md_ = "_No evaluation stage in " + std::string(multi() ? "these runs" : "this run") + "._\n";
     summary_html_ = "<p><em>" + html_escape(summary_md_.substr(1, summary_md_.size() - 3)) + "</em></p>\n";
   } else {
-    std::string note = multi() ? "Across runs: the mean of the runs' mean rewards ± their std, and a Student-t 95 % CI of "
-                                 "that mean over runs; other columns are means over runs.\n"
-                               : "Mean ± std over evaluation episodes; 95 % CI: Student-t interval of the mean.\n";
+    std::string note = multi()
+                           ? "Across runs: the mean of the runs' mean rewards ± their std, and a Student-t 95 % CI of "
+                             "that mean over runs; other columns are means over runs.\n"
+                           : "Mean ± std over evaluation episodes; 95 % CI: Student-t interval of the mean.\n";
     summary_md_ = md_table(head, rows, 2) + "\n" + note;
     summary_html_ = html_table(head, rows, 2) + "<p class=\"note\">" + html_escape(note) + "</p>\n";
     std::string csv = "policy,method,mean,std,ci95_low,ci95_high,tiles,lap_rate,labels,wall_time_s\n";
     if (!multi())
       for (const auto& e : runs_[0].evals)
-        csv += e.label + "," + e.method + "," + num(e.mean) + "," + num(e.std) + "," + num(e.ci_lo) + "," + num(e.ci_hi) + "," +
-               (e.tiles ? num(*e.tiles) : "") + "," + (e.lap_rate ? num(*e.lap_rate) : "") + "," +
+        csv += e.label + "," + e.method + "," + num(e.mean) + "," + num(e.std) + "," + num(e.ci_lo) + "," +
+               num(e.ci_hi) + "," + (e.tiles ? num(*e.tiles) : "") + "," + (e.lap_rate ? num(*e.lap_rate) : "") + "," +
                (e.labels ? num(*e.labels) : "") + "," + (e.wall ? num(*e.wall) : "") + "\n";
     if (!multi()) write_file_atomic(img_ / "summary.csv", csv);
   }
@@ -742,10 +770,12 @@ void Report::tables() {
         measured(false), rw("bc")}},
       {{"DAgger", "mitigates it: the expert labels the states the learner itself visits, which are aggregated",
         measured(true), rw("dagger")}}};
-  shift_md_ = md_table(qh, q, 3) + "\nLoss: MSE to the expert's action; ratio > 1 means the learner does worse on its own states "
-                                "than on the expert's (the shift).\n";
-  shift_html_ = html_table(qh, q, 3) + "<p class=\"note\">Loss: MSE to the expert's action; ratio &gt; 1 means the learner does "
-                                    "worse on its own states than on the expert's (the shift).</p>\n";
+  shift_md_ = md_table(qh, q, 3) +
+              "\nLoss: MSE to the expert's action; ratio > 1 means the learner does worse on its own states "
+              "than on the expert's (the shift).\n";
+  shift_html_ = html_table(qh, q, 3) +
+                "<p class=\"note\">Loss: MSE to the expert's action; ratio &gt; 1 means the learner does "
+                "worse on its own states than on the expert's (the shift).</p>\n";
 
   // Stages.
   const std::vector<std::string> sh = {"Run", "Stage", "Plugin", "Status", "Wall time"};
@@ -753,8 +783,9 @@ void Report::tables() {
   for (const auto& r : runs_)
     for (const auto& s : r.stages) {
       const json& ss = r.summary["stages"].value(s, json::object());
-      srows.push_back({{r.dir.filename().string(), s, r.plugin.at(s).empty() ? "—" : r.plugin.at(s),
-                        ss.is_object() ? ss.value("status", std::string("—")) : "—", wall_str(r.stage_number(s, "wall_time_s"))}});
+      srows.push_back(
+          {{r.dir.filename().string(), s, r.plugin.at(s).empty() ? "—" : r.plugin.at(s),
+            ss.is_object() ? ss.value("status", std::string("—")) : "—", wall_str(r.stage_number(s, "wall_time_s"))}});
     }
   stages_md_ = md_table(sh, srows, 4);
   stages_html_ = html_table(sh, srows, 4);
@@ -796,17 +827,19 @@ void Report::answer() {
     // Runs are paired (same seed, same run): the interval of the per-run differences.
     std::vector<double> d;
     for (const auto& r : runs_)
-      if (const auto *ea = r.eval(a), *eb = r.eval(b); ea && eb) d.push_back(ea->mean - eb->mean);
+      if (const auto* ea = r.eval(a), *eb = r.eval(b); ea && eb) d.push_back(ea->mean - eb->mean);
     if (d.empty()) return std::nullopt;
     Summary sd = summarize(d);
     return Difference{sd.mean, sd.ci95_low, sd.ci95_high, double(sd.n - 1)};
   };
-  auto ci = [](const Difference& d) { return fmt("%+.1f", d.diff) + " (95 % CI [" + fmt("%.1f", d.lo) + ", " + fmt("%.1f", d.hi) + "])"; };
+  auto ci = [](const Difference& d) {
+    return fmt("%+.1f", d.diff) + " (95 % CI [" + fmt("%.1f", d.lo) + ", " + fmt("%.1f", d.hi) + "])";
+  };
   auto over = [&](const char* a, const char* b) -> std::string {
     if (multi()) return " over " + std::to_string(runs_.size()) + " runs, paired by run";
     const auto *ea = runs_[0].eval(a), *eb = runs_[0].eval(b);
     return ea && eb && !ea->seeds.empty() && ea->seeds == eb->seeds ? ", paired by evaluation seed"
-                                                                       : ", Welch interval over episodes";
+                                                                    : ", Welch interval over episodes";
   };
   auto mean_of = [&](const char* role) -> std::optional<double> {
     auto v = samples(role);
@@ -815,28 +848,38 @@ void Report::answer() {
   };
   auto rel = [&](const Difference& d) {
     auto m = mean_of("expert");
-    return m && *m != 0 ? " = " + fmt("%.1f", 100 * std::fabs(d.diff / *m)) + " % of the expert's reward" : std::string();
+    return m && *m != 0 ? " = " + fmt("%.1f", 100 * std::fabs(d.diff / *m)) + " % of the expert's reward"
+                        : std::string();
   };
   if (auto d = diff("dagger", "bc")) {
-    if (d->lo > 0) lines.push_back({"Yes: DAgger beats BC.", "DAgger - BC reward " + ci(*d) + over("dagger", "bc") + rel(*d) + "."});
-    else if (d->hi < 0) lines.push_back({"No: BC beats DAgger.", "DAgger - BC reward " + ci(*d) + over("dagger", "bc") + rel(*d) + "."});
-    else lines.push_back({"No significant difference between DAgger and BC.", "DAgger - BC reward " + ci(*d) + over("dagger", "bc") + rel(*d) + "; the interval contains 0."});
+    if (d->lo > 0)
+      lines.push_back({"Yes: DAgger beats BC.", "DAgger - BC reward " + ci(*d) + over("dagger", "bc") + rel(*d) + "."});
+    else if (d->hi < 0)
+      lines.push_back({"No: BC beats DAgger.", "DAgger - BC reward " + ci(*d) + over("dagger", "bc") + rel(*d) + "."});
+    else
+      lines.push_back({"No significant difference between DAgger and BC.",
+                       "DAgger - BC reward " + ci(*d) + over("dagger", "bc") + rel(*d) + "; the interval contains 0."});
   } else {
-    lines.push_back({"Not answered:", std::string("the ") + (multi() ? "runs lack" : "run lacks") + " a BC or a DAgger evaluation."});
+    lines.push_back({"Not answered:",
+                     std::string("the ") + (multi() ? "runs lack" : "run lacks") + " a BC or a DAgger evaluation."});
   }
   auto ex = diff("bc", "expert"), dx = diff("dagger", "expert");
   auto me = mean_of("expert"), mb = mean_of("bc"), md = mean_of("dagger");
-  auto vs_expert = [&](const char* name, const char* role, const std::optional<Difference>& d, const std::optional<double>& m) {
+  auto vs_expert = [&](const char* name, const char* role, const std::optional<Difference>& d,
+                       const std::optional<double>& m) {
     if (!d || !me || !m) return;
-    std::string where = d->hi < 0 ? "below the expert" : d->lo > 0 ? "above the expert" : "not significantly different from the expert";
-    lines.push_back({std::string(name) + " vs expert:", fmt("%.1f", *m) + " against " + fmt("%.1f", *me) + ", " + where +
-                                                           " (" + name + " - expert " + ci(*d) + over(role, "expert") + ")."});
+    std::string where = d->hi < 0   ? "below the expert"
+                        : d->lo > 0 ? "above the expert"
+                                    : "not significantly different from the expert";
+    lines.push_back({std::string(name) + " vs expert:", fmt("%.1f", *m) + " against " + fmt("%.1f", *me) + ", " +
+                                                            where + " (" + name + " - expert " + ci(*d) +
+                                                            over(role, "expert") + ")."});
   };
   vs_expert("BC", "bc", ex, mb);
   vs_expert("DAgger", "dagger", dx, md);
   if (ex && ex->hi < 0 && me && mb && md)
-    lines.push_back({"Gap closed:", "DAgger recovers " + fmt("%.0f", 100 * (*md - *mb) / (*me - *mb)) +
-                                       " % of the expert - BC gap."});
+    lines.push_back({"Gap closed:",
+                     "DAgger recovers " + fmt("%.0f", 100 * (*md - *mb) / (*me - *mb)) + " % of the expert - BC gap."});
   auto ratio = [&](bool last) -> std::optional<double> {
     std::vector<std::optional<double>> q;
     for (const auto& r : runs_) {
@@ -865,15 +908,17 @@ void Report::answer() {
 std::string rel_to(const fs::path& p, const fs::path& base) { return fs::relative(p, base).generic_string(); }
 
 void Report::write_files() {
-  std::string title = multi() ? "Report: " + std::to_string(runs_.size()) + " runs" : "Report: " + runs_[0].dir.filename().string();
+  std::string title =
+      multi() ? "Report: " + std::to_string(runs_.size()) + " runs" : "Report: " + runs_[0].dir.filename().string();
   std::string experiment = runs_[0].summary.value("experiment", std::string("?"));
   std::string md = "# " + title + "\n\n";
-  std::string html = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + html_escape(title) +
-                     "</title>\n<style>\nbody{font-family:sans-serif;max-width:1250px;margin:2em auto;padding:0 1em;color:#222}\n"
-                     "table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #bbb;padding:4px 8px}"
-                     "th{background:#eee}td.n{text-align:right}\nfigure{margin:1.5em 0}img{max-width:100%;border:1px solid #ddd}"
-                     "\nfigcaption{font-size:90%;color:#444}.note{font-size:90%;color:#555}\n</style>\n</head>\n<body>\n<h1>" +
-                     html_escape(title) + "</h1>\n";
+  std::string html =
+      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" + html_escape(title) +
+      "</title>\n<style>\nbody{font-family:sans-serif;max-width:1250px;margin:2em auto;padding:0 1em;color:#222}\n"
+      "table{border-collapse:collapse;margin:1em 0}th,td{border:1px solid #bbb;padding:4px 8px}"
+      "th{background:#eee}td.n{text-align:right}\nfigure{margin:1.5em 0}img{max-width:100%;border:1px solid #ddd}"
+      "\nfigcaption{font-size:90%;color:#444}.note{font-size:90%;color:#555}\n</style>\n</head>\n<body>\n<h1>" +
+      html_escape(title) + "</h1>\n";
   std::string info;
   info += "Experiment: `" + experiment + "`";
   std::string hinfo = "<p>Experiment: <code>" + html_escape(experiment) + "</code>";
@@ -889,8 +934,12 @@ void Report::write_files() {
     info += "; seed " + seed + "; run directory `" + runs_[0].dir.string() + "`";
     hinfo += "; seed " + html_escape(seed) + "; run directory <code>" + html_escape(runs_[0].dir.string()) + "</code>";
   }
-  md += info + ".\nMade by `runner report` from metrics.jsonl, summary.json, state.json, spec.yaml and the stages' files only.\n\n";
-  html += hinfo + ".<br>Made by <code>runner report</code> from metrics.jsonl, summary.json, state.json, spec.yaml and the stages' files only.</p>\n";
+  md += info +
+        ".\nMade by `runner report` from metrics.jsonl, summary.json, state.json, spec.yaml and the stages' files "
+        "only.\n\n";
+  html += hinfo +
+          ".<br>Made by <code>runner report</code> from metrics.jsonl, summary.json, state.json, spec.yaml and the "
+          "stages' files only.</p>\n";
 
   md += "## Did DAgger fix BC's distribution shift?\n\n" + answer_md_ + "\n";
   html += "<h2>Did DAgger fix BC's distribution shift?</h2>\n" + answer_html_;
@@ -903,24 +952,30 @@ void Report::write_files() {
     std::string png = rel_to(img_ / (f.name + ".png"), out_);
     md += "### " + f.title + "\n\n![" + f.title + "](" + png + ")\n\n" + f.caption + "\n";
     std::string b64 = base64(read_file(img_ / (f.name + ".png")));
-    html += "<figure id=\"" + f.name + "\">\n<h3>" + html_escape(f.title) + "</h3>\n<img alt=\"" + html_escape(f.title) +
-            "\" src=\"data:image/png;base64," + b64 + "\">\n<figcaption>" + html_escape(f.caption);
+    html += "<figure id=\"" + f.name + "\">\n<h3>" + html_escape(f.title) + "</h3>\n<img alt=\"" +
+            html_escape(f.title) + "\" src=\"data:image/png;base64," + b64 + "\">\n<figcaption>" +
+            html_escape(f.caption);
     if (f.plotted) {
       std::string svg = rel_to(img_ / (f.name + ".svg"), out_), gp = rel_to(img_ / (f.name + ".gp"), out_),
                   dat = rel_to(img_ / (f.name + ".dat"), out_);
       md += "Files: [SVG](" + svg + ") · [gnuplot script](" + gp + ") · [data](" + dat + ")\n";
-      html += " <a href=\"" + svg + "\">SVG</a> · <a href=\"" + gp + "\">gnuplot script</a> · <a href=\"" + dat + "\">data</a>";
+      html += " <a href=\"" + svg + "\">SVG</a> · <a href=\"" + gp + "\">gnuplot script</a> · <a href=\"" + dat +
+              "\">data</a>";
     }
     md += "\n";
     html += "</figcaption>\n</figure>\n";
   }
   if (have_video_) {
     std::string v = rel_to(img_ / "video.mp4", out_), p = rel_to(img_ / "video_poster.png", out_);
-    md += "### Video\n\n[![expert | BC | DAgger](" + p + ")](" + v + ")\n\nOne evaluation episode per policy on the same seed, "
-          "side by side, with the step and the cumulative reward (" + v + ").\n\n";
+    md += "### Video\n\n[![expert | BC | DAgger](" + p + ")](" + v +
+          ")\n\nOne evaluation episode per policy on the same seed, "
+          "side by side, with the step and the cumulative reward (" +
+          v + ").\n\n";
     html += "<figure id=\"video\">\n<h3>Video</h3>\n<video controls width=\"100%\" poster=\"" + p + "\" src=\"" + v +
-            "\"></video>\n<figcaption>One evaluation episode per policy on the same seed, side by side, with the step and the "
-            "cumulative reward. <a href=\"" + v + "\">MP4</a></figcaption>\n</figure>\n";
+            "\"></video>\n<figcaption>One evaluation episode per policy on the same seed, side by side, with the step "
+            "and the "
+            "cumulative reward. <a href=\"" +
+            v + "\">MP4</a></figcaption>\n</figure>\n";
   }
   if (!res_.missing.empty()) {
     md += "### Not in this report\n\n";
@@ -962,7 +1017,8 @@ ReportResult Report::make() {
   tables();
   answer();
   write_files();
-  say("wrote " + res_.markdown.string() + " and " + res_.html.string() + " (" + std::to_string(res_.plots.size()) + " plots)");
+  say("wrote " + res_.markdown.string() + " and " + res_.html.string() + " (" + std::to_string(res_.plots.size()) +
+      " plots)");
   return res_;
 }
 

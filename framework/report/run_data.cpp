@@ -72,7 +72,8 @@ RunData load_run(const fs::path& dir_in) {
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {  // a JSON/YAML value of an unexpected type
-    throw Error(dir_in.string() + ": unexpected content in summary.json / state.json / spec.yaml / eval.json: " + e.what());
+    throw Error(dir_in.string() +
+                ": unexpected content in summary.json / state.json / spec.yaml / eval.json: " + e.what());
   }
 }
 
@@ -122,7 +123,8 @@ RunData load_run_checked(const fs::path& dir_in) {
   for (const auto& s : run.stages) {
     std::string p;
     const json& ss = run.summary["stages"];
-    if (ss.contains(s) && ss[s].is_object() && ss[s].contains("plugin") && ss[s]["plugin"].is_string()) p = ss[s]["plugin"];
+    if (ss.contains(s) && ss[s].is_object() && ss[s].contains("plugin") && ss[s]["plugin"].is_string())
+      p = ss[s]["plugin"];
     else if (run.state.is_object() && run.state.contains("stages") && run.state["stages"].contains(s) &&
              run.state["stages"][s].value("plugin", json()).is_string())
       p = run.state["stages"][s]["plugin"];
@@ -136,8 +138,10 @@ RunData load_run_checked(const fs::path& dir_in) {
       if (pred(s)) return s;
     return "";
   };
-  run.dagger = first([&](const std::string& s) { return run.plugin[s] == "dagger" || has_key(run.metrics, s, "dagger/round"); });
-  run.ppo = first([&](const std::string& s) { return run.plugin[s] == "ppo" || has_key(run.metrics, s, "train/approx_kl"); });
+  run.dagger =
+      first([&](const std::string& s) { return run.plugin[s] == "dagger" || has_key(run.metrics, s, "dagger/round"); });
+  run.ppo =
+      first([&](const std::string& s) { return run.plugin[s] == "ppo" || has_key(run.metrics, s, "train/approx_kl"); });
   run.bc = first([&](const std::string& s) {
     return s != run.dagger && s != run.ppo && (run.plugin[s] == "bc" || has_key(run.metrics, s, "val/loss"));
   });
@@ -215,30 +219,46 @@ RunData load_run_checked(const fs::path& dir_in) {
     if (e.source_stage.empty() && !ck_path.empty() && !plugin_policy) {
       std::string parent = fs::path(ck_path).parent_path().filename().string();
       if (run.plugin.count(parent)) e.source_stage = parent;
-      if (e.checkpoint.empty()) e.checkpoint = run.plugin.count(parent) ? run.dir / parent / fs::path(ck_path).filename() : fs::path(ck_path);
+      if (e.checkpoint.empty())
+        e.checkpoint = run.plugin.count(parent) ? run.dir / parent / fs::path(ck_path).filename() : fs::path(ck_path);
     }
     if (plugin_policy) e.policy = st["policy"];
-    if (st && st["env"]) e.env = st["env"];
-    else if (run.spec && run.spec["env"]) e.env = run.spec["env"];
+    if (st && st["env"])
+      e.env = st["env"];
+    else if (run.spec && run.spec["env"])
+      e.env = run.spec["env"];
 
     const std::string src_plugin = e.source_stage.empty() ? "" : run.plugin[e.source_stage];
     const std::string n = lower(s);
-    if (contains(n, "expert")) e.role = "expert";
-    else if (contains(n, "dagger")) e.role = "dagger";
-    else if (contains(n, "bc")) e.role = "bc";
-    else if (src_plugin == "ppo") e.role = "expert";
-    else if (src_plugin == "dagger") e.role = "dagger";
-    else if (src_plugin == "bc") e.role = "bc";
-    else e.role = "other";
+    if (contains(n, "expert"))
+      e.role = "expert";
+    else if (contains(n, "dagger"))
+      e.role = "dagger";
+    else if (contains(n, "bc"))
+      e.role = "bc";
+    else if (src_plugin == "ppo")
+      e.role = "expert";
+    else if (src_plugin == "dagger")
+      e.role = "dagger";
+    else if (src_plugin == "bc")
+      e.role = "bc";
+    else
+      e.role = "other";
     e.label = e.role == "expert" ? "Expert" : e.role == "bc" ? "BC" : e.role == "dagger" ? "DAgger" : s;
     std::string pol = ej.is_object() ? ej.value("policy", "") : "";
     if (pol.empty() && e.policy && e.policy["plugin"]) pol = e.policy["plugin"].as<std::string>("");
-    if (src_plugin == "ppo") e.method = "PPO (reinforcement learning)";
-    else if (src_plugin == "bc") e.method = "behavioral cloning";
-    else if (src_plugin == "dagger") e.method = "DAgger";
-    else if (!src_plugin.empty()) e.method = src_plugin;
-    else if (!pol.empty()) e.method = "scripted (" + pol + ")";
-    else e.method = "unknown";
+    if (src_plugin == "ppo")
+      e.method = "PPO (reinforcement learning)";
+    else if (src_plugin == "bc")
+      e.method = "behavioral cloning";
+    else if (src_plugin == "dagger")
+      e.method = "DAgger";
+    else if (!src_plugin.empty())
+      e.method = src_plugin;
+    else if (!pol.empty())
+      e.method = "scripted (" + pol + ")";
+    else
+      e.method = "unknown";
     if (!pol.empty() && e.role != "other") e.label += " (" + pol + ")";
     e.wall = run.stage_number(e.source_stage, "wall_time_s");
 

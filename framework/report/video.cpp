@@ -65,13 +65,16 @@ std::string write_video(const RunData& run, const ReportOptions& options, const 
     if (!e->env) return "no env component for stage " + e->stage + " (spec.yaml)";
     Player p;
     p.label = e->label.substr(0, e->label.find(" ("));
-    ComponentSpec env_spec = component_from_yaml(YAML::Dump(e->env), PluginKind::Env, (run.dir / "spec.yaml").string(), reg);
+    ComponentSpec env_spec =
+        component_from_yaml(YAML::Dump(e->env), PluginKind::Env, (run.dir / "spec.yaml").string(), reg);
     p.env = reg.create_as<Env>(env_spec);
     if (!e->checkpoint.empty()) {
-      if (!is_policy_checkpoint(e->checkpoint)) return e->stage + ": checkpoint " + e->checkpoint.string() + " is missing";
+      if (!is_policy_checkpoint(e->checkpoint))
+        return e->stage + ": checkpoint " + e->checkpoint.string() + " is missing";
       p.policy = load_policy(e->checkpoint, reg);
     } else if (e->policy) {
-      ComponentSpec ps = component_from_yaml(YAML::Dump(e->policy), PluginKind::Policy, (run.dir / "spec.yaml").string(), reg);
+      ComponentSpec ps =
+          component_from_yaml(YAML::Dump(e->policy), PluginKind::Policy, (run.dir / "spec.yaml").string(), reg);
       CreateContext c{&p.env->observation_space(), &p.env->action_space()};
       p.policy = reg.create_as<Policy>(ps, c);
     } else {
@@ -101,9 +104,12 @@ std::string write_video(const RunData& run, const ReportOptions& options, const 
     for (std::size_t i = 0; i < players.size(); ++i) {
       auto& p = players[i];
       cv::Mat f;
-      if (p.frame.cols == w && p.frame.rows == h) f = p.frame.clone();
-      else cv::resize(p.frame, f, cv::Size(w, h));
-      overlay(f, {p.label, "step " + std::to_string(p.steps), cv::format("reward %.1f", p.reward) + (p.done ? "  (done)" : "")});
+      if (p.frame.cols == w && p.frame.rows == h)
+        f = p.frame.clone();
+      else
+        cv::resize(p.frame, f, cv::Size(w, h));
+      overlay(f, {p.label, "step " + std::to_string(p.steps),
+                  cv::format("reward %.1f", p.reward) + (p.done ? "  (done)" : "")});
       f.copyTo(canvas(cv::Rect(static_cast<int>(i) * w, 0, w, h)));
     }
     vw.write(canvas);

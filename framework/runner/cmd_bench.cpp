@@ -10,8 +10,8 @@
 // per-env sampling boxes below, e.g. car_racing gets gas bias so the car drives instead of idling.
 #include <CLI/CLI.hpp>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -64,7 +64,8 @@ std::vector<float> action_bank(const il::ActionSpace& space, int envs, int len) 
   for (std::size_t i = 0; i < bank.size(); ++i) {
     const auto d = static_cast<int64_t>(i % dim);
     if (space.discrete) {
-      bank[i] = static_cast<float>(std::min<int64_t>(space.n - 1, static_cast<int64_t>(u(rng) * static_cast<float>(space.n))));
+      bank[i] = static_cast<float>(
+          std::min<int64_t>(space.n - 1, static_cast<int64_t>(u(rng) * static_cast<float>(space.n))));
     } else {
       float l = lo.empty() ? space.box.low_at(d) : lo[d], h = hi.empty() ? space.box.high_at(d) : hi[d];
       bank[i] = l + (h - l) * u(rng);
@@ -136,11 +137,15 @@ int run_bench() {
       throw il::Error("--action-low and --action-high need " + std::to_string(dim) + " values each");
   }
   std::vector<std::pair<int, int>> configs;  // (envs, threads)
-  if (g_opt.envs <= 0 && g_opt.threads <= 0) configs = {{1, 1}, {2, 2}};
+  if (g_opt.envs <= 0 && g_opt.threads <= 0)
+    configs = {{1, 1}, {2, 2}};
   else if (g_opt.threads <= 0)
-    configs = {{g_opt.envs, std::min<int>(g_opt.envs, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())))}};
-  else if (g_opt.envs <= 0) configs = {{g_opt.threads, g_opt.threads}};
-  else configs = {{g_opt.envs, g_opt.threads}};
+    configs = {
+        {g_opt.envs, std::min<int>(g_opt.envs, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())))}};
+  else if (g_opt.envs <= 0)
+    configs = {{g_opt.threads, g_opt.threads}};
+  else
+    configs = {{g_opt.envs, g_opt.threads}};
   for (const auto& part : parts)
     for (auto [n, t] : configs) std::cout << bench_one(factory, part, n, t).dump() << std::endl;
   return 0;
@@ -150,19 +155,27 @@ int run_bench() {
 
 CLI::App* add_bench_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
   g_opt.plugin_dirs = &plugin_dirs;
-  auto* c = app.add_subcommand("bench", "Measure an environment's steps/s and resets/s through the vector env "
-                                        "(one JSON line per configuration)");
+  auto* c = app.add_subcommand("bench",
+                               "Measure an environment's steps/s and resets/s through the vector env "
+                               "(one JSON line per configuration)");
   c->add_option("env", g_opt.env, "Environment plugin")->required();
-  c->add_option("--obs", g_opt.obs, "Observation part(s) to produce (default: pixels and state, each alone)")->delimiter(',');
+  c->add_option("--obs", g_opt.obs, "Observation part(s) to produce (default: pixels and state, each alone)")
+      ->delimiter(',');
   c->add_option("--envs", g_opt.envs, "Environment copies")->check(CLI::PositiveNumber);
   c->add_option("--threads", g_opt.threads, "Worker threads")->check(CLI::PositiveNumber);
-  c->add_option("--steps", g_opt.steps, "Timed env steps per configuration (all copies)")->check(CLI::PositiveNumber)->capture_default_str();
-  c->add_option("--resets", g_opt.resets, "Timed resets per configuration")->check(CLI::PositiveNumber)->capture_default_str();
+  c->add_option("--steps", g_opt.steps, "Timed env steps per configuration (all copies)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  c->add_option("--resets", g_opt.resets, "Timed resets per configuration")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   c->add_option("--seed", g_opt.seed, "First reset seed")->capture_default_str();
-  c->add_option("--action-low", g_opt.action_low, "Random actions: per-dimension lower bound (default: the space's)")->delimiter(',');
+  c->add_option("--action-low", g_opt.action_low, "Random actions: per-dimension lower bound (default: the space's)")
+      ->delimiter(',');
   c->add_option("--action-high", g_opt.action_high, "Random actions: per-dimension upper bound")->delimiter(',');
   tool::add_param_option(c, g_opt.params);
-  c->add_option("--plugin-path", plugin_dirs, "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
+  c->add_option("--plugin-path", plugin_dirs,
+                "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
   return c;
 }
 

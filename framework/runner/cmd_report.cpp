@@ -29,15 +29,18 @@ struct ReportArgs {
 CLI::App* add_report_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
   g_args.plugin_dirs = &plugin_dirs;
   auto* c = app.add_subcommand("report", "Result report of runs (plots, tables, video): runner report RUN_DIR... ");
-  c->add_option("run_dirs", g_args.dirs, "Run directories (several: an aggregate report), or a sweep directory")->required();
+  c->add_option("run_dirs", g_args.dirs, "Run directories (several: an aggregate report), or a sweep directory")
+      ->required();
   c->add_option("--out", g_args.out, "Aggregate report folder for several runs (default: common parent/report-<n>)");
   c->add_flag("--no-video", g_args.no_video, "Skip the side-by-side video (faster)");
   c->add_flag("--video", g_args.video, "Make the video (the default)");
-  c->add_option("--video-seed", g_args.video_seed, "Episode seed of the video (default: the expert's first evaluation seed)");
+  c->add_option("--video-seed", g_args.video_seed,
+                "Episode seed of the video (default: the expert's first evaluation seed)");
   c->add_option("--video-steps", g_args.video_steps, "Cap on the video episode length")->check(CLI::Range(1, 100000));
   c->add_flag("--each", g_args.each, "With several runs: also write each run's own report");
   c->add_option("--gnuplot", g_args.gnuplot, "The gnuplot executable (default: $IL_GNUPLOT or gnuplot on PATH)");
-  c->add_option("--plugin-path", plugin_dirs, "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
+  c->add_option("--plugin-path", plugin_dirs,
+                "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
   return c;
 }
 

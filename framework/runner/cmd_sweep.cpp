@@ -48,7 +48,8 @@ void print_list(const fs::path& dir) {
     std::string ov;
     for (const auto& o : t["overrides"]) ov += (ov.empty() ? "" : " ") + o.get<std::string>();
     std::string obj = t["objective"].is_number() ? t["objective"].dump() : "";
-    std::printf("  %4d  %-8s %-12s %s\n", t.value("index", 0), t.value("status", std::string()).c_str(), obj.c_str(), ov.c_str());
+    std::printf("  %4d  %-8s %-12s %s\n", t.value("index", 0), t.value("status", std::string()).c_str(), obj.c_str(),
+                ov.c_str());
   }
 }
 
@@ -56,15 +57,21 @@ void print_list(const fs::path& dir) {
 
 CLI::App* add_sweep_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
   g_opt.plugin_dirs = &plugin_dirs;
-  auto* c = app.add_subcommand("sweep", "Hyperparameter/seed sweeps: every trial a separate run under one sweep directory "
-                                        "(local processes or a Slurm array job); re-running resumes");
-  c->add_option("spec", g_opt.spec, "Sweep spec (experiments/*.yaml), an experiment spec to sweep, or a sweep directory")->required();
-  c->add_option("args", g_opt.args, "KEY=V1,V2,... (swept; also choice(), range(a,b[,step]), uniform(), loguniform(), randint()) "
-                                    "or KEY=VALUE (fixed), seed=0,1,2, mode=random");
+  auto* c = app.add_subcommand("sweep",
+                               "Hyperparameter/seed sweeps: every trial a separate run under one sweep directory "
+                               "(local processes or a Slurm array job); re-running resumes");
+  c->add_option("spec", g_opt.spec,
+                "Sweep spec (experiments/*.yaml), an experiment spec to sweep, or a sweep directory")
+      ->required();
+  c->add_option("args", g_opt.args,
+                "KEY=V1,V2,... (swept; also choice(), range(a,b[,step]), uniform(), loguniform(), randint()) "
+                "or KEY=VALUE (fixed), seed=0,1,2, mode=random");
   c->add_option("--launcher", g_opt.launcher, "local (default) or slurm (default: the spec's launcher.name)");
-  c->add_option("--parallel", g_opt.parallel, "Trials at a time (local; slurm: array throttle %N)")->check(CLI::PositiveNumber);
+  c->add_option("--parallel", g_opt.parallel, "Trials at a time (local; slurm: array throttle %N)")
+      ->check(CLI::PositiveNumber);
   c->add_option("--sweep-dir", g_opt.sweep_dir, "Sweep directory (default results/<experiment>/sweep-<name>-<hash>)");
-  c->add_option("--trial", g_opt.trial, "Run only trial K (what each Slurm array task does)")->check(CLI::NonNegativeNumber);
+  c->add_option("--trial", g_opt.trial, "Run only trial K (what each Slurm array task does)")
+      ->check(CLI::NonNegativeNumber);
   c->add_flag("--dry-run", g_opt.dry_run, "Print the trial commands (local) or the sbatch script (slurm); run nothing");
   c->add_flag("--wait", g_opt.wait, "slurm: wait for the array job to end (sbatch --wait), then write the report");
   c->add_flag("--no-report", g_opt.no_report, "Do not write the sweep report at the end");

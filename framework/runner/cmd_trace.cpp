@@ -57,7 +57,8 @@ void write_png_rgb(const fs::path& path, const uint8_t* rgb, int w, int h) {
     std::string body(type, 4);
     body.append(reinterpret_cast<const char*>(data), n);
     png += body;
-    be32(png, static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
+    be32(png,
+         static_cast<uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
   };
   std::string ihdr;
   be32(ihdr, static_cast<uint32_t>(w));
@@ -71,7 +72,8 @@ void write_png_rgb(const fs::path& path, const uint8_t* rgb, int w, int h) {
 
 json parse_object(const std::string& text, const char* what) {
   json j = json::parse(text, nullptr, false);
-  if (!j.is_object()) throw il::Error(std::string("trace: the env's trace_json(\"") + what + "\") is not a JSON object");
+  if (!j.is_object())
+    throw il::Error(std::string("trace: the env's trace_json(\"") + what + "\") is not a JSON object");
   return j;
 }
 
@@ -104,10 +106,12 @@ int run_trace() {
   const auto& rows = sched["action_schedule"];
   for (const auto& r : rows)
     if (!r.is_array() || r.size() != 2 + dim)
-      throw il::Error(g_opt.schedule + ": action_schedule row " + r.dump() + " must be [first_step, last_step_inclusive, " +
-                      std::to_string(dim) + " action value(s)] for " + act_space.str());
+      throw il::Error(g_opt.schedule + ": action_schedule row " + r.dump() +
+                      " must be [first_step, last_step_inclusive, " + std::to_string(dim) + " action value(s)] for " +
+                      act_space.str());
   int64_t num_steps = 0;
-  if (sched.contains("num_steps")) num_steps = sched["num_steps"].get<int64_t>();
+  if (sched.contains("num_steps"))
+    num_steps = sched["num_steps"].get<int64_t>();
   else
     for (const auto& r : rows) num_steps = std::max<int64_t>(num_steps, r[1].get<int64_t>() + 1);
 
@@ -123,7 +127,8 @@ int run_trace() {
   auto save_frame = [&](const std::string& name) {
     if (fp < 0) return;
     const auto& shape = env->observation_space().parts[fp].box.shape;
-    write_png_rgb(out / "frames" / (name + ".png"), obs.bytes(fp), static_cast<int>(shape[1]), static_cast<int>(shape[0]));
+    write_png_rgb(out / "frames" / (name + ".png"), obs.bytes(fp), static_cast<int>(shape[1]),
+                  static_cast<int>(shape[0]));
   };
   auto mean_rgb = [&]() {
     const auto& b = env->observation_space().parts[fp].box;
@@ -188,8 +193,9 @@ int run_trace() {
                {"episode_ended_at_step", ended},
                {"action_schedule_format", "[first_step, last_step_inclusive, action...]"},
                {"action_schedule", rows},
-               {"step_convention", "record k is taken right after the k-th env.step(action_k) call (0-based) following "
-                                   "reset(seed); frames/step_KKK.png is the obs it returned"},
+               {"step_convention",
+                "record k is taken right after the k-th env.step(action_k) call (0-based) following "
+                "reset(seed); frames/step_KKK.png is the obs it returned"},
                {"steps", std::move(steps)}};
   il::write_file_atomic(out / "track.json", track.dump(1) + "\n");
   il::write_file_atomic(out / "trajectory.json", traj.dump(1) + "\n");
@@ -202,8 +208,9 @@ int run_trace() {
 
 CLI::App* add_trace_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
   g_opt.plugin_dirs = &plugin_dirs;
-  auto* c = app.add_subcommand("trace", "Run one episode under an action schedule and write track.json, trajectory.json "
-                                        "and frames (the layout of the CarRacing reference recordings)");
+  auto* c = app.add_subcommand("trace",
+                               "Run one episode under an action schedule and write track.json, trajectory.json "
+                               "and frames (the layout of the CarRacing reference recordings)");
   c->add_option("env", g_opt.env, "Environment plugin")->required();
   c->add_option("--seed", g_opt.seed, "reset(seed)")->required();
   c->add_option("--schedule", g_opt.schedule,
@@ -215,7 +222,8 @@ CLI::App* add_trace_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
       ->delimiter(',')
       ->capture_default_str();
   tool::add_param_option(c, g_opt.params);
-  c->add_option("--plugin-path", plugin_dirs, "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
+  c->add_option("--plugin-path", plugin_dirs,
+                "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
   return c;
 }
 

@@ -4,8 +4,8 @@
 //   runner plugins [NAME]
 //   runner resume RUN_DIR [--from STAGE]
 //   runner evaluate --policy CHECKPOINT|PLUGIN --env ENV --seeds A:B
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <iostream>
@@ -28,28 +28,36 @@ std::vector<fs::path> g_plugin_dirs;
 PluginRegistry make_registry() { return PluginRegistry(PluginRegistry::default_search_path(g_plugin_dirs)); }
 
 void add_common(CLI::App* app) {
-  app->add_option("--plugin-path", g_plugin_dirs, "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
+  app->add_option("--plugin-path", g_plugin_dirs,
+                  "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
 }
 
 std::string value_str(const Value& v) {
   return std::visit(
       [](const auto& x) -> std::string {
         using T = std::decay_t<decltype(x)>;
-        if constexpr (std::is_same_v<T, std::monostate>) return "(required)";
-        else if constexpr (std::is_same_v<T, bool>) return x ? "true" : "false";
-        else if constexpr (std::is_same_v<T, int64_t>) return std::to_string(x);
+        if constexpr (std::is_same_v<T, std::monostate>)
+          return "(required)";
+        else if constexpr (std::is_same_v<T, bool>)
+          return x ? "true" : "false";
+        else if constexpr (std::is_same_v<T, int64_t>)
+          return std::to_string(x);
         else if constexpr (std::is_same_v<T, double>) {
           char b[64];
           std::snprintf(b, sizeof b, "%g", x);
           return b;
-        } else if constexpr (std::is_same_v<T, std::string>) return "\"" + x + "\"";
-        else if constexpr (std::is_same_v<T, std::shared_ptr<ComponentSpec>>) return "{plugin: " + x->plugin + "}";
+        } else if constexpr (std::is_same_v<T, std::string>)
+          return "\"" + x + "\"";
+        else if constexpr (std::is_same_v<T, std::shared_ptr<ComponentSpec>>)
+          return "{plugin: " + x->plugin + "}";
         else {
           std::string s = "[";
           for (std::size_t i = 0; i < x.size(); ++i) {
             if (i) s += ", ";
-            if constexpr (std::is_same_v<T, std::vector<std::string>>) s += x[i];
-            else s += std::to_string(x[i]);
+            if constexpr (std::is_same_v<T, std::vector<std::string>>)
+              s += x[i];
+            else
+              s += std::to_string(x[i]);
           }
           return s + "]";
         }
@@ -73,10 +81,11 @@ int cmd_plugins(const std::string& name) {
     std::cout << "\nparameters:\n";
     if (p.schema.params().empty()) std::cout << "  (none)\n";
     for (const auto& pd : p.schema.params()) {
-      std::string def = pd.required ? "required"
+      std::string def = pd.required                                                ? "required"
                         : std::holds_alternative<std::monostate>(pd.default_value) ? "optional"
-                        : pd.type == ParamType::Component ? "default {plugin: " + std::get<std::string>(pd.default_value) + "}"
-                                                          : "default " + value_str(pd.default_value);
+                        : pd.type == ParamType::Component
+                            ? "default {plugin: " + std::get<std::string>(pd.default_value) + "}"
+                            : "default " + value_str(pd.default_value);
       std::cout << "  " << pd.name << " (" << type_name(pd.type) << ", " << def << ")\n      " << pd.doc;
       ParamDef tmp = pd;
       std::string exp = tmp.expected();
@@ -96,7 +105,7 @@ int cmd_plugins(const std::string& name) {
       ++n;
       std::printf("  %-22s %s\n", p->name().c_str(), p->descriptor->summary ? p->descriptor->summary : "");
       for (const auto& pd : p->schema.params()) {
-        std::string def = pd.required ? "required"
+        std::string def = pd.required                                                ? "required"
                           : std::holds_alternative<std::monostate>(pd.default_value) ? "optional"
                           : pd.type == ParamType::Component ? std::get<std::string>(pd.default_value)
                                                             : value_str(pd.default_value);
@@ -125,12 +134,14 @@ int report_spec_errors(const SpecErrors& e) {
 
 int main(int argc, char** argv) {
   // `runner SPEC ...` is `runner run SPEC ...`.
-  static const std::set<std::string> commands = {"run", "validate", "plugins", "resume", "evaluate", "trace", "bench", "report", "sweep",
-                                                 "-h", "--help", "--version"};
+  static const std::set<std::string> commands = {"run",   "validate", "plugins", "resume", "evaluate", "trace",
+                                                 "bench", "report",   "sweep",   "-h",     "--help",   "--version"};
   std::vector<std::string> args(argv + 1, argv + argc);
   if (!args.empty() && !commands.count(args[0])) args.insert(args.begin(), "run");
 
-  CLI::App app{"runner: imitation-learning experiments from YAML specs (plugins: environments, policies, algorithms, evaluators)"};
+  CLI::App app{
+      "runner: imitation-learning experiments from YAML specs (plugins: environments, policies, algorithms, "
+      "evaluators)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "runner 0.1.0 (plugin ABI " + std::to_string(IL_PLUGIN_ABI_VERSION) + ")");
 
@@ -140,7 +151,8 @@ int main(int argc, char** argv) {
 
   auto* run = app.add_subcommand("run", "Run an experiment: runner [run] SPEC [KEY=VALUE ...]");
   run->add_option("spec", spec_file, "Experiment spec (YAML)")->required();
-  run->add_option("overrides", overrides, "Overrides KEY=VALUE with the spec's dotted keys (bc.epochs=5 seed=3); ~KEY deletes");
+  run->add_option("overrides", overrides,
+                  "Overrides KEY=VALUE with the spec's dotted keys (bc.epochs=5 seed=3); ~KEY deletes");
   run->add_option("--run-dir", run_dir, "Write the run here instead of results/<experiment>/<run-id>");
   add_common(run);
 
@@ -202,8 +214,10 @@ int main(int argc, char** argv) {
       opt.resume = true;
       opt.from_stage = from_stage;
       opt.only_stage = only_stage;
-      if (!from_stage.empty() && !spec.stage(from_stage)) throw Error("--from: no stage '" + from_stage + "' in this run");
-      if (!only_stage.empty() && !spec.stage(only_stage)) throw Error("--only: no stage '" + only_stage + "' in this run");
+      if (!from_stage.empty() && !spec.stage(from_stage))
+        throw Error("--from: no stage '" + from_stage + "' in this run");
+      if (!only_stage.empty() && !spec.stage(only_stage))
+        throw Error("--only: no stage '" + only_stage + "' in this run");
       run_experiment(spec, reg, opt);
       std::cout << d.string() << "\n";
       return 0;

@@ -18,22 +18,28 @@ static const char* kFormat = "il-policy-checkpoint-1";
 static json bounds_json(const std::vector<float>& v) {
   json a = json::array();
   for (float x : v) {
-    if (std::isfinite(x)) a.push_back(x);
-    else a.push_back(std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf"));
+    if (std::isfinite(x))
+      a.push_back(x);
+    else
+      a.push_back(std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf"));
   }
   return a;
 }
 static std::vector<float> bounds_from(const json& a, float null_value) {
   std::vector<float> v;
   for (const auto& x : a) {
-    if (x.is_null()) v.push_back(null_value);
-    else if (x.is_string()) v.push_back(std::stof(x.get<std::string>()));
-    else v.push_back(x.get<float>());
+    if (x.is_null())
+      v.push_back(null_value);
+    else if (x.is_string())
+      v.push_back(std::stof(x.get<std::string>()));
+    else
+      v.push_back(x.get<float>());
   }
   return v;
 }
 static json box_json(const Box& b) {
-  return {{"shape", b.shape}, {"dtype", dtype_name(b.dtype)}, {"low", bounds_json(b.low)}, {"high", bounds_json(b.high)}};
+  return {
+      {"shape", b.shape}, {"dtype", dtype_name(b.dtype)}, {"low", bounds_json(b.low)}, {"high", bounds_json(b.high)}};
 }
 static Box box_from(const json& j) {
   Box b;
@@ -47,21 +53,26 @@ static Box box_from(const json& j) {
 std::string spaces_to_json(const ObservationSpace& obs, const ActionSpace& act) {
   json o = json::array();
   for (const auto& p : obs.parts) o.push_back({{"name", p.name}, {"box", box_json(p.box)}});
-  json a = act.discrete ? json{{"discrete", true}, {"n", act.n}} : json{{"discrete", false}, {"box", box_json(act.box)}};
+  json a =
+      act.discrete ? json{{"discrete", true}, {"n", act.n}} : json{{"discrete", false}, {"box", box_json(act.box)}};
   return json{{"observation_space", o}, {"action_space", a}}.dump();
 }
 
 void spaces_from_json(const std::string& text, ObservationSpace& obs, ActionSpace& act) {
   json j = json::parse(text);
   obs.parts.clear();
-  for (const auto& p : j.at("observation_space")) obs.parts.push_back({p.at("name").get<std::string>(), box_from(p.at("box"))});
+  for (const auto& p : j.at("observation_space"))
+    obs.parts.push_back({p.at("name").get<std::string>(), box_from(p.at("box"))});
   const json& a = j.at("action_space");
   act.discrete = a.at("discrete").get<bool>();
-  if (act.discrete) act.n = a.at("n").get<int64_t>();
-  else act.box = box_from(a.at("box"));
+  if (act.discrete)
+    act.n = a.at("n").get<int64_t>();
+  else
+    act.box = box_from(a.at("box"));
 }
 
-void save_policy(const Policy& policy, const std::filesystem::path& dir, const ObservationSpace& obs, const ActionSpace& act) {
+void save_policy(const Policy& policy, const std::filesystem::path& dir, const ObservationSpace& obs,
+                 const ActionSpace& act) {
   AtomicFile out(dir);
   std::filesystem::create_directories(out.temp_path());
   policy.save(out.temp_path());
@@ -97,7 +108,8 @@ std::shared_ptr<Policy> load_policy(const std::filesystem::path& dir, PluginRegi
   ComponentSpec spec;
   try {
     spaces_from_json(meta.at("spaces").dump(), obs, act);
-    spec = component_from_yaml(meta.at("component").get<std::string>(), PluginKind::Policy, meta_path.string(), registry);
+    spec =
+        component_from_yaml(meta.at("component").get<std::string>(), PluginKind::Policy, meta_path.string(), registry);
   } catch (const SpecErrors&) {
     throw;
   } catch (const std::exception& e) {

@@ -56,7 +56,9 @@ void write_string_attr(hid_t obj, const char* name, const std::string& value) {
   H5Tset_size(type, H5T_VARIABLE);
   H5Tset_cset(type, H5T_CSET_UTF8);
   H5 space(H5Screate(H5S_SCALAR), H5Sclose);
-  H5 attr(check(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), std::string("cannot create attribute ") + name), H5Aclose);
+  H5 attr(check(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT),
+                std::string("cannot create attribute ") + name),
+          H5Aclose);
   const char* p = value.c_str();
   H5Awrite(attr, type, &p);
 }
@@ -64,14 +66,17 @@ void write_string_attr(hid_t obj, const char* name, const std::string& value) {
 template <class T>
 void write_scalar_attr(hid_t obj, const char* name, hid_t type, T value) {
   H5 space(H5Screate(H5S_SCALAR), H5Sclose);
-  H5 attr(check(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), std::string("cannot create attribute ") + name), H5Aclose);
+  H5 attr(check(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT),
+                std::string("cannot create attribute ") + name),
+          H5Aclose);
   H5Awrite(attr, type, &value);
 }
 
 void write_int_array_attr(hid_t obj, const char* name, const std::vector<int64_t>& v) {
   hsize_t n = v.size();
   H5 space(n ? H5Screate_simple(1, &n, nullptr) : H5Screate(H5S_NULL), H5Sclose);
-  H5 attr(check(H5Acreate2(obj, name, H5T_NATIVE_INT64, space, H5P_DEFAULT, H5P_DEFAULT), "cannot create attribute"), H5Aclose);
+  H5 attr(check(H5Acreate2(obj, name, H5T_NATIVE_INT64, space, H5P_DEFAULT, H5P_DEFAULT), "cannot create attribute"),
+          H5Aclose);
   if (n) H5Awrite(attr, H5T_NATIVE_INT64, v.data());
 }
 
@@ -86,7 +91,8 @@ void write_dataset(hid_t loc, const char* name, hid_t mem_type, hid_t file_type,
     H5Pset_shuffle(dcpl);
     H5Pset_deflate(dcpl, 1);
   }
-  H5 ds(check(H5Dcreate2(loc, name, file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT), std::string("cannot create dataset ") + name),
+  H5 ds(check(H5Dcreate2(loc, name, file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
+              std::string("cannot create dataset ") + name),
         H5Dclose);
   if (dims[0] > 0 && H5Dwrite(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
     throw Error(std::string("cannot write dataset ") + name);
@@ -117,13 +123,15 @@ const uint8_t* Transitions::part(const std::string& name) const { return data_[i
 std::size_t Transitions::part_bytes(const std::string& name) const { return space_.parts[index(name)].box.bytes(); }
 
 void Transitions::reserve(int64_t n) {
-  for (std::size_t i = 0; i < parts_.size(); ++i) data_[i].reserve(space_.parts[i].box.bytes() * static_cast<std::size_t>(n));
+  for (std::size_t i = 0; i < parts_.size(); ++i)
+    data_[i].reserve(space_.parts[i].box.bytes() * static_cast<std::size_t>(n));
   actions_.reserve(static_cast<std::size_t>(n * action_dim_));
 }
 
 void Transitions::add(const Observation& obs, std::span<const float> label) {
   if (static_cast<int64_t>(label.size()) != action_dim_)
-    throw Error("transition label has " + std::to_string(label.size()) + " values, expected " + std::to_string(action_dim_));
+    throw Error("transition label has " + std::to_string(label.size()) + " values, expected " +
+                std::to_string(action_dim_));
   for (std::size_t i = 0; i < parts_.size(); ++i) {
     int k = obs.index(parts_[i]);
     if (k < 0) throw Error("observation lacks part '" + parts_[i] + "'");
@@ -135,7 +143,8 @@ void Transitions::add(const Observation& obs, std::span<const float> label) {
 }
 
 void Transitions::append(const Transitions& o) {
-  if (o.parts_ != parts_ || o.action_dim_ != action_dim_) throw Error("cannot append transitions with other parts or actions");
+  if (o.parts_ != parts_ || o.action_dim_ != action_dim_)
+    throw Error("cannot append transitions with other parts or actions");
   for (std::size_t i = 0; i < parts_.size(); ++i) data_[i].insert(data_[i].end(), o.data_[i].begin(), o.data_[i].end());
   actions_.insert(actions_.end(), o.actions_.begin(), o.actions_.end());
   n_ += o.n_;
@@ -147,12 +156,14 @@ void Transitions::gather(const std::vector<int64_t>& rows, ObservationBatch& out
   for (std::size_t i = 0; i < parts_.size(); ++i) {
     std::size_t b = space_.parts[i].box.bytes();
     uint8_t* dst = out.part_data(static_cast<int>(i));
-    for (std::size_t r = 0; r < rows.size(); ++r) std::memcpy(dst + r * b, data_[i].data() + static_cast<std::size_t>(rows[r]) * b, b);
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      std::memcpy(dst + r * b, data_[i].data() + static_cast<std::size_t>(rows[r]) * b, b);
   }
   if (labels) {
     labels->resize(rows.size() * static_cast<std::size_t>(action_dim_));
     for (std::size_t r = 0; r < rows.size(); ++r)
-      std::memcpy(labels->data() + r * action_dim_, actions_.data() + rows[r] * action_dim_, sizeof(float) * action_dim_);
+      std::memcpy(labels->data() + r * action_dim_, actions_.data() + rows[r] * action_dim_,
+                  sizeof(float) * action_dim_);
   }
 }
 
@@ -177,7 +188,8 @@ struct DatasetWriter::Impl {
   };
   std::vector<Pending> pending;
   Pending& get(int h) {
-    if (h < 0 || h >= static_cast<int>(pending.size()) || !pending[h].open) throw Error("dataset: no open episode " + std::to_string(h));
+    if (h < 0 || h >= static_cast<int>(pending.size()) || !pending[h].open)
+      throw Error("dataset: no open episode " + std::to_string(h));
     return pending[h];
   }
   int64_t episodes = 0, total = 0;
@@ -185,8 +197,9 @@ struct DatasetWriter::Impl {
   Impl(const std::filesystem::path& p) : path(p), out(p) {}
 };
 
-DatasetWriter::DatasetWriter(const std::filesystem::path& path, const ObservationSpace& space, const ActionSpace& actions,
-                             const DatasetMeta& meta, std::vector<std::string> parts, bool store_taken)
+DatasetWriter::DatasetWriter(const std::filesystem::path& path, const ObservationSpace& space,
+                             const ActionSpace& actions, const DatasetMeta& meta, std::vector<std::string> parts,
+                             bool store_taken)
     : impl_(std::make_unique<Impl>(path)) {
   quiet_hdf5();
   auto& m = *impl_;
@@ -219,8 +232,8 @@ int DatasetWriter::begin_episode(int64_t seed) {
   return h;
 }
 
-void DatasetWriter::add_step(int episode, const Observation& obs, std::span<const float> label, double reward, bool terminated,
-                             bool truncated, std::span<const float> taken) {
+void DatasetWriter::add_step(int episode, const Observation& obs, std::span<const float> label, double reward,
+                             bool terminated, bool truncated, std::span<const float> taken) {
   auto& w = *impl_;
   auto& m = w.get(episode);
   if (static_cast<int64_t>(label.size()) != w.actions.dim()) throw Error("dataset: label of the wrong size");
@@ -250,18 +263,21 @@ void DatasetWriter::end_episode(int episode, const Observation& final_obs) {
   char name[32];
   std::snprintf(name, sizeof name, "episode_%06lld", static_cast<long long>(w.episodes));
   const std::string where = w.path.string() + ": " + name;
-  H5 g(check(H5Gcreate2(w.file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), where + ": cannot create group"), H5Gclose);
-  H5 og(check(H5Gcreate2(g, "observations", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), where + ": cannot create group"), H5Gclose);
+  H5 g(check(H5Gcreate2(w.file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), where + ": cannot create group"),
+       H5Gclose);
+  H5 og(check(H5Gcreate2(g, "observations", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), where + ": cannot create group"),
+        H5Gclose);
   for (std::size_t i = 0; i < w.parts.size(); ++i) {
     const Box& b = w.space.at(w.parts[i]).box;
     std::vector<hsize_t> dims = {T + 1};
     for (auto d : b.shape) dims.push_back(static_cast<hsize_t>(d));
-    write_dataset(og, w.parts[i].c_str(), native(b.dtype), b.dtype == DType::UInt8 ? H5T_STD_U8LE : H5T_IEEE_F32LE, dims,
-                  m.obs[i].data(), b.dtype == DType::UInt8);
+    write_dataset(og, w.parts[i].c_str(), native(b.dtype), b.dtype == DType::UInt8 ? H5T_STD_U8LE : H5T_IEEE_F32LE,
+                  dims, m.obs[i].data(), b.dtype == DType::UInt8);
   }
   const auto dim = static_cast<hsize_t>(w.actions.dim());
   write_dataset(g, "actions", H5T_NATIVE_FLOAT, H5T_IEEE_F32LE, {T, dim}, m.labels.data(), false);
-  if (w.store_taken) write_dataset(g, "actions_taken", H5T_NATIVE_FLOAT, H5T_IEEE_F32LE, {T, dim}, m.taken.data(), false);
+  if (w.store_taken)
+    write_dataset(g, "actions_taken", H5T_NATIVE_FLOAT, H5T_IEEE_F32LE, {T, dim}, m.taken.data(), false);
   write_dataset(g, "rewards", H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, {T}, m.rewards.data(), false);
   write_dataset(g, "terminations", H5T_NATIVE_UINT8, H5T_STD_U8LE, {T}, m.term.data(), false);
   write_dataset(g, "truncations", H5T_NATIVE_UINT8, H5T_STD_U8LE, {T}, m.trunc.data(), false);
@@ -326,8 +342,8 @@ struct Reader {
     return v;
   }
   // Reads a dataset after checking its shape; returns false only if optional and absent.
-  bool read(hid_t loc, const char* name, hid_t mem_type, const std::vector<hsize_t>& dims, void* out, const std::string& where,
-            bool optional = false) {
+  bool read(hid_t loc, const char* name, hid_t mem_type, const std::vector<hsize_t>& dims, void* out,
+            const std::string& where, bool optional = false) {
     if (H5Lexists(loc, name, H5P_DEFAULT) <= 0) {
       if (optional) return false;
       throw Error(file + ": " + where + "missing dataset '" + name + "'");
@@ -395,7 +411,8 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
     char name[32];
     std::snprintf(name, sizeof name, "episode_%06lld", static_cast<long long>(e));
     std::string where = std::string(name) + ": ";
-    if (H5Lexists(file, name, H5P_DEFAULT) <= 0) throw Error(rd.file + ": missing group '" + name + "' (truncated file?)");
+    if (H5Lexists(file, name, H5P_DEFAULT) <= 0)
+      throw Error(rd.file + ": missing group '" + name + "' (truncated file?)");
     H5 g(H5Gopen2(file, name, H5P_DEFAULT), H5Gclose);
     DatasetEpisode ep;
     ep.seed = rd.read_scalar_attr<int64_t>(g, "seed", H5T_NATIVE_INT64, where);

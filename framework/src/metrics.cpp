@@ -13,7 +13,8 @@
 
 namespace il {
 
-MetricsWriter::MetricsWriter(const std::filesystem::path& path) : path_(path), start_(std::chrono::steady_clock::now()) {
+MetricsWriter::MetricsWriter(const std::filesystem::path& path)
+    : path_(path), start_(std::chrono::steady_clock::now()) {
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) throw Error(path.string() + ": cannot open for appending: " + std::strerror(errno));
 }
@@ -71,8 +72,10 @@ std::vector<MetricRecord> read_metrics(const std::filesystem::path& path) {
     r.time = j.value("time", 0.0);
     for (auto it = j.begin(); it != j.end(); ++it) {
       if (it.key() == "stage" || it.key() == "step" || it.key() == "time") continue;
-      if (it->is_number()) r.values.emplace_back(it.key(), it->get<double>());
-      else if (it->is_null()) r.values.emplace_back(it.key(), std::nan(""));
+      if (it->is_number())
+        r.values.emplace_back(it.key(), it->get<double>());
+      else if (it->is_null())
+        r.values.emplace_back(it.key(), std::nan(""));
     }
     out.push_back(std::move(r));
   }

@@ -44,7 +44,8 @@ int ObservationBatch::checked_index(const std::string& name) const {
 void ObservationBatch::copy_slot(int64_t to, const ObservationBatch& src, int64_t from) {
   for (std::size_t k = 0; k < data_.size(); ++k) {
     std::size_t b = space_.parts[k].box.bytes();
-    std::memcpy(data_[k].data() + b * static_cast<std::size_t>(to), src.data_[k].data() + b * static_cast<std::size_t>(from), b);
+    std::memcpy(data_[k].data() + b * static_cast<std::size_t>(to),
+                src.data_[k].data() + b * static_cast<std::size_t>(from), b);
   }
 }
 

@@ -6,26 +6,40 @@ namespace il {
 
 const char* kind_name(PluginKind k) {
   switch (k) {
-    case PluginKind::Env: return "environment";
-    case PluginKind::Policy: return "policy";
-    case PluginKind::Algorithm: return "algorithm";
-    case PluginKind::Evaluator: return "evaluator";
+    case PluginKind::Env:
+      return "environment";
+    case PluginKind::Policy:
+      return "policy";
+    case PluginKind::Algorithm:
+      return "algorithm";
+    case PluginKind::Evaluator:
+      return "evaluator";
   }
   return "unknown";
 }
 
 const char* type_name(ParamType t) {
   switch (t) {
-    case ParamType::Bool: return "bool";
-    case ParamType::Int: return "int";
-    case ParamType::Float: return "float";
-    case ParamType::String: return "string";
-    case ParamType::IntList: return "list of int";
-    case ParamType::FloatList: return "list of float";
-    case ParamType::StringList: return "list of string";
-    case ParamType::Seeds: return "seeds";
-    case ParamType::Artifact: return "artifact";
-    case ParamType::Component: return "component";
+    case ParamType::Bool:
+      return "bool";
+    case ParamType::Int:
+      return "int";
+    case ParamType::Float:
+      return "float";
+    case ParamType::String:
+      return "string";
+    case ParamType::IntList:
+      return "list of int";
+    case ParamType::FloatList:
+      return "list of float";
+    case ParamType::StringList:
+      return "list of string";
+    case ParamType::Seeds:
+      return "seeds";
+    case ParamType::Artifact:
+      return "artifact";
+    case ParamType::Component:
+      return "component";
   }
   return "?";
 }
@@ -39,20 +53,43 @@ static std::string num(double v) {
 std::string ParamDef::expected() const {
   std::string s;
   switch (type) {
-    case ParamType::Bool: s = "a boolean (true/false)"; break;
-    case ParamType::Int: s = "an integer"; break;
-    case ParamType::Float: s = "a number"; break;
-    case ParamType::String: s = "a string"; break;
-    case ParamType::IntList: s = "a list of integers"; break;
-    case ParamType::FloatList: s = "a list of numbers"; break;
-    case ParamType::StringList: s = "a list of strings"; break;
-    case ParamType::Seeds: s = "seeds: 'A:B' (half-open range) or a list of non-negative integers"; break;
-    case ParamType::Artifact: s = "an artifact: '@stage/output' or a path to an existing file"; break;
-    case ParamType::Component: s = std::string("a ") + kind_name(component_kind) + " component {plugin: NAME, ...}"; break;
+    case ParamType::Bool:
+      s = "a boolean (true/false)";
+      break;
+    case ParamType::Int:
+      s = "an integer";
+      break;
+    case ParamType::Float:
+      s = "a number";
+      break;
+    case ParamType::String:
+      s = "a string";
+      break;
+    case ParamType::IntList:
+      s = "a list of integers";
+      break;
+    case ParamType::FloatList:
+      s = "a list of numbers";
+      break;
+    case ParamType::StringList:
+      s = "a list of strings";
+      break;
+    case ParamType::Seeds:
+      s = "seeds: 'A:B' (half-open range) or a list of non-negative integers";
+      break;
+    case ParamType::Artifact:
+      s = "an artifact: '@stage/output' or a path to an existing file";
+      break;
+    case ParamType::Component:
+      s = std::string("a ") + kind_name(component_kind) + " component {plugin: NAME, ...}";
+      break;
   }
-  if (min && max) s += " in [" + num(*min) + ", " + num(*max) + "]";
-  else if (min) s += " >= " + num(*min);
-  else if (max) s += " <= " + num(*max);
+  if (min && max)
+    s += " in [" + num(*min) + ", " + num(*max) + "]";
+  else if (min)
+    s += " >= " + num(*min);
+  else if (max)
+    s += " <= " + num(*max);
   if (!choices.empty()) {
     s += ", one of:";
     for (const auto& c : choices) s += " " + c;
@@ -84,14 +121,14 @@ Schema::Ref Schema::add(ParamDef d) {
   return Ref(defs_.back());
 }
 
-#define IL_ADD(FN, TYPE, CTYPE)                                                   \
+#define IL_ADD(FN, TYPE, CTYPE)                                                        \
   Schema::Ref Schema::FN(const std::string& name, CTYPE def, const std::string& doc) { \
-    ParamDef d;                                                                   \
-    d.name = name;                                                                \
-    d.type = ParamType::TYPE;                                                     \
-    d.doc = doc;                                                                  \
-    d.default_value = def;                                                        \
-    return add(std::move(d));                                                     \
+    ParamDef d;                                                                        \
+    d.name = name;                                                                     \
+    d.type = ParamType::TYPE;                                                          \
+    d.doc = doc;                                                                       \
+    d.default_value = def;                                                             \
+    return add(std::move(d));                                                          \
   }
 IL_ADD(add_bool, Bool, bool)
 IL_ADD(add_int, Int, int64_t)
@@ -157,7 +194,8 @@ template <class T>
 static const T& as(const Params& p, const std::string& key, const char* what) {
   const Value& v = p.get(key);
   if (auto x = std::get_if<T>(&v)) return *x;
-  throw Error("parameter '" + key + "' is not " + what + (std::holds_alternative<std::monostate>(v) ? " (it is unset)" : ""));
+  throw Error("parameter '" + key + "' is not " + what +
+              (std::holds_alternative<std::monostate>(v) ? " (it is unset)" : ""));
 }
 
 bool Params::get_bool(const std::string& key) const { return as<bool>(*this, key, "a bool"); }

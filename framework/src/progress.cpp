@@ -13,8 +13,12 @@ static std::atomic<bool> g_quiet{false};
 void Progress::set_quiet(bool q) { g_quiet = q; }
 
 Progress::Progress(std::string label, int64_t total, std::string unit)
-    : label_(std::move(label)), unit_(std::move(unit)), total_(total), tty_(::isatty(STDERR_FILENO) == 1),
-      start_(std::chrono::steady_clock::now()), last_(start_) {}
+    : label_(std::move(label)),
+      unit_(std::move(unit)),
+      total_(total),
+      tty_(::isatty(STDERR_FILENO) == 1),
+      start_(std::chrono::steady_clock::now()),
+      last_(start_) {}
 
 Progress::~Progress() { finish(); }
 
@@ -22,8 +26,10 @@ static std::string hms(double s) {
   if (!(s >= 0) || s > 1e7) return "?";
   int t = static_cast<int>(s + 0.5);
   char buf[32];
-  if (t >= 3600) std::snprintf(buf, sizeof buf, "%d:%02d:%02d", t / 3600, t / 60 % 60, t % 60);
-  else std::snprintf(buf, sizeof buf, "%d:%02d", t / 60, t % 60);
+  if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%d:%02d:%02d", t / 3600, t / 60 % 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%d:%02d", t / 60, t % 60);
   return buf;
 }
 
@@ -55,14 +61,14 @@ void Progress::draw(bool final) {
     int fill = static_cast<int>(frac * width);
     std::string bar(static_cast<std::size_t>(std::max(0, std::min(width, fill))), '#');
     bar.resize(width, '.');
-    std::fprintf(stderr, "\r%-12s [%s] %3.0f%% %lld/%lld %s  %.1f %s/s  %s<%s  ", label_.c_str(), bar.c_str(), frac * 100,
-                 static_cast<long long>(done_), static_cast<long long>(total_), unit_.c_str(), rate, unit_.c_str(),
-                 hms(el).c_str(), hms(eta).c_str());
+    std::fprintf(stderr, "\r%-12s [%s] %3.0f%% %lld/%lld %s  %.1f %s/s  %s<%s  ", label_.c_str(), bar.c_str(),
+                 frac * 100, static_cast<long long>(done_), static_cast<long long>(total_), unit_.c_str(), rate,
+                 unit_.c_str(), hms(el).c_str(), hms(eta).c_str());
     if (final) std::fprintf(stderr, "\n");
     std::fflush(stderr);
   } else if (!final || done_ > 0) {
-    spdlog::info("{}: {}/{} {} ({:.0f}%), {:.1f} {}/s, elapsed {}, ETA {}", label_, done_, total_, unit_, frac * 100, rate,
-                 unit_, hms(el), final ? "0:00" : hms(eta));
+    spdlog::info("{}: {}/{} {} ({:.0f}%), {:.1f} {}/s, elapsed {}, ETA {}", label_, done_, total_, unit_, frac * 100,
+                 rate, unit_, hms(el), final ? "0:00" : hms(eta));
   }
 }
 

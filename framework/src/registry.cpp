@@ -52,7 +52,11 @@ std::shared_ptr<const LoadedPlugin> load_plugin_file(const fs::path& file) {
     std::ifstream in(file, std::ios::binary);
     char magic[4] = {};
     in.read(magic, 4);
-    if (std::memcmp(magic, "\x7f" "ELF", 4) != 0) throw Error(f + ": not a shared library (no ELF header)");
+    if (std::memcmp(magic,
+                    "\x7f"
+                    "ELF",
+                    4) != 0)
+      throw Error(f + ": not a shared library (no ELF header)");
   }
   void* h = ::dlopen(f.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!h) throw Error(f + ": cannot load shared library: " + ::dlerror());
@@ -61,7 +65,7 @@ std::shared_ptr<const LoadedPlugin> load_plugin_file(const fs::path& file) {
   void* sym = ::dlsym(h, IL_PLUGIN_ENTRY_SYMBOL);
   if (!sym)
     throw Error(f + ": not an il plugin: missing the entry point '" IL_PLUGIN_ENTRY_SYMBOL
-                "' (define it with IL_PLUGIN(...) from il/plugin.h)");
+                    "' (define it with IL_PLUGIN(...) from il/plugin.h)");
   auto entry = reinterpret_cast<il_plugin_entry_fn>(sym);
   const PluginDescriptor* d = entry();
   if (!d) throw Error(f + ": the entry point returned no descriptor");
@@ -71,7 +75,8 @@ std::shared_ptr<const LoadedPlugin> load_plugin_file(const fs::path& file) {
   if (d->descriptor_size != sizeof(PluginDescriptor))
     throw Error(f + ": plugin descriptor is " + std::to_string(d->descriptor_size) + " bytes, expected " +
                 std::to_string(sizeof(PluginDescriptor)) + "; rebuild the plugin against this framework");
-  if (!d->name || !d->create || !d->describe) throw Error(f + ": plugin descriptor lacks a name, create or describe function");
+  if (!d->name || !d->create || !d->describe)
+    throw Error(f + ": plugin descriptor lacks a name, create or describe function");
   std::string expected = plugin_name_of(file);
   if (d->name != expected)
     throw Error(f + ": declares plugin name '" + std::string(d->name) + "' but the file is named for '" + expected +
@@ -80,8 +85,10 @@ std::shared_ptr<const LoadedPlugin> load_plugin_file(const fs::path& file) {
     case PluginKind::Env:
     case PluginKind::Policy:
     case PluginKind::Algorithm:
-    case PluginKind::Evaluator: break;
-    default: throw Error(f + ": unknown plugin kind " + std::to_string(static_cast<uint32_t>(d->kind)));
+    case PluginKind::Evaluator:
+      break;
+    default:
+      throw Error(f + ": unknown plugin kind " + std::to_string(static_cast<uint32_t>(d->kind)));
   }
   auto p = std::make_shared<LoadedPlugin>();
   p->file = fs::absolute(file);
@@ -113,7 +120,8 @@ std::vector<fs::path> PluginRegistry::default_search_path(const std::vector<fs::
   }
   fs::path exe = executable_dir();
   // Build tree: build/bin/runner and build/plugins; install tree: bin/runner and lib/il/plugins.
-  for (auto p : {exe / ".." / "plugins", exe / ".." / "lib" / "il" / "plugins", exe / ".." / "lib64" / "il" / "plugins"}) {
+  for (auto p :
+       {exe / ".." / "plugins", exe / ".." / "lib" / "il" / "plugins", exe / ".." / "lib64" / "il" / "plugins"}) {
     std::error_code ec;
     if (fs::is_directory(p, ec)) path.push_back(fs::weakly_canonical(p));
   }

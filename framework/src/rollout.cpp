@@ -56,11 +56,13 @@ std::vector<EpisodeResult> run_episodes(Policy& policy, const EnvFactory& factor
     if (hooks.override_actions) hooks.override_actions(obs, actions, slot_seed);
     if (hooks.on_action)
       for (int s = 0; s < slots; ++s)
-        if (episode[s] >= 0) hooks.on_action(s, slot_seed[s], t[s], obs.at(s), std::span<const float>(&actions[s * dim], dim));
+        if (episode[s] >= 0)
+          hooks.on_action(s, slot_seed[s], t[s], obs.at(s), std::span<const float>(&actions[s * dim], dim));
     pool.parallel_for(slots, [&](int64_t s) {
       if (episode[s] < 0) return;
       infos[s].clear();
-      outcomes[s] = envs[s]->step(std::span<const float>(&actions[static_cast<std::size_t>(s) * dim], dim), obs.at(s), infos[s]);
+      outcomes[s] =
+          envs[s]->step(std::span<const float>(&actions[static_cast<std::size_t>(s) * dim], dim), obs.at(s), infos[s]);
     });
     for (int s = 0; s < slots; ++s) {
       if (episode[s] < 0) continue;
@@ -107,7 +109,7 @@ nlohmann::json eval_result_to_json(const EvalResult& r) {
   for (const auto& e : r.episodes) {
     json f = json::object();
     for (const auto& [k, v] : e.final_info) f[k] = v, info[k].push_back(v);
-    json ep = {{"seed", e.seed}, {"reward", e.reward}, {"length", e.length}, {"terminated", e.terminated},
+    json ep = {{"seed", e.seed},           {"reward", e.reward}, {"length", e.length}, {"terminated", e.terminated},
                {"truncated", e.truncated}, {"info", f}};
     if (f.contains("tiles_visited")) ep["tiles"] = f["tiles_visited"];
     if (f.contains("lap_finished")) ep["lap_finished"] = f["lap_finished"].get<double>() > 0.5;

@@ -2,12 +2,12 @@
 
 #include <unistd.h>
 
-#include <csignal>
-#include <ctime>
-#include <nlohmann/json.hpp>
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <csignal>
+#include <ctime>
+#include <nlohmann/json.hpp>
 
 #include "il/algorithm.h"
 #include "il/checkpoint.h"
@@ -60,8 +60,15 @@ bool StageContext::stop_requested() { return g_stop; }
 StageContext::StageContext(std::string name, const Params& params, uint64_t seed, int threads, fs::path run_dir,
                            PluginRegistry& registry, MetricsWriter* metrics, std::shared_ptr<spdlog::logger> log,
                            const std::vector<std::pair<std::string, fs::path>>* artifacts)
-    : name_(std::move(name)), params_(params), seed_(seed), threads_(threads), run_dir_(std::move(run_dir)),
-      registry_(&registry), metrics_(metrics), log_(log ? std::move(log) : spdlog::default_logger()), artifacts_(artifacts) {}
+    : name_(std::move(name)),
+      params_(params),
+      seed_(seed),
+      threads_(threads),
+      run_dir_(std::move(run_dir)),
+      registry_(&registry),
+      metrics_(metrics),
+      log_(log ? std::move(log) : spdlog::default_logger()),
+      artifacts_(artifacts) {}
 
 fs::path StageContext::dir() const {
   fs::path d = run_dir_ / name_;
@@ -82,7 +89,8 @@ fs::path StageContext::input_path(const std::string& param) const {
   if (ref.empty() || ref[0] != '@') return fs::path(ref);
   std::string body = ref.substr(1);
   std::string stage = body, out;
-  if (auto slash = body.find('/'); slash != std::string::npos) stage = body.substr(0, slash), out = body.substr(slash + 1);
+  if (auto slash = body.find('/'); slash != std::string::npos)
+    stage = body.substr(0, slash), out = body.substr(slash + 1);
   if (artifacts_) {
     for (const auto& [key, path] : *artifacts_) {
       auto slash = key.find('/');
@@ -93,17 +101,23 @@ fs::path StageContext::input_path(const std::string& param) const {
               "' has not been produced (did its stage complete?)");
 }
 
-EnvFactory StageContext::env_factory(const std::string& param) const { return EnvFactory(*registry_, params_.get_component(param)); }
+EnvFactory StageContext::env_factory(const std::string& param) const {
+  return EnvFactory(*registry_, params_.get_component(param));
+}
 
-std::shared_ptr<Policy> StageContext::make_policy(const std::string& param, const ObservationSpace& obs, const ActionSpace& act) {
+std::shared_ptr<Policy> StageContext::make_policy(const std::string& param, const ObservationSpace& obs,
+                                                  const ActionSpace& act) {
   CreateContext c{&obs, &act};
   return registry_->create_as<Policy>(params_.get_component(param), c);
 }
 
-std::shared_ptr<Policy> StageContext::load_policy(const fs::path& checkpoint) { return il::load_policy(checkpoint, *registry_); }
+std::shared_ptr<Policy> StageContext::load_policy(const fs::path& checkpoint) {
+  return il::load_policy(checkpoint, *registry_);
+}
 
-std::shared_ptr<Policy> StageContext::policy_or_checkpoint(const std::string& policy_param, const std::string& checkpoint_param,
-                                                         const EnvFactory& envs) {
+std::shared_ptr<Policy> StageContext::policy_or_checkpoint(const std::string& policy_param,
+                                                           const std::string& checkpoint_param,
+                                                           const EnvFactory& envs) {
   if (params_.has(checkpoint_param)) return load_policy(input_path(checkpoint_param));
   return make_policy(policy_param, envs.observation_space(), envs.action_space());
 }
@@ -142,12 +156,14 @@ static std::string cache_key(const StageSpec& st, uint64_t seed) {
     if (auto s = std::get_if<std::string>(&v); s && !s->empty() && fs::exists(*s)) {
       std::error_code ec;
       auto t = fs::last_write_time(*s, ec).time_since_epoch().count();
-      text += "\n" + k + " " + std::to_string(fs::is_regular_file(*s) ? fs::file_size(*s) : 0) + " " + std::to_string(t);
+      text +=
+          "\n" + k + " " + std::to_string(fs::is_regular_file(*s) ? fs::file_size(*s) : 0) + " " + std::to_string(t);
     }
   uint64_t h1 = 1469598103934665603ull, h2 = 0x9E3779B97F4A7C15ull;
   for (unsigned char c : text) h1 = (h1 ^ c) * 1099511628211ull, h2 = (h2 ^ c) * 0x100000001b3ull + 0x7f4a7c15;
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(h1), static_cast<unsigned long long>(h2));
+  std::snprintf(buf, sizeof buf, "%016llx%016llx", static_cast<unsigned long long>(h1),
+                static_cast<unsigned long long>(h2));
   return st.component.plugin + "-" + buf;
 }
 
@@ -156,7 +172,8 @@ static bool artifacts_needed_later(const ExperimentSpec& spec, const std::string
   const StageSpec* st = spec.stage(only);
   if (!st) return false;
   for (const auto& [k, v] : st->component.params.values())
-    if (auto s = std::get_if<std::string>(&v); s && (*s == "@" + producer || s->rfind("@" + producer + "/", 0) == 0)) return true;
+    if (auto s = std::get_if<std::string>(&v); s && (*s == "@" + producer || s->rfind("@" + producer + "/", 0) == 0))
+      return true;
   return false;
 }
 
@@ -174,7 +191,8 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
   }
   json state = json::object();
   if (options.resume) {
-    if (!fs::is_regular_file(run_dir / "state.json")) throw Error(run_dir.string() + ": not a run directory (no state.json)");
+    if (!fs::is_regular_file(run_dir / "state.json"))
+      throw Error(run_dir.string() + ": not a run directory (no state.json)");
     try {
       state = json::parse(read_file(run_dir / "state.json"));
     } catch (const json::exception& e) {
@@ -182,13 +200,18 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
     }
     std::string old_spec = read_file(run_dir / "spec.yaml");
     if (old_spec != spec.resolved_yaml)
-      throw Error(run_dir.string() + ": the spec differs from the one this run was started with (spec.yaml); "
+      throw Error(run_dir.string() +
+                  ": the spec differs from the one this run was started with (spec.yaml); "
                   "start a new run instead of resuming");
   } else {
-    if (fs::exists(run_dir / "state.json")) throw Error(run_dir.string() + ": already holds a run; use `runner resume`");
+    if (fs::exists(run_dir / "state.json"))
+      throw Error(run_dir.string() + ": already holds a run; use `runner resume`");
     fs::create_directories(run_dir);
     write_file_atomic(run_dir / "spec.yaml", spec.resolved_yaml);
-    state = {{"experiment", spec.experiment}, {"spec_file", spec.file}, {"overrides", spec.overrides}, {"stages", json::object()}};
+    state = {{"experiment", spec.experiment},
+             {"spec_file", spec.file},
+             {"overrides", spec.overrides},
+             {"stages", json::object()}};
   }
 
   auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>((run_dir / "log.txt").string(), false);
@@ -263,7 +286,8 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
         outs[it.key()] = fs::relative(dst, run_dir).string();
         artifacts.emplace_back(st.name + "/" + it.key(), dst);
       }
-      rec = {{"status", "done"}, {"plugin", st.component.plugin}, {"outputs", outs}, {"cached_from", cache_dir.string()}};
+      rec = {
+          {"status", "done"}, {"plugin", st.component.plugin}, {"outputs", outs}, {"cached_from", cache_dir.string()}};
       json s = cached["summary"];
       s["cached_from"] = cache_dir.string();
       summary["stages"][st.name] = s;
@@ -275,12 +299,12 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
     rec = {{"status", "running"}, {"plugin", st.component.plugin}};
     save_state();
     auto t0 = std::chrono::steady_clock::now();
-    StageContext ctx(st.name, st.component.params, stage_seed, threads, run_dir,
-                     registry, &metrics, log, &artifacts);
+    StageContext ctx(st.name, st.component.params, stage_seed, threads, run_dir, registry, &metrics, log, &artifacts);
     try {
       auto alg = registry.create_as<Algorithm>(st.component);
       alg->run(ctx);
-      if (StageContext::stop_requested()) throw Error("interrupted (Ctrl-C); resume with: runner resume " + run_dir.string());
+      if (StageContext::stop_requested())
+        throw Error("interrupted (Ctrl-C); resume with: runner resume " + run_dir.string());
     } catch (const std::exception& e) {
       double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       rec = {{"status", "failed"}, {"plugin", st.component.plugin}, {"error", e.what()}, {"wall_time_s", wall}};
@@ -314,11 +338,14 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
         fs::copy(path, tmp / path.filename(), fs::copy_options::recursive);
         names[name] = path.filename().string();
       }
-      write_file_atomic(tmp / "stage.json", json{{"outputs", names}, {"summary", s}, {"spec", component_to_yaml(st.component)}}.dump(2));
+      write_file_atomic(tmp / "stage.json",
+                        json{{"outputs", names}, {"summary", s}, {"spec", component_to_yaml(st.component)}}.dump(2));
       std::error_code ec;
       fs::rename(tmp, cache_dir, ec);
-      if (ec) fs::remove_all(tmp);  // another run cached it first
-      else log->info("stage {}: outputs cached in {}", st.name, cache_dir.string());
+      if (ec)
+        fs::remove_all(tmp);  // another run cached it first
+      else
+        log->info("stage {}: outputs cached in {}", st.name, cache_dir.string());
     }
     log->info("stage {}: done in {:.1f} s", st.name, wall);
   }

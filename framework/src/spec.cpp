@@ -16,7 +16,8 @@ namespace il {
 
 namespace {
 
-const std::vector<std::string> kTopLevel = {"experiment", "description", "seed", "threads", "results_dir", "env", "stages"};
+const std::vector<std::string> kTopLevel = {"experiment",  "description", "seed",  "threads",
+                                            "results_dir", "env",         "stages"};
 
 // Validation state for one spec: the file label, the override provenance and collected errors.
 struct Validator {
@@ -113,7 +114,9 @@ struct Validator {
         if (!n.IsScalar()) return bad();
         if (!d.choices.empty() && std::find(d.choices.begin(), d.choices.end(), n.Scalar()) == d.choices.end()) {
           std::string near = closest_match(n.Scalar(), d.choices);
-          error(n, kp, "expected " + d.expected() + ", got " + shown(n) + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+          error(n, kp,
+                "expected " + d.expected() + ", got " + shown(n) +
+                    (near.empty() ? "" : " (did you mean '" + near + "'?)"));
           return std::monostate{};
         }
         return n.Scalar();
@@ -183,15 +186,20 @@ struct Validator {
     if (ref[0] != '@') {
       std::error_code ec;
       if (!fs::exists(ref, ec))
-        error(n, kp, "file '" + ref + "' does not exist (paths are relative to the current directory; use '@stage/output' for an artifact of this run)");
+        error(n, kp,
+              "file '" + ref +
+                  "' does not exist (paths are relative to the current directory; use '@stage/output' for an artifact "
+                  "of this run)");
       return;
     }
     std::string body = ref.substr(1);
     std::string stage = body, out;
-    if (auto slash = body.find('/'); slash != std::string::npos) stage = body.substr(0, slash), out = body.substr(slash + 1);
+    if (auto slash = body.find('/'); slash != std::string::npos)
+      stage = body.substr(0, slash), out = body.substr(slash + 1);
     for (const auto& [name, outputs] : earlier_stages) {
       if (name != stage) continue;
-      if (std::find(invalid_stages.begin(), invalid_stages.end(), name) != invalid_stages.end()) return;  // already reported
+      if (std::find(invalid_stages.begin(), invalid_stages.end(), name) != invalid_stages.end())
+        return;  // already reported
       if (out.empty()) {
         if (outputs.size() != 1) {
           std::string list;
@@ -202,8 +210,10 @@ struct Validator {
         std::string list;
         for (const auto& o : outputs) list += " " + o;
         std::string near = closest_match(out, outputs);
-        error(n, kp, "stage '" + stage + "' has no output '" + out + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
-                         "; its outputs:" + (list.empty() ? " none" : list));
+        error(n, kp,
+              "stage '" + stage + "' has no output '" + out + "'" +
+                  (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                  "; its outputs:" + (list.empty() ? " none" : list));
       }
       return;
     }
@@ -211,8 +221,9 @@ struct Validator {
     std::vector<std::string> names;
     for (const auto& s : earlier_stages) names.push_back(s.first);
     std::string near = closest_match(stage, names);
-    error(n, kp, later ? "refers to stage '" + stage + "', which runs later; an input must come from an earlier stage"
-                       : "refers to unknown stage '" + stage + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    error(n, kp,
+          later ? "refers to stage '" + stage + "', which runs later; an input must come from an earlier stage"
+                : "refers to unknown stage '" + stage + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
   }
 
   // Validates {plugin: NAME, params...} against NAME's schema.
@@ -236,8 +247,9 @@ struct Validator {
     }
     bool kind_ok = p->kind() == kind || (kind == PluginKind::Algorithm && p->kind() == PluginKind::Evaluator);
     if (!kind_ok) {
-      error(pn, join(kp, "plugin"), "plugin '" + pn.Scalar() + "' is a " + kind_name(p->kind()) + ", expected a " +
-                                        (kind == PluginKind::Algorithm ? std::string("algorithm or evaluator") : kind_name(kind)));
+      error(pn, join(kp, "plugin"),
+            "plugin '" + pn.Scalar() + "' is a " + kind_name(p->kind()) + ", expected a " +
+                (kind == PluginKind::Algorithm ? std::string("algorithm or evaluator") : kind_name(kind)));
       return nullptr;
     }
     auto c = std::make_shared<ComponentSpec>();
@@ -253,9 +265,10 @@ struct Validator {
         std::string near = closest_match(key, p->schema.names());
         std::string known;
         for (const auto& k : p->schema.names()) known += " " + k;
-        error(it->first, join(kp, key), "unknown parameter for plugin '" + c->plugin + "'" +
-                                             (near.empty() ? "" : " (did you mean '" + near + "'?)") +
-                                             "; its parameters:" + (known.empty() ? " none" : known));
+        error(it->first, join(kp, key),
+              "unknown parameter for plugin '" + c->plugin + "'" +
+                  (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                  "; its parameters:" + (known.empty() ? " none" : known));
       }
     }
     for (const auto& d : p->schema.params()) {
@@ -319,7 +332,8 @@ void apply_override(YAML::Node& root, const Override& o) {
   try {
     v = YAML::Load(o.value);
   } catch (const YAML::Exception& e) {
-    throw SpecErrors({SpecError(SourceLoc{"command line override '" + o.text + "'", -1, -1}, "", "malformed value: " + e.msg)});
+    throw SpecErrors(
+        {SpecError(SourceLoc{"command line override '" + o.text + "'", -1, -1}, "", "malformed value: " + e.msg)});
   }
   cur[o.path.back()] = v;
 }
@@ -351,12 +365,18 @@ void emit_value(YAML::Emitter& out, const Value& v) {
   std::visit(
       [&](const auto& x) {
         using T = std::decay_t<decltype(x)>;
-        if constexpr (std::is_same_v<T, std::monostate>) out << YAML::Null;
-        else if constexpr (std::is_same_v<T, bool>) out << (x ? "true" : "false");
-        else if constexpr (std::is_same_v<T, int64_t>) out << x;
-        else if constexpr (std::is_same_v<T, double>) out << float_repr(x);
-        else if constexpr (std::is_same_v<T, std::string>) out << YAML::DoubleQuoted << x;
-        else if constexpr (std::is_same_v<T, std::shared_ptr<ComponentSpec>>) emit_component(out, *x);
+        if constexpr (std::is_same_v<T, std::monostate>)
+          out << YAML::Null;
+        else if constexpr (std::is_same_v<T, bool>)
+          out << (x ? "true" : "false");
+        else if constexpr (std::is_same_v<T, int64_t>)
+          out << x;
+        else if constexpr (std::is_same_v<T, double>)
+          out << float_repr(x);
+        else if constexpr (std::is_same_v<T, std::string>)
+          out << YAML::DoubleQuoted << x;
+        else if constexpr (std::is_same_v<T, std::shared_ptr<ComponentSpec>>)
+          emit_component(out, *x);
         else if constexpr (std::is_same_v<T, std::vector<double>>) {
           out << YAML::Flow << YAML::BeginSeq;
           for (double e : x) out << float_repr(e);
@@ -437,17 +457,19 @@ ExperimentSpec load_spec(const fs::path& file, const std::vector<std::string>& o
   try {
     text = read_file(file);
   } catch (const std::exception& e) {
-    throw SpecErrors({SpecError(SourceLoc{file.string(), -1, -1}, "", std::string("cannot read the spec: ") + e.what())});
+    throw SpecErrors(
+        {SpecError(SourceLoc{file.string(), -1, -1}, "", std::string("cannot read the spec: ") + e.what())});
   }
   return parse_spec(text, file.string(), overrides, registry);
 }
 
-ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label, const std::vector<std::string>& overrides,
-                          PluginRegistry& registry) {
+ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label,
+                          const std::vector<std::string>& overrides, PluginRegistry& registry) {
   YAML::Node root = parse_yaml(yaml, file_label);
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap())
-    throw SpecErrors({SpecError(SourceLoc{file_label, 1, 1}, "", "the spec must be a mapping (experiment:, env:, stages:, ...)")});
+    throw SpecErrors(
+        {SpecError(SourceLoc{file_label, 1, 1}, "", "the spec must be a mapping (experiment:, env:, stages:, ...)")});
   Validator v{file_label, {}, {}, registry, {}, {}, {}};
   ExperimentSpec spec;
   spec.file = file_label;
@@ -471,7 +493,8 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
   };
   YAML::Node exp = root["experiment"];
   if (!exp || !exp.IsScalar() || exp.Scalar().empty()) {
-    v.error(root, "experiment", "missing the experiment name (a string; the run goes to results/<experiment>/<run-id>)");
+    v.error(root, "experiment",
+            "missing the experiment name (a string; the run goes to results/<experiment>/<run-id>)");
   } else {
     spec.experiment = exp.Scalar();
     if (spec.experiment.find('/') != std::string::npos || spec.experiment == "." || spec.experiment == "..")
@@ -480,17 +503,23 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
   scalar("description", [&](const YAML::Node& n) { spec.description = n.IsScalar() ? n.Scalar() : ""; });
   scalar("seed", [&](const YAML::Node& n) {
     auto s = v.to_int(n);
-    if (!s || *s < 0) v.error(n, "seed", "expected a non-negative integer, got " + Validator::shown(n));
-    else spec.seed = *s;
+    if (!s || *s < 0)
+      v.error(n, "seed", "expected a non-negative integer, got " + Validator::shown(n));
+    else
+      spec.seed = *s;
   });
   scalar("threads", [&](const YAML::Node& n) {
     auto s = v.to_int(n);
-    if (!s || *s < 0 || *s > 256) v.error(n, "threads", "expected an integer in [0, 256] (0: all cores), got " + Validator::shown(n));
-    else spec.threads = *s;
+    if (!s || *s < 0 || *s > 256)
+      v.error(n, "threads", "expected an integer in [0, 256] (0: all cores), got " + Validator::shown(n));
+    else
+      spec.threads = *s;
   });
   scalar("results_dir", [&](const YAML::Node& n) {
-    if (!n.IsScalar()) v.error(n, "results_dir", "expected a directory path, got " + Validator::shown(n));
-    else spec.results_dir = n.Scalar();
+    if (!n.IsScalar())
+      v.error(n, "results_dir", "expected a directory path, got " + Validator::shown(n));
+    else
+      spec.results_dir = n.Scalar();
   });
   YAML::Node env = root["env"];
   if (env && !env.IsNull()) spec.env = v.component(env, PluginKind::Env, "env");
@@ -526,8 +555,9 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
     std::vector<std::string> cands = kTopLevel;
     cands.insert(cands.end(), stage_names.begin(), stage_names.end());
     std::string near = closest_match(key, cands);
-    v.error(it->first, key, "unknown key: not a top-level setting and not a stage listed in 'stages'" +
-                                (near.empty() ? std::string() : " (did you mean '" + near + "'?)"));
+    v.error(it->first, key,
+            "unknown key: not a top-level setting and not a stage listed in 'stages'" +
+                (near.empty() ? std::string() : " (did you mean '" + near + "'?)"));
   }
 
   Params top;  // what stages inherit: the experiment's env
@@ -539,11 +569,14 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
       st.name = name;
       if (YAML::Node cn = root[name]["cache"]) {
         auto b = v.to_bool(cn);
-        if (!b) v.error(cn, name + ".cache", "expected a boolean (true/false), got " + Validator::shown(cn));
-        else st.cache = *b;
+        if (!b)
+          v.error(cn, name + ".cache", "expected a boolean (true/false), got " + Validator::shown(cn));
+        else
+          st.cache = *b;
         for (const auto& [k, val] : c->params.values())
           if (auto str = std::get_if<std::string>(&val); st.cache && str && !str->empty() && (*str)[0] == '@')
-            v.error(cn, name + ".cache", "a cached stage cannot take artifacts of this run as input ('" + k + ": " + *str + "')");
+            v.error(cn, name + ".cache",
+                    "a cached stage cannot take artifacts of this run as input ('" + k + ": " + *str + "')");
       }
       st.component = *c;
       st.outputs = registry.get(c->plugin).outputs();

@@ -11,13 +11,13 @@
 
 #include <algorithm>
 #include <charconv>
-#include <optional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <iostream>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <set>
 #include <sstream>
@@ -89,7 +89,9 @@ uint64_t fnv1a(const std::string& s, uint64_t h = 1469598103934665603ULL) {
 
 // Deterministic draws (std::uniform_*_distribution is implementation-defined).
 double unit(std::mt19937_64& g) { return static_cast<double>(g() >> 11) * 0x1.0p-53; }
-std::size_t pick(std::mt19937_64& g, std::size_t n) { return static_cast<std::size_t>(unit(g) * static_cast<double>(n)) % n; }
+std::size_t pick(std::mt19937_64& g, std::size_t n) {
+  return static_cast<std::size_t>(unit(g) * static_cast<double>(n)) % n;
+}
 
 std::string draw(const SweepDimension& d, std::mt19937_64& g) {
   if (!d.continuous()) return d.values[pick(g, d.values.size())];
@@ -180,11 +182,13 @@ bool yaml_dimension(const std::string& key, const YAML::Node& n, uint64_t random
     return true;
   }
   if (!n.IsMap()) return false;
-  std::set<std::string> known = {"values", "choice", "range", "uniform", "loguniform", "randint", "num", "step", "samples", "log"};
+  std::set<std::string> known = {"values",  "choice", "range", "uniform", "loguniform",
+                                 "randint", "num",    "step",  "samples", "log"};
   for (const auto& kv : n) {
     auto k = kv.first.as<std::string>();
     if (!known.count(k))
-      throw bad("unknown key '" + k + "' (expected values, choice, range, uniform, loguniform, randint with num, step, samples, log)");
+      throw bad("unknown key '" + k +
+                "' (expected values, choice, range, uniform, loguniform, randint with num, step, samples, log)");
   }
   for (const char* k : {"values", "choice"}) {
     if (n[k]) {
@@ -288,7 +292,8 @@ std::string hostname() {
 }
 
 std::string shell_quote(const std::string& s) {
-  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.,/:=+@%") == std::string::npos)
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.,/:=+@%") ==
+                        std::string::npos)
     return s;
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -341,7 +346,8 @@ void expand_trials(SweepSpec& spec) {
   if (spec.mode == "grid") {
     for (const auto& d : spec.dims)
       if (d.continuous())
-        throw Error(spec.file + ": sweep." + d.key + ": a continuous range needs num, step or samples in grid mode (or use mode: random)");
+        throw Error(spec.file + ": sweep." + d.key +
+                    ": a continuous range needs num, step or samples in grid mode (or use mode: random)");
     settings.push_back({});
     for (const auto& d : spec.dims) {
       std::vector<std::vector<std::pair<std::string, std::string>>> next;
@@ -384,7 +390,8 @@ void expand_trials(SweepSpec& spec) {
       spec.trials.push_back(std::move(t));
     }
   }
-  if (spec.trials.size() > 100000) throw Error(spec.file + ": the sweep has " + std::to_string(spec.trials.size()) + " trials (limit 100000)");
+  if (spec.trials.size() > 100000)
+    throw Error(spec.file + ": the sweep has " + std::to_string(spec.trials.size()) + " trials (limit 100000)");
 }
 
 SweepSpec parse_sweep_spec(const std::string& yaml, const std::string& file_label, const fs::path& base_dir,
@@ -418,14 +425,16 @@ SweepSpec parse_sweep_spec(const std::string& yaml, const std::string& file_labe
     // An experiment spec swept from the command line.
     spec.base = fs::absolute(file_label).lexically_normal();
   } else {
-    static const std::set<std::string> known = {"base", "description", "overrides", "sweep", "seeds", "mode", "samples",
-                                                "random_seed", "objective", "direction", "parallel", "threads", "launcher", "name"};
+    static const std::set<std::string> known = {"base",     "description", "overrides",   "sweep",     "seeds",
+                                                "mode",     "samples",     "random_seed", "objective", "direction",
+                                                "parallel", "threads",     "launcher",    "name"};
     for (const auto& kv : root) {
       auto k = kv.first.as<std::string>();
       if (!known.count(k)) {
         std::vector<std::string> cands(known.begin(), known.end());
         std::string m = closest_match(k, cands);
-        throw Error(where(kv.first) + ": unknown sweep key '" + k + "'" + (m.empty() ? "" : " (did you mean '" + m + "'?)"));
+        throw Error(where(kv.first) + ": unknown sweep key '" + k + "'" +
+                    (m.empty() ? "" : " (did you mean '" + m + "'?)"));
       }
     }
     auto scalar = [&](const char* k, auto& out) {
@@ -453,7 +462,8 @@ SweepSpec parse_sweep_spec(const std::string& yaml, const std::string& file_labe
       for (const auto& e : o) spec.fixed.push_back(e.as<std::string>());
     }
     if (YAML::Node l = root["launcher"]) {
-      if (l.IsScalar()) spec.launcher["name"] = l.Scalar();
+      if (l.IsScalar())
+        spec.launcher["name"] = l.Scalar();
       else if (l.IsMap()) {
         for (const auto& kv : l) {
           const YAML::Node& v = kv.second;
@@ -503,12 +513,17 @@ SweepSpec parse_sweep_spec(const std::string& yaml, const std::string& file_labe
       continue;
     }
     auto eq = a.find('=');
-    if (eq == std::string::npos || eq == 0) throw Error("sweep argument '" + a + "': expected KEY=VALUE or KEY=V1,V2,...");
+    if (eq == std::string::npos || eq == 0)
+      throw Error("sweep argument '" + a + "': expected KEY=VALUE or KEY=V1,V2,...");
     std::string key = a.substr(0, eq), value = a.substr(eq + 1);
     if (!key.empty() && key[0] == '+') key = key.substr(1);
     auto known = [&](const char* k) { return key == k; };
-    if (known("mode")) { spec.mode = value; continue; }
-    if (known("samples") && !is_sweep) { /* an experiment key could be named samples; only a sweep's */ }
+    if (known("mode")) {
+      spec.mode = value;
+      continue;
+    }
+    if (known("samples") && !is_sweep) { /* an experiment key could be named samples; only a sweep's */
+    }
     SweepDimension d;
     if (cli_dimension(key, value, spec.random_seed, d)) {
       if (key == "seed") {
@@ -652,16 +667,30 @@ json spec_to_json(const SweepSpec& s) {
   json dims = json::array();
   for (const auto& d : s.dims) {
     json j = {{"key", d.key}};
-    if (d.continuous()) j.update({{"lo", d.lo}, {"hi", d.hi}, {"log", d.log}, {"integer", d.integer}});
-    else j["values"] = d.values;
+    if (d.continuous())
+      j.update({{"lo", d.lo}, {"hi", d.hi}, {"log", d.log}, {"integer", d.integer}});
+    else
+      j["values"] = d.values;
     dims.push_back(j);
   }
   json trials = json::array();
-  for (const auto& t : s.trials) trials.push_back({{"index", t.index}, {"overrides", t.overrides}, {"params", t.params}});
-  return {{"file", s.file},     {"base", s.base.string()},   {"name", s.name},         {"fixed_overrides", s.fixed},
-          {"dims", dims},       {"seeds", s.seeds},          {"mode", s.mode},         {"samples", s.samples},
-          {"random_seed", s.random_seed}, {"objective", s.objective}, {"direction", s.direction},
-          {"parallel", s.parallel}, {"threads", s.threads}, {"launcher", s.launcher}, {"swept", s.swept_keys()}};
+  for (const auto& t : s.trials)
+    trials.push_back({{"index", t.index}, {"overrides", t.overrides}, {"params", t.params}});
+  return {{"file", s.file},
+          {"base", s.base.string()},
+          {"name", s.name},
+          {"fixed_overrides", s.fixed},
+          {"dims", dims},
+          {"seeds", s.seeds},
+          {"mode", s.mode},
+          {"samples", s.samples},
+          {"random_seed", s.random_seed},
+          {"objective", s.objective},
+          {"direction", s.direction},
+          {"parallel", s.parallel},
+          {"threads", s.threads},
+          {"launcher", s.launcher},
+          {"swept", s.swept_keys()}};
 }
 
 SweepSpec spec_from_manifest(const json& m) {
@@ -674,7 +703,8 @@ SweepSpec spec_from_manifest(const json& m) {
   for (const auto& d : j.value("dims", json::array())) {
     SweepDimension e;
     e.key = d.at("key");
-    if (d.contains("values")) e.values = d["values"].get<std::vector<std::string>>();
+    if (d.contains("values"))
+      e.values = d["values"].get<std::vector<std::string>>();
     else {
       e.lo = d.value("lo", 0.0);
       e.hi = d.value("hi", 0.0);
@@ -758,8 +788,9 @@ Sweep prepare_sweep(const SweepSpec& spec, PluginRegistry& registry, const Sweep
     m["spec"] = spec_to_json(spec);
     json trials = json::array();
     for (const auto& t : spec.trials) {
-      json rec = {{"index", t.index},   {"overrides", t.overrides}, {"params", t.params},
-                  {"run_dir", "trial_" + std::to_string(t.index)}, {"status", "pending"}, {"error", nullptr},
+      json rec = {{"index", t.index},     {"overrides", t.overrides},
+                  {"params", t.params},   {"run_dir", "trial_" + std::to_string(t.index)},
+                  {"status", "pending"},  {"error", nullptr},
                   {"objective", nullptr}, {"attempts", 0}};
       for (const auto& o : old)
         if (o.value("index", -1) == t.index && o.value("overrides", std::vector<std::string>{}) == t.overrides) {
@@ -811,9 +842,11 @@ std::string last_error_lines(const fs::path& out_file, std::size_t from) {
     if (l.rfind("error:", 0) == 0) errors.push_back(l.substr(6));
   }
   std::string r;
-  if (!errors.empty()) r = trim(errors.back());
+  if (!errors.empty())
+    r = trim(errors.back());
   else {
-    for (std::size_t i = lines.size() > 3 ? lines.size() - 3 : 0; i < lines.size(); ++i) r += (r.empty() ? "" : "\n") + lines[i];
+    for (std::size_t i = lines.size() > 3 ? lines.size() - 3 : 0; i < lines.size(); ++i)
+      r += (r.empty() ? "" : "\n") + lines[i];
   }
   if (r.size() > 2000) r = r.substr(0, 2000) + "...";
   return r;
@@ -860,8 +893,7 @@ TrialStart begin_trial(const Sweep& sw, const SweepTrial& t, const std::vector<s
     fs::path keep = sw.dir / ".attempts";
     fs::create_directories(keep);
     fs::path dst;
-    for (int k = 1; fs::exists(dst = keep / ("trial_" + std::to_string(t.index) + "." + std::to_string(k))); ++k) {
-    }
+    for (int k = 1; fs::exists(dst = keep / ("trial_" + std::to_string(t.index) + "." + std::to_string(k))); ++k) {}
     fs::rename(s.run_dir, dst);
   }
   fs::create_directories(s.run_dir);
@@ -910,13 +942,14 @@ bool finish_trial(const Sweep& sw, const SweepTrial& t, const TrialStart& s, int
     try {
       summary = json::parse(read_file(s.run_dir / "summary.json"));
       objective = objective_value(summary, sw.spec.objective);
-    } catch (...) {
-    }
+    } catch (...) {}
   }
   std::string err;
   if (!done) {
-    if (interrupted) err = "interrupted (the sweep was stopped); re-run the sweep to resume it";
-    else if (WIFSIGNALED(wait_status)) err = "killed by signal " + std::to_string(WTERMSIG(wait_status));
+    if (interrupted)
+      err = "interrupted (the sweep was stopped); re-run the sweep to resume it";
+    else if (WIFSIGNALED(wait_status))
+      err = "killed by signal " + std::to_string(WTERMSIG(wait_status));
     std::string lines = err.empty() ? last_error_lines(s.out, s.out_offset) : "";
     if (!lines.empty()) err = lines;
     if (err.empty()) err = "exit status " + std::to_string(code);
@@ -946,8 +979,9 @@ int run_sweep_trial(const Sweep& sw, int index, const SweepOptions& opt) {
   const SweepTrial* t = nullptr;
   for (const auto& e : sw.spec.trials)
     if (e.index == index) t = &e;
-  if (!t) throw Error(sw.dir.string() + ": no trial " + std::to_string(index) + " (the sweep has " +
-                      std::to_string(sw.spec.trials.size()) + ")");
+  if (!t)
+    throw Error(sw.dir.string() + ": no trial " + std::to_string(index) + " (the sweep has " +
+                std::to_string(sw.spec.trials.size()) + ")");
   json m = read_manifest(sw.dir);
   json* rec = find_trial(m, index);
   if (rec && rec->value("status", "") == "invalid") {
@@ -966,8 +1000,7 @@ int run_sweep_trial(const Sweep& sw, int index, const SweepOptions& opt) {
   TrialStart s = begin_trial(sw, *t, argv);
   pid_t pid = spawn_trial(argv, s.out);
   int st = 0;
-  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {
-  }
+  while (::waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
   std::string msg;
   bool done = finish_trial(sw, *t, s, st, &msg);
   std::cerr << "trial " << index << " " << msg << "\n";
@@ -998,10 +1031,11 @@ class LocalLauncher : public Launcher {
       return 0;
     }
     if (!opt.quiet)
-      std::cerr << "sweep " << sw.dir.string() << ": " << todo.size() << " trial(s) to run, " << parallel << " at a time ("
-                << sw.trial_threads << " thread(s) each)\n";
+      std::cerr << "sweep " << sw.dir.string() << ": " << todo.size() << " trial(s) to run, " << parallel
+                << " at a time (" << sw.trial_threads << " thread(s) each)\n";
     g_sweep_stop = 0;
-    struct sigaction sa {}, old_int{}, old_term{};
+    struct sigaction sa {
+    }, old_int{}, old_term{};
     sa.sa_handler = on_stop;
     sigemptyset(&sa.sa_mask);
     ::sigaction(SIGINT, &sa, &old_int);
@@ -1071,14 +1105,16 @@ class SlurmLauncher : public Launcher {
     fs::permissions(file, fs::perms::owner_exec, fs::perm_options::add);
     std::string sbatch = opt_str(sw.spec.launcher, "sbatch");
     if (sbatch.empty()) sbatch = "sbatch";
-    std::string cmd = shell_quote(sbatch) + " --parsable" + (opt.wait ? " --wait" : "") + " " + shell_quote(file.string());
+    std::string cmd =
+        shell_quote(sbatch) + " --parsable" + (opt.wait ? " --wait" : "") + " " + shell_quote(file.string());
     // Mark the trials queued before submitting: with --wait the tasks start (and update the
     // manifest) before sbatch returns.
     update_manifest(sw.dir, [&](json& m) {
       for (int k : todo)
         if (json* r = find_trial(m, k)) (*r)["status"] = "queued";
     });
-    if (!opt.quiet) std::cerr << "sweep " << sw.dir.string() << ": submitting " << todo.size() << " trial(s): " << cmd << "\n";
+    if (!opt.quiet)
+      std::cerr << "sweep " << sw.dir.string() << ": submitting " << todo.size() << " trial(s): " << cmd << "\n";
     FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
     if (!p) throw Error("cannot run " + sbatch);
     std::string out;
@@ -1104,16 +1140,18 @@ class SlurmLauncher : public Launcher {
       throw Error("sbatch failed (exit " + std::to_string(code) + "): " + trim(out));
     }
     update_manifest(sw.dir, [&](json& m) {
-      m["slurm"]["jobs"].push_back({{"job_id", job}, {"submitted", now_iso()}, {"trials", todo}, {"script", file.string()}});
+      m["slurm"]["jobs"].push_back(
+          {{"job_id", job}, {"submitted", now_iso()}, {"trials", todo}, {"script", file.string()}});
       for (int k : todo)
         if (json* r = find_trial(m, k); r && r->value("status", "") == "queued") (*r)["slurm_job_id"] = job;
     });
     std::cout << job << "\n";
     if (!opt.quiet) {
-      if (opt.wait) std::cerr << "slurm job " << job << " finished (sbatch exit " << code << ")\n";
+      if (opt.wait)
+        std::cerr << "slurm job " << job << " finished (sbatch exit " << code << ")\n";
       else
-        std::cerr << "submitted slurm array job " << job << " (squeue -j " << job << "); when it is done: runner report "
-                  << sw.dir.string() << "\n";
+        std::cerr << "submitted slurm array job " << job << " (squeue -j " << job
+                  << "); when it is done: runner report " << sw.dir.string() << "\n";
     }
     if (!opt.wait) return 0;
     // sbatch --wait: the job is over; trials still queued never ran (cancelled, node failure).
@@ -1123,11 +1161,12 @@ class SlurmLauncher : public Launcher {
         if (json* r = find_trial(m, k)) {
           std::string s = r->value("status", "");
           if (s == "queued" || s == "running") {
-            if (trial_run_complete(sw.dir / ("trial_" + std::to_string(k)))) (*r)["status"] = "done";
+            if (trial_run_complete(sw.dir / ("trial_" + std::to_string(k))))
+              (*r)["status"] = "done";
             else {
               (*r)["status"] = "failed";
-              (*r)["error"] = "the slurm task ended without recording the trial (see " +
-                              (sw.dir / "slurm").string() + "/" + job + "_" + std::to_string(k) + ".out)";
+              (*r)["error"] = "the slurm task ended without recording the trial (see " + (sw.dir / "slurm").string() +
+                              "/" + job + "_" + std::to_string(k) + ".out)";
             }
           }
           if (r->value("status", "") != "done") ++failed;
@@ -1186,7 +1225,8 @@ std::string slurm_script(const Sweep& sw, const std::vector<int>& trials, const 
   if (l.contains("setup") && l["setup"].is_array())
     for (const auto& a : l["setup"]) s << a.get<std::string>() << "\n";
   fs::path runner = opt_str(l, "runner").empty() ? opt.runner : fs::path(opt_str(l, "runner"));
-  s << "exec " << shell_quote(runner.string()) << " sweep " << shell_quote(sw.dir.string()) << " --trial \"$SLURM_ARRAY_TASK_ID\"";
+  s << "exec " << shell_quote(runner.string()) << " sweep " << shell_quote(sw.dir.string())
+    << " --trial \"$SLURM_ARRAY_TASK_ID\"";
   for (const auto& p : opt.plugin_dirs) s << " --plugin-path " << shell_quote(fs::absolute(p).string());
   s << "\n";
   return s.str();
@@ -1242,7 +1282,8 @@ int run_sweep(const SweepSpec& spec, PluginRegistry& registry, const SweepOption
       if (json* r = find_trial(m, t.index)) status = r->value("status", "pending");
     if (status == "invalid") {
       ++invalid;
-      if (!opt.quiet && !opt.dry_run) std::cerr << "trial " << t.index << ": " << (*find_trial(m, t.index))["error"].get<std::string>() << "\n";
+      if (!opt.quiet && !opt.dry_run)
+        std::cerr << "trial " << t.index << ": " << (*find_trial(m, t.index))["error"].get<std::string>() << "\n";
       continue;
     }
     if (trial_run_complete(sw.dir / ("trial_" + std::to_string(t.index)))) {
@@ -1262,8 +1303,8 @@ int run_sweep(const SweepSpec& spec, PluginRegistry& registry, const SweepOption
     todo.push_back(t.index);
   }
   if (!opt.quiet && !opt.dry_run)
-    std::cerr << "sweep " << sw.id << ": " << sw.spec.trials.size() << " trial(s): " << skipped << " already done, " << invalid
-              << " invalid, " << todo.size() << " to run (" << lname << " launcher)\n";
+    std::cerr << "sweep " << sw.id << ": " << sw.spec.trials.size() << " trial(s): " << skipped << " already done, "
+              << invalid << " invalid, " << todo.size() << " to run (" << lname << " launcher)\n";
   std::optional<FileLock> lock;
   if (!opt.dry_run && lname == "local") {
     lock.emplace(sw.dir / ".sweep.lock", true);

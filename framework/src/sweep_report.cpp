@@ -54,9 +54,12 @@ std::string csv(const std::string& s) {
 std::string md(const std::string& s) {
   std::string r;
   for (char c : s) {
-    if (c == '|') r += "\\|";
-    else if (c == '\n') r += " ";
-    else r += c;
+    if (c == '|')
+      r += "\\|";
+    else if (c == '\n')
+      r += " ";
+    else
+      r += c;
   }
   return r;
 }
@@ -126,8 +129,7 @@ void write_sweep_report(const fs::path& sweep_dir) {
               metric_names.insert(name);
             }
         }
-      } catch (...) {
-      }
+      } catch (...) {}
     }
     rows.push_back(std::move(r));
   }
@@ -179,20 +181,22 @@ void write_sweep_report(const fs::path& sweep_dir) {
   });
 
   int done = 0, failed = 0, other = 0;
-  for (const auto& r : rows) (r.status == "done" ? done : (r.status == "failed" || r.status == "invalid") ? failed : other)++;
+  for (const auto& r : rows)
+    (r.status == "done" ? done : (r.status == "failed" || r.status == "invalid") ? failed : other)++;
 
   // --- report.md
   std::ostringstream o;
   o << "# Sweep " << m.value("id", std::string()) << "\n\n";
-  o << "Experiment `" << m.value("experiment", std::string()) << "`, base `" << m["spec"].value("base", std::string()) << "`";
+  o << "Experiment `" << m.value("experiment", std::string()) << "`, base `" << m["spec"].value("base", std::string())
+    << "`";
   auto fixed = m["spec"].value("fixed_overrides", std::vector<std::string>{});
   if (!fixed.empty()) {
     o << ", fixed overrides:";
     for (const auto& f : fixed) o << " `" << f << "`";
   }
   o << ".\n\n";
-  o << rows.size() << " trial(s): " << done << " done, " << failed << " failed, " << other << " not finished. Objective `"
-    << objective << "` (" << (maximize ? "higher" : "lower") << " is better).\n\n";
+  o << rows.size() << " trial(s): " << done << " done, " << failed << " failed, " << other
+    << " not finished. Objective `" << objective << "` (" << (maximize ? "higher" : "lower") << " is better).\n\n";
   if (!ranked.empty() && !ranked.front()->obj.empty()) {
     const Setting& b = *ranked.front();
     o << "**Best setting:**";
@@ -209,10 +213,12 @@ void write_sweep_report(const fs::path& sweep_dir) {
   for (const Setting* s : ranked) {
     o << "|";
     for (const auto& k : setting_keys) o << " " << md(s->params.at(k)) << " |";
-    if (s->obj.empty()) o << " 0 | | | | | | " << s->failed << " |\n";
+    if (s->obj.empty())
+      o << " 0 | | | | | | " << s->failed << " |\n";
     else
-      o << " " << s->s.n << " | " << num(s->s.mean) << " | " << (s->s.n > 1 ? "[" + num(s->s.ci95_low) + ", " + num(s->s.ci95_high) + "]" : "(one seed)")
-        << " | " << num(s->s.std) << " | " << num(s->s.min) << " | " << num(s->s.max) << " | " << s->failed << " |\n";
+      o << " " << s->s.n << " | " << num(s->s.mean) << " | "
+        << (s->s.n > 1 ? "[" + num(s->s.ci95_low) + ", " + num(s->s.ci95_high) + "]" : "(one seed)") << " | "
+        << num(s->s.std) << " | " << num(s->s.min) << " | " << num(s->s.max) << " | " << s->failed << " |\n";
   }
   o << "\n## Trials (sorted by the objective)\n\n| trial |";
   for (const auto& k : swept) o << " " << md(k) << " |";
@@ -254,7 +260,8 @@ void write_sweep_report(const fs::path& sweep_dir) {
       xs[v] = x;
     }
     if (numeric) {
-      std::sort(values.begin(), values.end(), [&](const std::string& a, const std::string& b) { return xs[a] < xs[b]; });
+      std::sort(values.begin(), values.end(),
+                [&](const std::string& a, const std::string& b) { return xs[a] < xs[b]; });
     } else {
       for (std::size_t i = 0; i < values.size(); ++i) xs[values[i]] = static_cast<double>(i);
     }
@@ -280,22 +287,32 @@ void write_sweep_report(const fs::path& sweep_dir) {
       Summary s = group_summary(ob);
       dat << num(xs[v]) << " " << num(s.mean) << " " << num(s.ci95_low) << " " << num(s.ci95_high) << " " << s.n << " "
           << gp_quote(v) << "\n";
-      fig["values"].push_back({{"value", v}, {"n", s.n}, {"mean", s.mean}, {"ci95_low", s.ci95_low}, {"ci95_high", s.ci95_high}});
+      fig["values"].push_back(
+          {{"value", v}, {"n", s.n}, {"mean", s.mean}, {"ci95_low", s.ci95_low}, {"ci95_high", s.ci95_high}});
     }
     write_file_atomic(out / (base + ".dat"), dat.str());
     write_file_atomic(out / (base + "_trials.dat"), "# " + key + " (x), objective, trial\n" + pts.str());
     std::ostringstream gp;
     gp << "# gnuplot " << base << ".gp  (run in this folder)\n";
-    gp << "set title " << gp_quote("Sweep " + m.value("id", std::string()) + ": " + objective + " vs " + key) << " noenhanced\n";
+    gp << "set title " << gp_quote("Sweep " + m.value("id", std::string()) + ": " + objective + " vs " + key)
+       << " noenhanced\n";
     gp << "set xlabel " << gp_quote(key) << " noenhanced\nset ylabel " << gp_quote(objective) << " noenhanced\n";
-    gp << "set grid\nset key outside bottom center horizontal\nset offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
+    gp << "set grid\nset key outside bottom center horizontal\nset offsets graph 0.05, graph 0.05, graph 0.05, graph "
+          "0.05\n";
     if (logx) gp << "set logscale x\n";
-    if (!numeric) gp << "set xrange [-0.5:" << values.size() - 0.5 << "]\n";
-    else if (values.size() == 1) gp << "set xrange [" << num(xs[values[0]] - 1) << ":" << num(xs[values[0]] + 1) << "]\n";
+    if (!numeric)
+      gp << "set xrange [-0.5:" << values.size() - 0.5 << "]\n";
+    else if (values.size() == 1)
+      gp << "set xrange [" << num(xs[values[0]] - 1) << ":" << num(xs[values[0]] + 1) << "]\n";
     std::string xt = numeric ? "1" : "1:xtic(6)";
-    std::string plot = "plot '" + base + "_trials.dat' using 1:2 with points pt 7 ps 0.6 lc rgb '#9999cc' title 'trials', \\\n"
-                       "     '" + base + ".dat' using 1:2:3:4 with yerrorbars pt 5 ps 1 lw 1.5 lc rgb '#cc3333' title 'mean, 95% CI', \\\n"
-                       "     '" + base + ".dat' using 1:2" + (numeric ? "" : ":xtic(6)") + " with lines lw 1.5 lc rgb '#cc3333' notitle\n";
+    std::string plot =
+        "plot '" + base +
+        "_trials.dat' using 1:2 with points pt 7 ps 0.6 lc rgb '#9999cc' title 'trials', \\\n"
+        "     '" +
+        base +
+        ".dat' using 1:2:3:4 with yerrorbars pt 5 ps 1 lw 1.5 lc rgb '#cc3333' title 'mean, 95% CI', \\\n"
+        "     '" +
+        base + ".dat' using 1:2" + (numeric ? "" : ":xtic(6)") + " with lines lw 1.5 lc rgb '#cc3333' notitle\n";
     (void)xt;
     gp << "set terminal pngcairo size 900,600 noenhanced\nset output '" << base << ".png'\n" << plot;
     gp << "set terminal svg size 900,600 noenhanced\nset output '" << base << ".svg'\n" << plot << "set output\n";
@@ -313,7 +330,8 @@ void write_sweep_report(const fs::path& sweep_dir) {
   }
   if (!plot_keys.empty()) {
     o << "\n## Figures\n\n";
-    for (const auto& f : figures) o << "![" << f["param"].get<std::string>() << "](" << f["png"].get<std::string>() << ")\n";
+    for (const auto& f : figures)
+      o << "![" << f["param"].get<std::string>() << "](" << f["png"].get<std::string>() << ")\n";
     if (!gp_notes.empty()) o << "\n" << gp_notes;
   }
   write_file_atomic(out / "report.md", o.str());
@@ -332,8 +350,11 @@ void write_sweep_report(const fs::path& sweep_dir) {
     tc << "," << r.status << "," << (r.has_obj ? num(r.obj) : "");
     for (const auto& n : metric_names) tc << "," << (r.metrics.count(n) ? num(r.metrics.at(n)) : "");
     tc << "," << csv(r.error) << "\n";
-    jtrials.push_back({{"index", r.index}, {"params", r.params}, {"status", r.status},
-                       {"objective", r.has_obj ? json(r.obj) : json(nullptr)}, {"metrics", r.metrics}});
+    jtrials.push_back({{"index", r.index},
+                       {"params", r.params},
+                       {"status", r.status},
+                       {"objective", r.has_obj ? json(r.obj) : json(nullptr)},
+                       {"metrics", r.metrics}});
   }
   write_file_atomic(out / "trials.csv", tc.str());
   std::ostringstream sc;
@@ -342,19 +363,28 @@ void write_sweep_report(const fs::path& sweep_dir) {
   json jsettings = json::array();
   for (const Setting* s : ranked) {
     for (const auto& k : setting_keys) sc << csv(s->params.at(k)) << ",";
-    if (s->obj.empty()) sc << "0,,,,,,," << s->failed << "\n";
+    if (s->obj.empty())
+      sc << "0,,,,,,," << s->failed << "\n";
     else
-      sc << s->s.n << "," << num(s->s.mean) << "," << num(s->s.ci95_low) << "," << num(s->s.ci95_high) << "," << num(s->s.std) << ","
-         << num(s->s.min) << "," << num(s->s.max) << "," << s->failed << "\n";
+      sc << s->s.n << "," << num(s->s.mean) << "," << num(s->s.ci95_low) << "," << num(s->s.ci95_high) << ","
+         << num(s->s.std) << "," << num(s->s.min) << "," << num(s->s.max) << "," << s->failed << "\n";
     json js = {{"params", s->params}, {"n", s->s.n}, {"trials", s->trials}, {"failed", s->failed}, {"seeds", s->seeds}};
     if (!s->obj.empty())
-      js.update({{"mean", s->s.mean}, {"ci95_low", s->s.ci95_low}, {"ci95_high", s->s.ci95_high}, {"std", s->s.std},
-                 {"min", s->s.min}, {"max", s->s.max}});
+      js.update({{"mean", s->s.mean},
+                 {"ci95_low", s->s.ci95_low},
+                 {"ci95_high", s->s.ci95_high},
+                 {"std", s->s.std},
+                 {"min", s->s.min},
+                 {"max", s->s.max}});
     jsettings.push_back(js);
   }
   write_file_atomic(out / "settings.csv", sc.str());
-  json rep = {{"sweep", m.value("id", std::string())}, {"objective", objective}, {"direction", maximize ? "max" : "min"},
-              {"trials", jtrials}, {"settings", jsettings}, {"figures", figures},
+  json rep = {{"sweep", m.value("id", std::string())},
+              {"objective", objective},
+              {"direction", maximize ? "max" : "min"},
+              {"trials", jtrials},
+              {"settings", jsettings},
+              {"figures", figures},
               {"counts", {{"done", done}, {"failed", failed}, {"other", other}}}};
   write_file_atomic(out / "report.json", rep.dump(2) + "\n");
 }

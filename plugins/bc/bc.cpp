@@ -73,17 +73,18 @@ class Bc final : public il::Algorithm {
                                 {"batch_size", b.batch_size},
                                 {"torch_threads", il::nn::configured_threads()}};
       ctx.log_metrics(0, {{"bench/raw_samples_per_s", b.raw}, {"bench/pipeline_samples_per_s", b.pipeline}});
-      ctx.log().info("{}: throughput raw loop {:.0f} samples/s, data pipeline {:.0f} samples/s ({:.1f} %)", ctx.name(), b.raw,
-                     b.pipeline, 100.0 * b.pipeline / b.raw);
+      ctx.log().info("{}: throughput raw loop {:.0f} samples/s, data pipeline {:.0f} samples/s ({:.1f} %)", ctx.name(),
+                     b.raw, b.pipeline, 100.0 * b.pipeline / b.raw);
     }
 
     il::Progress progress(ctx.name(), o.epochs, "epochs");
     auto res = im::train_regressor(*net, obs, labels, split.train, split.val, o, [&](const im::EpochStats& e) {
-      il::MetricList m = {{"train/loss", e.train_loss}, {"time/samples_per_s", e.samples_per_s}, {"time/epoch_s", e.seconds}};
+      il::MetricList m = {
+          {"train/loss", e.train_loss}, {"time/samples_per_s", e.samples_per_s}, {"time/epoch_s", e.seconds}};
       if (!std::isnan(e.val_loss)) m.emplace_back("val/loss", e.val_loss);
       ctx.log_metrics(e.epoch, m);
-      ctx.log().info("{}: epoch {}/{} train loss {:.5f} val loss {:.5f} ({:.0f} samples/s)", ctx.name(), e.epoch, o.epochs,
-                     e.train_loss, e.val_loss, e.samples_per_s);
+      ctx.log().info("{}: epoch {}/{} train loss {:.5f} val loss {:.5f} ({:.0f} samples/s)", ctx.name(), e.epoch,
+                     o.epochs, e.train_loss, e.val_loss, e.samples_per_s);
       progress.update(e.epoch);
     });
     progress.finish();
@@ -110,11 +111,14 @@ void describe(il::Schema& s) {
   s.add_int("batch_size", 64, "Minibatch size").range(1, 1 << 20);
   s.add_float("learning_rate", 3e-4, "Adam learning rate").range(0, 10);
   s.add_float("val_fraction", 0.1, "Fraction of the episodes held out for validation (the last ones)").range(0, 0.9);
-  s.add_int("patience", 0, "Early stopping: stop after this many epochs without a better val loss (0: off)").range(0, 100000);
+  s.add_int("patience", 0, "Early stopping: stop after this many epochs without a better val loss (0: off)")
+      .range(0, 100000);
   s.add_bool("keep_best", true, "End with the weights of the best validation epoch (when there is a validation split)");
-  s.add_int("episodes", 0, "Use only the first N episodes of the dataset (0: all); for label-budget studies").range(0, 1 << 30);
+  s.add_int("episodes", 0, "Use only the first N episodes of the dataset (0: all); for label-budget studies")
+      .range(0, 1 << 30);
   s.add_int("torch_threads", 0, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
-  s.add_int("bench_batches", 0, "Before training, time this many batches of the raw loop vs the pipeline (0: off)").range(0, 1 << 20);
+  s.add_int("bench_batches", 0, "Before training, time this many batches of the raw loop vs the pipeline (0: off)")
+      .range(0, 1 << 20);
 }
 
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Bc(); }
@@ -122,5 +126,5 @@ const char* const kOutputs[] = {"policy", nullptr};
 
 }  // namespace
 
-IL_PLUGIN(il::PluginKind::Algorithm, "Behaviour cloning: MSE regression of an action-regressor policy on a dataset", nullptr,
-          describe, create, kOutputs)
+IL_PLUGIN(il::PluginKind::Algorithm, "Behaviour cloning: MSE regression of an action-regressor policy on a dataset",
+          nullptr, describe, create, kOutputs)

@@ -36,7 +36,8 @@ struct ObsCopy {
 Split split_by_episode(const EpisodeRows& episodes, double val_fraction) {
   Split s;
   const auto e = static_cast<int64_t>(episodes.size());
-  int64_t nval = val_fraction > 0 && e >= 2 ? static_cast<int64_t>(std::ceil(val_fraction * static_cast<double>(e))) : 0;
+  int64_t nval =
+      val_fraction > 0 && e >= 2 ? static_cast<int64_t>(std::ceil(val_fraction * static_cast<double>(e))) : 0;
   nval = std::min(nval, e - 1);
   for (int64_t i = 0; i < e; ++i) {
     auto& dst = i < e - nval ? s.train : s.val;
@@ -108,14 +109,16 @@ void restore(torch::nn::Module& m, const std::vector<torch::Tensor>& s) {
 double regression_loss(nn::ActionRegressor& policy, const torch::Tensor& obs, const torch::Tensor& labels,
                        const std::vector<int64_t>& rows, int64_t batch) {
   return batched_mean(rows, batch, [&](const torch::Tensor& i) {
-    return torch::mse_loss(policy.forward(obs.index_select(0, i)), policy.to_network(labels.index_select(0, i))).item<double>();
+    return torch::mse_loss(policy.forward(obs.index_select(0, i)), policy.to_network(labels.index_select(0, i)))
+        .item<double>();
   });
 }
 
 double action_mse(nn::ActionRegressor& policy, const torch::Tensor& obs, const torch::Tensor& labels,
                   const std::vector<int64_t>& rows, int64_t batch) {
   return batched_mean(rows, batch, [&](const torch::Tensor& i) {
-    return torch::mse_loss(policy.to_env(policy.forward(obs.index_select(0, i))), labels.index_select(0, i)).item<double>();
+    return torch::mse_loss(policy.to_env(policy.forward(obs.index_select(0, i))), labels.index_select(0, i))
+        .item<double>();
   });
 }
 
@@ -183,7 +186,8 @@ TrainResult train_regressor(nn::ActionRegressor& policy, const torch::Tensor& ob
 }
 
 Throughput bench_throughput(nn::ActionRegressor& policy, const torch::Tensor& obs, const torch::Tensor& labels,
-                            const std::vector<int64_t>& rows, int64_t batch_size, int64_t batches, double lr, uint64_t seed) {
+                            const std::vector<int64_t>& rows, int64_t batch_size, int64_t batches, double lr,
+                            uint64_t seed) {
   Throughput r;
   r.batch_size = batch_size;
   if (rows.empty() || batches <= 0) return r;
@@ -247,15 +251,16 @@ double beta_for_round(BetaSchedule s, int64_t round, int64_t rounds, double beta
     case BetaSchedule::Constant:
       return beta0;
     case BetaSchedule::Linear:
-      return rounds <= 0 ? 0.0 : std::max(0.0, beta0 * (1.0 - static_cast<double>(round - 1) / static_cast<double>(rounds)));
+      return rounds <= 0 ? 0.0
+                         : std::max(0.0, beta0 * (1.0 - static_cast<double>(round - 1) / static_cast<double>(rounds)));
     case BetaSchedule::Exponential:
       return std::pow(p, static_cast<double>(round));
   }
   return 0;
 }
 
-LabelledRollout rollout_labelled(Policy& learner, Policy& expert, const EnvFactory& envs, const std::vector<int64_t>& seeds,
-                                 const MixtureOptions& opt) {
+LabelledRollout rollout_labelled(Policy& learner, Policy& expert, const EnvFactory& envs,
+                                 const std::vector<int64_t>& seeds, const MixtureOptions& opt) {
   const ObservationSpace& space = envs.observation_space();
   const int64_t dim = envs.action_space().dim();
   std::vector<std::string> store = opt.store_parts;
@@ -272,7 +277,8 @@ LabelledRollout rollout_labelled(Policy& learner, Policy& expert, const EnvFacto
   ro.extra_parts.insert(ro.extra_parts.end(), opt.writer_parts.begin(), opt.writer_parts.end());
   const auto slots = static_cast<std::size_t>(std::max(1, opt.parallel_envs));
   std::vector<Transitions> episode(slots, Transitions(space, store, dim));
-  std::vector<float> expert_actions, labels(slots * static_cast<std::size_t>(dim)), taken(slots * static_cast<std::size_t>(dim));
+  std::vector<float> expert_actions, labels(slots * static_cast<std::size_t>(dim)),
+      taken(slots * static_cast<std::size_t>(dim));
   std::vector<int> handle(slots, -1);
   std::vector<ObsCopy> pending(slots);
   std::vector<char> expert_flag(slots, 0);
@@ -286,9 +292,11 @@ LabelledRollout rollout_labelled(Policy& learner, Policy& expert, const EnvFacto
     const auto n = static_cast<std::size_t>(obs.size());
     for (std::size_t s = 0; s < n; ++s) {
       float* lab = &labels[s * static_cast<std::size_t>(dim)];
-      std::memcpy(lab, &expert_actions[s * static_cast<std::size_t>(dim)], sizeof(float) * static_cast<std::size_t>(dim));
+      std::memcpy(lab, &expert_actions[s * static_cast<std::size_t>(dim)],
+                  sizeof(float) * static_cast<std::size_t>(dim));
       bool use_expert = opt.beta >= 1.0 || (opt.beta > 0 && static_cast<double>(rng() >> 11) * 0x1.0p-53 < opt.beta);
-      if (use_expert) std::memcpy(&actions[s * static_cast<std::size_t>(dim)], lab, sizeof(float) * static_cast<std::size_t>(dim));
+      if (use_expert)
+        std::memcpy(&actions[s * static_cast<std::size_t>(dim)], lab, sizeof(float) * static_cast<std::size_t>(dim));
       expert_flag[s] = use_expert;
     }
   };
@@ -307,10 +315,11 @@ LabelledRollout rollout_labelled(Policy& learner, Policy& expert, const EnvFacto
   hooks.on_outcome = [&](int slot, int64_t, int64_t, const StepResult& r, const Info&, const Observation& next) {
     const auto s = static_cast<std::size_t>(slot);
     if (opt.writer) {
-      opt.writer->add_step(handle[s], pending[s].view(),
-                           std::span<const float>(&labels[s * static_cast<std::size_t>(dim)], static_cast<std::size_t>(dim)),
-                           r.reward, r.terminated, r.truncated,
-                           std::span<const float>(&taken[s * static_cast<std::size_t>(dim)], static_cast<std::size_t>(dim)));
+      opt.writer->add_step(
+          handle[s], pending[s].view(),
+          std::span<const float>(&labels[s * static_cast<std::size_t>(dim)], static_cast<std::size_t>(dim)), r.reward,
+          r.terminated, r.truncated,
+          std::span<const float>(&taken[s * static_cast<std::size_t>(dim)], static_cast<std::size_t>(dim)));
     }
     if (r.terminated || r.truncated) {
       if (opt.writer) opt.writer->end_episode(handle[s], next);
@@ -340,7 +349,8 @@ ShiftResult shift_diagnostic(nn::ActionRegressor& learner, Policy& expert, const
   auto roll = rollout_labelled(learner, expert, envs, learner_seeds, o);
   auto rows = rows_of(roll.episode_rows);
   r.learner_states = static_cast<int64_t>(rows.size());
-  r.learner_states_loss = action_mse(learner, obs_tensor(roll.data, learner.observation_part()), label_tensor(roll.data), rows);
+  r.learner_states_loss =
+      action_mse(learner, obs_tensor(roll.data, learner.observation_part()), label_tensor(roll.data), rows);
   r.learner_episodes = static_cast<int64_t>(roll.episodes.size());
   double sum = 0;
   for (const auto& e : roll.episodes) sum += e.reward;

@@ -51,8 +51,8 @@ struct EpochStats {
   int64_t epoch = 0;  // 1-based
   double train_loss = 0;
   double val_loss = std::numeric_limits<double>::quiet_NaN();  // NaN without validation rows
-  double samples_per_s = 0;                                   // training samples / training seconds
-  double seconds = 0;                                         // training + validation
+  double samples_per_s = 0;                                    // training samples / training seconds
+  double seconds = 0;                                          // training + validation
   int64_t samples = 0;
 };
 struct TrainResult {
@@ -84,7 +84,8 @@ struct Throughput {
   int64_t batches = 0, batch_size = 0;
 };
 Throughput bench_throughput(nn::ActionRegressor& policy, const torch::Tensor& obs, const torch::Tensor& labels,
-                            const std::vector<int64_t>& rows, int64_t batch_size, int64_t batches, double lr, uint64_t seed);
+                            const std::vector<int64_t>& rows, int64_t batch_size, int64_t batches, double lr,
+                            uint64_t seed);
 
 // ---- DAgger ----
 enum class BetaSchedule { Constant, Linear, Exponential };
@@ -105,9 +106,9 @@ struct MixtureOptions {
   uint64_t seed = 0;
   int parallel_envs = 8;
   int threads = 1;
-  std::vector<std::string> store_parts;  // parts kept in `data` (empty: the learner's part)
-  DatasetWriter* writer = nullptr;       // optional: also record the episodes (labels + actions taken)
-  std::vector<std::string> writer_parts; // parts the writer stores (must be produced)
+  std::vector<std::string> store_parts;   // parts kept in `data` (empty: the learner's part)
+  DatasetWriter* writer = nullptr;        // optional: also record the episodes (labels + actions taken)
+  std::vector<std::string> writer_parts;  // parts the writer stores (must be produced)
 };
 struct LabelledRollout {
   Transitions data;          // episodes contiguous, in completion order
@@ -116,8 +117,8 @@ struct LabelledRollout {
   int64_t expert_steps = 0;  // steps where the expert's action was executed
   int64_t steps = 0;
 };
-LabelledRollout rollout_labelled(Policy& learner, Policy& expert, const EnvFactory& envs, const std::vector<int64_t>& seeds,
-                                 const MixtureOptions& options);
+LabelledRollout rollout_labelled(Policy& learner, Policy& expert, const EnvFactory& envs,
+                                 const std::vector<int64_t>& seeds, const MixtureOptions& options);
 
 // ---- distribution-shift diagnostic ----
 // The imitation loss (env action space, action_mse) of the learner on held-out expert states and

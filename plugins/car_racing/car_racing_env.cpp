@@ -24,7 +24,8 @@ class CarRacingEnv final : public il::Env {
  public:
   explicit CarRacingEnv(const il::Params& p) : sim_(options(p)) {
     const float inf = std::numeric_limits<float>::infinity();
-    obs_.parts.push_back({"pixels", il::Box{{car_racing::STATE_H, car_racing::STATE_W, 3}, il::DType::UInt8, {0}, {255}}});
+    obs_.parts.push_back(
+        {"pixels", il::Box{{car_racing::STATE_H, car_racing::STATE_W, 3}, il::DType::UInt8, {0}, {255}}});
     obs_.parts.push_back({"state", il::Box{{car_racing::STATE_DIM}, il::DType::Float32, {-inf}, {inf}}});
     if (sim_.options().continuous) {
       act_.box = il::Box{{3}, il::DType::Float32, {-1, 0, 0}, {1, 1, 1}};
@@ -56,8 +57,7 @@ class CarRacingEnv final : public il::Env {
     il::check_action(act_, a, "car_racing");
     if (!sim_.has_episode()) throw il::Error("car_racing: step() called before reset()");
     // No clipping: Gymnasium passes the float32 values on as doubles (spec §2.3).
-    car_racing::StepResult r =
-        act_.discrete ? sim_.step_discrete(static_cast<int>(a[0])) : sim_.step(a[0], a[1], a[2]);
+    car_racing::StepResult r = act_.discrete ? sim_.step_discrete(static_cast<int>(a[0])) : sim_.step(a[0], a[1], a[2]);
     const int visited = sim_.tile_visited_count();
     info.set("tiles_visited", visited);
     // Gymnasium sets lap_finished on termination only; it is set on truncation too (as 0) so that
@@ -103,7 +103,8 @@ class CarRacingEnv final : public il::Env {
       sim_.fill_scene(scene_);
       renderer_.render_state_pixels(scene_, obs.bytes(kPixels));
     }
-    if (want_state_) sim_.state(std::span<float, car_racing::STATE_DIM>(obs.part<float>(kState).data(), car_racing::STATE_DIM));
+    if (want_state_)
+      sim_.state(std::span<float, car_racing::STATE_DIM>(obs.part<float>(kState).data(), car_racing::STATE_DIM));
   }
 
   // Float Box2D values are widened to double, so JSON shows them as Python's repr(float(x)) does.
@@ -215,16 +216,15 @@ const char* details() {
       std::snprintf(line, sizeof line, "          %2d %-17s", i, std::string(names[i]).c_str());
       t += line + what(i) + "\n";
     }
-    t +=
-        "\n"
-        "Actions: continuous [steer, gas, brake], steer -1 = full left; not clipped (Gymnasium does not\n"
-        "  clip; only gas is limited to [0, 1] inside the car); NaN/inf or a wrong size is an error.\n"
-        "  Discrete(5) when continuous: false: 0 nothing, 1 right, 2 left, 3 gas, 4 brake.\n"
-        "Reward: -0.1 per step, +1000/N per newly visited tile, -100 (and termination) off the playfield.\n"
-        "Termination: lap complete (lap_complete_percent) or off the playfield. Truncation: max_episode_steps.\n"
-        "Info: tiles_visited (every step); at the episode's end also lap_finished (0/1; Gymnasium sets it\n"
-        "  on termination only, here on truncation too) and tile_fraction.\n"
-        "render(): the 600x400 rgb_array view.";
+    t += "\n"
+         "Actions: continuous [steer, gas, brake], steer -1 = full left; not clipped (Gymnasium does not\n"
+         "  clip; only gas is limited to [0, 1] inside the car); NaN/inf or a wrong size is an error.\n"
+         "  Discrete(5) when continuous: false: 0 nothing, 1 right, 2 left, 3 gas, 4 brake.\n"
+         "Reward: -0.1 per step, +1000/N per newly visited tile, -100 (and termination) off the playfield.\n"
+         "Termination: lap complete (lap_complete_percent) or off the playfield. Truncation: max_episode_steps.\n"
+         "Info: tiles_visited (every step); at the episode's end also lap_finished (0/1; Gymnasium sets it\n"
+         "  on termination only, here on truncation too) and tile_fraction.\n"
+         "render(): the 600x400 rgb_array view.";
     return t;
   }();
   return text.c_str();

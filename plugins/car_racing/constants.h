@@ -31,11 +31,13 @@ inline constexpr double FRICTION_LIMIT = 1000000 * SIZE * SIZE;
 inline constexpr double WHEEL_R = 27;
 inline constexpr double WHEEL_W = 14;
 inline constexpr std::array<std::array<double, 2>, 4> WHEELPOS = {{{-55, +80}, {+55, +80}, {-55, -82}, {+55, -82}}};
-inline constexpr std::array<std::array<double, 2>, 4> HULL_POLY1 = {{{-60, +130}, {+60, +130}, {+60, +110}, {-60, +110}}};
+inline constexpr std::array<std::array<double, 2>, 4> HULL_POLY1 = {
+    {{-60, +130}, {+60, +130}, {+60, +110}, {-60, +110}}};
 inline constexpr std::array<std::array<double, 2>, 4> HULL_POLY2 = {{{-15, +120}, {+15, +120}, {+20, +20}, {-20, +20}}};
 inline constexpr std::array<std::array<double, 2>, 8> HULL_POLY3 = {
     {{+25, +20}, {+50, -10}, {+50, -40}, {+20, -90}, {-20, -90}, {-50, -40}, {-50, -10}, {-25, +20}}};
 inline constexpr std::array<std::array<double, 2>, 4> HULL_POLY4 = {{{-50, -120}, {+50, -120}, {+50, -90}, {-50, -90}}};
-inline constexpr std::array<std::array<double, 2>, 4> WHEEL_POLY = {{{-WHEEL_W, +WHEEL_R}, {+WHEEL_W, +WHEEL_R}, {+WHEEL_W, -WHEEL_R}, {-WHEEL_W, -WHEEL_R}}};
+inline constexpr std::array<std::array<double, 2>, 4> WHEEL_POLY = {
+    {{-WHEEL_W, +WHEEL_R}, {+WHEEL_W, +WHEEL_R}, {+WHEEL_W, -WHEEL_R}, {-WHEEL_W, -WHEEL_R}}};
 
 }  // namespace car_racing

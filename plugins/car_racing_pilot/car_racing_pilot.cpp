@@ -40,7 +40,8 @@ class CarRacingPilot final : public il::Policy {
 
 void describe(il::Schema& s) {
   const PilotParams defaults;
-  for (const auto& info : PILOT_PARAMS) s.add_float(info.name, defaults.*(info.member), info.doc).range(info.lo, info.hi);
+  for (const auto& info : PILOT_PARAMS)
+    s.add_float(info.name, defaults.*(info.member), info.doc).range(info.lo, info.hi);
 }
 
 il::PluginObject* create(const il::Params& p, const il::CreateContext& c) { return new CarRacingPilot(p, c); }

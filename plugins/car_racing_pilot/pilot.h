@@ -40,7 +40,7 @@ namespace car_racing_pilot {
 
 inline constexpr int STATE_DIM = 35;
 inline constexpr int AHEAD_POINTS = 10;
-inline constexpr double WHEEL_RADIUS = 27 * 0.02;  // WHEEL_R * SIZE (m)
+inline constexpr double WHEEL_RADIUS = 27 * 0.02;      // WHEEL_R * SIZE (m)
 inline constexpr double WHEELBASE = (80 + 82) * 0.02;  // front to rear axle (m)
 
 struct PilotParams {
@@ -50,27 +50,27 @@ struct PilotParams {
   double lookahead_min = 6.0;    // m
   double lookahead_max = 40.0;   // m
   double steer_gain = 1.2;
-  double yaw_damping = 0.0;   // rad of wheel angle per rad/s of yaw-rate error
-  double line_width = 2.4;    // m: racing line kept within +-line_width of the centre (0 = centre line)
-  double edge_offset = 100.0; // m from the centre line beyond which the edge guard steers back
-  double edge_gain = 0.0;     // rad of wheel angle per m beyond edge_offset
+  double yaw_damping = 0.0;    // rad of wheel angle per rad/s of yaw-rate error
+  double line_width = 2.4;     // m: racing line kept within +-line_width of the centre (0 = centre line)
+  double edge_offset = 100.0;  // m from the centre line beyond which the edge guard steers back
+  double edge_gain = 0.0;      // rad of wheel angle per m beyond edge_offset
   // speed profile
-  double a_lat = 220.0;        // m/s^2, lateral acceleration allowed in curves
-  double a_brake = 125.0;      // m/s^2, deceleration assumed for the braking distance
+  double a_lat = 220.0;       // m/s^2, lateral acceleration allowed in curves
+  double a_brake = 125.0;     // m/s^2, deceleration assumed for the braking distance
   double brake_margin = 5.5;  // m subtracted from each braking distance
-  double v_max = 100.0;        // m/s
+  double v_max = 100.0;       // m/s
   double v_min = 15.0;        // m/s, never plan below this
   double curv_window = 2.0;   // curvature chords span this many ahead points (1 = 2 tiles, ~7 m)
   double t_react = 0.0;       // s of travel at the current speed subtracted from braking distances
   double cut_max = 100.0;     // m, look-ahead capped so a chord cuts a curve by at most this much
   // longitudinal
-  double gas_gain = 1.0;      // per m/s
-  double brake_gain = 0.09;    // per m/s
-  double brake_deadband = 1.2;  // m/s
-  double brake_max = 0.8;     // < 0.9 (lock)
-  double slip_limit = 6.6;    // m/s of rear-wheel spin above which gas is cut
+  double gas_gain = 1.0;            // per m/s
+  double brake_gain = 0.09;         // per m/s
+  double brake_deadband = 1.2;      // m/s
+  double brake_max = 0.8;           // < 0.9 (lock)
+  double slip_limit = 6.6;          // m/s of rear-wheel spin above which gas is cut
   double beta_gas_cut = 10.0;       // rad of hull sideslip above which the gas is cut (10 = off)
-  double slip_steer = 1.25;          // counter-steer per rad of hull sideslip atan(v_lateral / v)
+  double slip_steer = 1.25;         // counter-steer per rad of hull sideslip atan(v_lateral / v)
   double brake_steer_relief = 0.0;  // brake scaled by 1 - relief * |steer| / 0.4 (friction circle)
 };
 
@@ -89,8 +89,10 @@ inline constexpr std::array<PilotParamInfo, 25> PILOT_PARAMS = {{
     {"lookahead_max", &PilotParams::lookahead_max, "Maximum look-ahead (m); the state sees ~70 m ahead", 0.5, 100},
     {"steer_gain", &PilotParams::steer_gain, "Gain on the pure-pursuit wheel angle", 0, 10},
     {"yaw_damping", &PilotParams::yaw_damping, "Steer per rad/s of yaw-rate error (desired = v * curvature)", -10, 10},
-    {"line_width", &PilotParams::line_width, "Racing line: minimum-curvature path within +-line_width of the centre line (m; 0 = centre line)", 0, 6.5},
-    {"edge_offset", &PilotParams::edge_offset, "Lateral offset beyond which the edge guard steers back to the road (m)", 0, 100},
+    {"line_width", &PilotParams::line_width,
+     "Racing line: minimum-curvature path within +-line_width of the centre line (m; 0 = centre line)", 0, 6.5},
+    {"edge_offset", &PilotParams::edge_offset, "Lateral offset beyond which the edge guard steers back to the road (m)",
+     0, 100},
     {"edge_gain", &PilotParams::edge_gain, "Edge guard: wheel angle per m beyond edge_offset (rad/m)", 0, 10},
     {"a_lat", &PilotParams::a_lat, "Lateral acceleration limit of the speed profile (m/s^2)", 1, 1000},
     {"a_brake", &PilotParams::a_brake, "Deceleration assumed for braking distances (m/s^2)", 1, 1000},
@@ -98,16 +100,20 @@ inline constexpr std::array<PilotParamInfo, 25> PILOT_PARAMS = {{
     {"v_max", &PilotParams::v_max, "Maximum target speed (m/s)", 1, 200},
     {"v_min", &PilotParams::v_min, "Minimum curve speed of the profile (m/s)", 0, 200},
     {"curv_window", &PilotParams::curv_window, "Curvature chord length in ahead points (rounded, 1..4)", 1, 4},
-    {"t_react", &PilotParams::t_react, "Reaction time: travel at the current speed taken off braking distances (s)", 0, 5},
-    {"cut_max", &PilotParams::cut_max, "Look-ahead capped at sqrt(8 cut_max / kappa): max corner cut of the chord (m)", 0.1, 1000},
+    {"t_react", &PilotParams::t_react, "Reaction time: travel at the current speed taken off braking distances (s)", 0,
+     5},
+    {"cut_max", &PilotParams::cut_max, "Look-ahead capped at sqrt(8 cut_max / kappa): max corner cut of the chord (m)",
+     0.1, 1000},
     {"gas_gain", &PilotParams::gas_gain, "Gas per m/s of speed deficit", 0, 100},
     {"brake_gain", &PilotParams::brake_gain, "Brake per m/s of speed excess", 0, 100},
     {"brake_deadband", &PilotParams::brake_deadband, "Speed excess tolerated before braking (m/s)", 0, 100},
     {"brake_max", &PilotParams::brake_max, "Maximum brake (< 0.9: brake >= 0.9 locks the wheels)", 0, 1},
     {"slip_limit", &PilotParams::slip_limit, "Rear-wheel spin (m/s above the car speed) that cuts the gas", 0, 1000},
-    {"beta_gas_cut", &PilotParams::beta_gas_cut, "Hull sideslip angle above which the gas is cut (rad; 10 = off)", 0, 10},
+    {"beta_gas_cut", &PilotParams::beta_gas_cut, "Hull sideslip angle above which the gas is cut (rad; 10 = off)", 0,
+     10},
     {"slip_steer", &PilotParams::slip_steer, "Counter-steer per rad of hull sideslip (rad/rad)", -10, 10},
-    {"brake_steer_relief", &PilotParams::brake_steer_relief, "Brake reduction with steering: brake *= 1 - relief |steer| / 0.4", 0, 1},
+    {"brake_steer_relief", &PilotParams::brake_steer_relief,
+     "Brake reduction with steering: brake *= 1 - relief |steer| / 0.4", 0, 1},
 }};
 
 struct PilotDebug {

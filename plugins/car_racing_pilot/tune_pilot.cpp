@@ -47,9 +47,11 @@ Episode run_episode(int64_t seed, const PilotParams& p, bool trace = false) {
     ep.reward += r.reward;
     ep.steps += 1;
     if (trace)
-      std::printf("%4d tile %3d/%3d v %6.2f vt %6.2f L %5.1f kmax %.4f d %6.2f he %6.3f yaw %6.3f vy %6.2f | %6.3f %5.2f %5.2f grass %d%d%d%d\n",
-                  ep.steps, sim.nearest_tile(), sim.num_tiles(), dbg.v, dbg.v_target, dbg.lookahead, dbg.kappa_max,
-                  s[8], s[9], s[2], s[1], a[0], a[1], a[2], (int)s[31], (int)s[32], (int)s[33], (int)s[34]);
+      std::printf(
+          "%4d tile %3d/%3d v %6.2f vt %6.2f L %5.1f kmax %.4f d %6.2f he %6.3f yaw %6.3f vy %6.2f | %6.3f %5.2f %5.2f "
+          "grass %d%d%d%d\n",
+          ep.steps, sim.nearest_tile(), sim.num_tiles(), dbg.v, dbg.v_target, dbg.lookahead, dbg.kappa_max, s[8], s[9],
+          s[2], s[1], a[0], a[1], a[2], (int)s[31], (int)s[32], (int)s[33], (int)s[34]);
     if (r.terminated || r.truncated) {
       ep.lap = r.lap_finished;
       break;

@@ -2,11 +2,11 @@
 // population of parameter vectors from a diagonal Gaussian, keeps the elite fraction by return,
 // refits the Gaussian. A real but tiny trainer that proves the algorithm interface end to end:
 // env + policy components in, a policy checkpoint out, metrics per iteration.
+#include <spdlog/spdlog.h>
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <random>
-#include <spdlog/spdlog.h>
 
 #include "il/algorithm.h"
 #include "il/checkpoint.h"
@@ -46,7 +46,8 @@ class Cem final : public il::Algorithm {
         for (std::size_t k = 0; k < c.size(); ++k) c[k] += stdv[k] * normal(rng);
       // Every candidate of an iteration is scored on the same seeds (common random numbers).
       std::vector<int64_t> seeds;
-      for (int64_t e = 0; e < episodes; ++e) seeds.push_back(static_cast<int64_t>(il::mix_seed(ctx.seed(), "cem") % 1000000) + it * episodes + e);
+      for (int64_t e = 0; e < episodes; ++e)
+        seeds.push_back(static_cast<int64_t>(il::mix_seed(ctx.seed(), "cem") % 1000000) + it * episodes + e);
       std::vector<double> score(static_cast<std::size_t>(pop));
       std::vector<int> slot_of(static_cast<std::size_t>(pop));
       // Candidates are split across workers by index: worker w scores w, w + threads, ...
@@ -74,8 +75,10 @@ class Cem final : public il::Algorithm {
       }
       auto s = il::summarize(score);
       double avg_std = std::accumulate(stdv.begin(), stdv.end(), 0.0) / static_cast<double>(stdv.size());
-      ctx.log_metrics(it, {{"train/mean_return", s.mean}, {"train/best_return", score[order[0]]},
-                           {"train/elite_return", score[order[n_elite - 1]]}, {"train/std", avg_std}});
+      ctx.log_metrics(it, {{"train/mean_return", s.mean},
+                           {"train/best_return", score[order[0]]},
+                           {"train/elite_return", score[order[n_elite - 1]]},
+                           {"train/std", avg_std}});
       ctx.summary()["final_mean_return"] = s.mean;
       ctx.summary()["iterations"] = it + 1;
       progress.update(it + 1);

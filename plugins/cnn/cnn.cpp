@@ -30,7 +30,8 @@ TORCH_MODULE(Net);
 class Cnn final : public il::nn::ActionRegressor {
  public:
   Cnn(const il::Params& p, const il::CreateContext& ctx)
-      : ActionRegressor(ctx, p.get_string("observation")), channels_last_(p.get_bool("channels_last")),
+      : ActionRegressor(ctx, p.get_string("observation")),
+        channels_last_(p.get_bool("channels_last")),
         affine_(p.get_string("action_mapping") == "affine") {
     const auto& box = observation_box();
     if (box.dtype != il::DType::UInt8 || box.shape.size() != 3)
@@ -72,12 +73,13 @@ class Cnn final : public il::nn::ActionRegressor {
 
 void describe(il::Schema& s) {
   s.add_string("observation", "pixels", "Observation part to read (uint8 HxWxC image)");
-  s.add_string("action_mapping", "clip", "tanh output -> env bounds: clip (tutorial) or affine").choices({"clip", "affine"});
+  s.add_string("action_mapping", "clip", "tanh output -> env bounds: clip (tutorial) or affine")
+      .choices({"clip", "affine"});
   s.add_bool("channels_last", true, "channels_last memory format (measured ~3x faster training with oneDNN)");
 }
 il::PluginObject* create(const il::Params& p, const il::CreateContext& c) { return new Cnn(p, c); }
 
 }  // namespace
 
-IL_PLUGIN(il::PluginKind::Policy, "The tutorial's BC CNN (1,125,539 parameters, tanh actions)", nullptr, describe, create,
-          nullptr)
+IL_PLUGIN(il::PluginKind::Policy, "The tutorial's BC CNN (1,125,539 parameters, tanh actions)", nullptr, describe,
+          create, nullptr)

@@ -71,5 +71,5 @@ il::PluginObject* create(const il::Params& p, const il::CreateContext& c) { retu
 
 }  // namespace
 
-IL_PLUGIN(il::PluginKind::Policy, "SB3 CnnPolicy equivalent: NatureCNN actor-critic on images", nullptr, describe, create,
-          nullptr)
+IL_PLUGIN(il::PluginKind::Policy, "SB3 CnnPolicy equivalent: NatureCNN actor-critic on images", nullptr, describe,
+          create, nullptr)

@@ -2,10 +2,10 @@
 // in an HDF5 dataset (il/dataset.h documents the layout). Stores all observation parts by
 // default, so a `state` expert's demonstrations can train a `pixels` learner. Also writes a
 // strip of sample frames (samples.png) when the env has a `pixels` part.
+#include <spdlog/spdlog.h>
 #include <cstring>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <spdlog/spdlog.h>
 
 #include "il/algorithm.h"
 #include "il/dataset.h"
@@ -68,7 +68,8 @@ class Collect final : public il::Algorithm {
       cache_[slot].assign(obs, parts);
       if (seed == first_seed) first.add(obs, a);
     };
-    hooks.on_outcome = [&](int slot, int64_t, int64_t, const il::StepResult& r, const il::Info&, const il::Observation& next) {
+    hooks.on_outcome = [&](int slot, int64_t, int64_t, const il::StepResult& r, const il::Info&,
+                           const il::Observation& next) {
       writer.add_step(handle[slot], cache_[slot].view(), pending[slot], r.reward, r.terminated, r.truncated);
       if (r.terminated || r.truncated) {
         writer.end_episode(handle[slot], next);
@@ -88,7 +89,8 @@ class Collect final : public il::Algorithm {
                         {"demo/mean_return", eval.mean_reward}});
     ctx.log().info("{}: {} episodes, {} transitions, mean return {:.1f} -> {}", ctx.name(), writer.episodes_written(),
                    writer.steps_written(), eval.mean_reward, out.string());
-    if (std::find(parts.begin(), parts.end(), "pixels") != parts.end()) write_samples(first, first.size(), ctx.dir() / "samples.png");
+    if (std::find(parts.begin(), parts.end(), "pixels") != parts.end())
+      write_samples(first, first.size(), ctx.dir() / "samples.png");
   }
 
  private:
@@ -110,7 +112,8 @@ class Collect final : public il::Algorithm {
 
 void describe(il::Schema& s) {
   s.add_component("env", il::PluginKind::Env, "Environment (default: the experiment's env)");
-  s.add_component("policy", il::PluginKind::Policy, "The demonstrator as a policy plugin (e.g. a scripted expert)").optional();
+  s.add_component("policy", il::PluginKind::Policy, "The demonstrator as a policy plugin (e.g. a scripted expert)")
+      .optional();
   s.add_artifact("checkpoint", "The demonstrator as a saved policy: '@stage/policy' or a path").optional();
   s.add_seeds("seeds", "0:50", "One episode per seed; keep them disjoint from the evaluation seeds");
   s.add_string_list("parts", {}, "Observation parts to store (empty: all)");
@@ -128,5 +131,5 @@ const char* const kOutputs[] = {"dataset", nullptr};
 
 }  // namespace
 
-IL_PLUGIN_V(il::PluginKind::Algorithm, "Records a demonstrator's episodes into an HDF5 dataset", nullptr, describe, create,
-            kOutputs, validate)
+IL_PLUGIN_V(il::PluginKind::Algorithm, "Records a demonstrator's episodes into an HDF5 dataset", nullptr, describe,
+            create, kOutputs, validate)

@@ -126,8 +126,8 @@ class Dagger final : public il::Algorithm {
       auto obs = im::obs_tensor(agg, part);
       auto labels = im::label_tensor(agg);
       return im::train_regressor(*net, obs, labels, train_rows, val_rows, o, [&](const im::EpochStats& e) {
-        ctx.log().info("{}: round {} epoch {}/{} train loss {:.5f} val loss {:.5f} ({:.0f} samples/s)", ctx.name(), round,
-                       e.epoch, epochs, e.train_loss, e.val_loss, e.samples_per_s);
+        ctx.log().info("{}: round {} epoch {}/{} train loss {:.5f} val loss {:.5f} ({:.0f} samples/s)", ctx.name(),
+                       round, e.epoch, epochs, e.train_loss, e.val_loss, e.samples_per_s);
       });
     };
     // Evaluation + shift diagnostic + metrics for the learner after round `round`.
@@ -170,8 +170,8 @@ class Dagger final : public il::Algorithm {
                            {"eval/ci95_high", r.ci95_high}});
         if (j.contains("lap_rate")) m.emplace_back("eval/lap_rate", j["lap_rate"].get<double>());
         if (j.contains("mean_tiles")) m.emplace_back("eval/mean_tiles", j["mean_tiles"].get<double>());
-        ctx.log().info("{}: round {} eval mean reward {:.1f} +/- {:.1f} (95% CI [{:.1f}, {:.1f}]) in {:.0f} s", ctx.name(),
-                       round, r.mean_reward, r.std_reward, r.ci95_low, r.ci95_high,
+        ctx.log().info("{}: round {} eval mean reward {:.1f} +/- {:.1f} (95% CI [{:.1f}, {:.1f}]) in {:.0f} s",
+                       ctx.name(), round, r.mean_reward, r.std_reward, r.ci95_low, r.ci95_high,
                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       }
       if (p.get_bool("shift")) {
@@ -182,11 +182,13 @@ class Dagger final : public il::Algorithm {
         auto s = im::shift_diagnostic(*net, *expert, envs, obs, labels, val_rows, shift_seeds, o);
         auto sm = im::shift_metrics(s);
         m.insert(m.end(), sm.begin(), sm.end());
-        rec["shift"] = {{"expert_states_loss", num(s.expert_states_loss)}, {"learner_states_loss", num(s.learner_states_loss)},
-                        {"expert_states", s.expert_states},             {"learner_states", s.learner_states},
+        rec["shift"] = {{"expert_states_loss", num(s.expert_states_loss)},
+                        {"learner_states_loss", num(s.learner_states_loss)},
+                        {"expert_states", s.expert_states},
+                        {"learner_states", s.learner_states},
                         {"learner_mean_reward", s.learner_mean_reward}};
-        ctx.log().info("{}: round {} imitation loss on expert states {:.5f}, on the learner's own states {:.5f}", ctx.name(),
-                       round, s.expert_states_loss, s.learner_states_loss);
+        ctx.log().info("{}: round {} imitation loss on expert states {:.5f}, on the learner's own states {:.5f}",
+                       ctx.name(), round, s.expert_states_loss, s.learner_states_loss);
       }
       ctx.log_metrics(round, m);
       curve.push_back(rec);
@@ -195,7 +197,8 @@ class Dagger final : public il::Algorithm {
     // Round 0: the initial learner.
     im::TrainResult bc_result;
     if (!warm) {
-      if (train_rows.empty()) throw il::Error(ctx.name() + ": without a 'checkpoint', a 'dataset' of demonstrations is needed");
+      if (train_rows.empty())
+        throw il::Error(ctx.name() + ": without a 'checkpoint', a 'dataset' of demonstrations is needed");
       bc_result = train(p.get_int("bc_epochs"), p.get_float("bc_learning_rate"), 0);
     }
     if (p.get_bool("evaluate_initial")) report(0, 1.0, warm ? nullptr : &bc_result, nullptr);
@@ -213,9 +216,11 @@ class Dagger final : public il::Algorithm {
       const int64_t begin = agg.size();
       agg.append(roll.data);
       for (int64_t r = begin; r < agg.size(); ++r) train_rows.push_back(r);
-      ctx.log().info("{}: round {} beta {:.3f}: {} new labelled states ({:.0f} % expert-driven) in {:.0f} s, {} in total", ctx.name(),
-                     i, beta, roll.data.size(), 100.0 * static_cast<double>(roll.expert_steps) / std::max<int64_t>(1, roll.steps),
-                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), agg.size());
+      ctx.log().info(
+          "{}: round {} beta {:.3f}: {} new labelled states ({:.0f} % expert-driven) in {:.0f} s, {} in total",
+          ctx.name(), i, beta, roll.data.size(),
+          100.0 * static_cast<double>(roll.expert_steps) / std::max<int64_t>(1, roll.steps),
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), agg.size());
       if (!p.get_bool("warm_start")) {
         learner = ctx.make_policy("policy", space, aspace);
         net = as_regressor(ctx, learner);
@@ -240,16 +245,20 @@ class Dagger final : public il::Algorithm {
   static il::nn::ActionRegressor* as_regressor(il::StageContext& ctx, const std::shared_ptr<il::Policy>& p) {
     auto* net = dynamic_cast<il::nn::ActionRegressor*>(p.get());
     if (!net)
-      throw il::Error(ctx.name() + ": learner '" + p->component().plugin + "' is not an action regressor (e.g. cnn or mlp)");
+      throw il::Error(ctx.name() + ": learner '" + p->component().plugin +
+                      "' is not an action regressor (e.g. cnn or mlp)");
     return net;
   }
 };
 
 void describe(il::Schema& s) {
   s.add_component("env", il::PluginKind::Env, "Environment (default: the experiment's env)");
-  s.add_artifact("dataset", "Expert demonstrations ('@collect_stage/dataset'); aggregated with the DAgger data").optional();
-  s.add_int("demo_episodes", 0, "Use only the first N demo episodes (0: all); for label-budget studies").range(0, 1 << 30);
-  s.add_component("policy", il::PluginKind::Policy, "The learner (an action regressor), trained from scratch by BC first")
+  s.add_artifact("dataset", "Expert demonstrations ('@collect_stage/dataset'); aggregated with the DAgger data")
+      .optional();
+  s.add_int("demo_episodes", 0, "Use only the first N demo episodes (0: all); for label-budget studies")
+      .range(0, 1 << 30);
+  s.add_component("policy", il::PluginKind::Policy,
+                  "The learner (an action regressor), trained from scratch by BC first")
       .default_plugin("cnn");
   s.add_artifact("checkpoint", "Warm start: a saved learner (e.g. '@bc/policy') instead of the initial BC").optional();
   s.add_component("expert", il::PluginKind::Policy, "The expert labelling every state, as a policy plugin").optional();
@@ -266,10 +275,12 @@ void describe(il::Schema& s) {
   s.add_int("bc_epochs", 20, "Initial BC epochs (without 'checkpoint')").range(0, 100000);
   s.add_float("bc_learning_rate", 3e-4, "Initial BC learning rate").range(0, 10);
   s.add_int("batch_size", 64, "Minibatch size").range(1, 1 << 20);
-  s.add_float("val_fraction", 0.1, "Demo episodes held out (the last ones): validation and the shift diagnostic").range(0, 0.9);
+  s.add_float("val_fraction", 0.1, "Demo episodes held out (the last ones): validation and the shift diagnostic")
+      .range(0, 0.9);
   s.add_int("patience", 0, "Early stopping within a round's training (0: off)").range(0, 100000);
   s.add_bool("keep_best", false, "End each round's training with its best-validation weights");
-  s.add_string("evaluator", "evaluator", "Evaluator plugin scoring the learner after each round (deterministic actions)");
+  s.add_string("evaluator", "evaluator",
+               "Evaluator plugin scoring the learner after each round (deterministic actions)");
   s.add_int("eval_parallel_envs", 8, "The evaluator's parallel_envs").range(1, 1024);
   s.add_seeds("eval_seeds", "1000000:1000050", "Evaluation seeds per round (empty list: no evaluation)");
   s.add_bool("evaluate_initial", true, "Evaluate and diagnose the initial learner too (round 0)");
@@ -277,7 +288,8 @@ void describe(il::Schema& s) {
   s.add_seeds("shift_seeds", "3000000:3000004", "Learner-driven episodes of the shift diagnostic");
   s.add_int("parallel_envs", 8, "Environment copies stepped together").range(1, 1024);
   s.add_bool("save_dataset", false, "Write the DAgger-collected episodes as an HDF5 dataset (output 'dataset')");
-  s.add_int("reserve_episode_steps", 1000, "Memory reserved per round episode (steps), to avoid re-copying the aggregate")
+  s.add_int("reserve_episode_steps", 1000,
+            "Memory reserved per round episode (steps), to avoid re-copying the aggregate")
       .range(0, 1 << 20);
   s.add_int("torch_threads", 0, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
 }
@@ -294,5 +306,6 @@ const char* const kOutputs[] = {"policy", "curve", "dataset", nullptr};
 
 }  // namespace
 
-IL_PLUGIN_V(il::PluginKind::Algorithm, "DAgger: expert-labelled mixture rollouts aggregated round by round, BC retraining",
-            nullptr, describe, create, kOutputs, validate)
+IL_PLUGIN_V(il::PluginKind::Algorithm,
+            "DAgger: expert-labelled mixture rollouts aggregated round by round, BC retraining", nullptr, describe,
+            create, kOutputs, validate)

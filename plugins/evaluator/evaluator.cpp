@@ -2,8 +2,8 @@
 // Reports per-episode reward, length and the env's final info (e.g. tiles visited, lap
 // completed), and mean, std and a Student-t 95 % confidence interval of the mean. The same
 // evaluator scores experts, BC and DAgger, so their numbers are comparable.
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
 
 #include "il/algorithm.h"
 #include "il/checkpoint.h"
@@ -40,15 +40,17 @@ class Evaluator final : public il::Evaluator {
     j["policy"] = policy->component().plugin;
     j["checkpoint"] = p.has("checkpoint") ? ctx.input_path("checkpoint").string() : "";
     il::write_file_atomic(ctx.output_path("eval", "eval.json"), j.dump(2) + "\n");
-    il::MetricList m = {{"eval/mean_reward", r.mean_reward}, {"eval/std_reward", r.std_reward},
-                        {"eval/ci95_low", r.ci95_low},       {"eval/ci95_high", r.ci95_high},
+    il::MetricList m = {{"eval/mean_reward", r.mean_reward},
+                        {"eval/std_reward", r.std_reward},
+                        {"eval/ci95_low", r.ci95_low},
+                        {"eval/ci95_high", r.ci95_high},
                         {"eval/mean_ep_length", r.mean_length}};
     for (const auto& [k, v] : j["final_info_mean"].items()) m.emplace_back("eval/" + k, v.get<double>());
     ctx.log_metrics(0, m);
     for (const auto& [key, value] : j.items())
       if (key != "per_episode") ctx.summary()[key] = value;
-    ctx.log().info("{}: mean reward {:.2f} +/- {:.2f} (95% CI [{:.2f}, {:.2f}]) over {} episodes", ctx.name(), r.mean_reward,
-                   r.std_reward, r.ci95_low, r.ci95_high, r.episodes.size());
+    ctx.log().info("{}: mean reward {:.2f} +/- {:.2f} (95% CI [{:.2f}, {:.2f}]) over {} episodes", ctx.name(),
+                   r.mean_reward, r.std_reward, r.ci95_low, r.ci95_high, r.episodes.size());
   }
 
  private:
@@ -57,7 +59,8 @@ class Evaluator final : public il::Evaluator {
 
 void describe(il::Schema& s) {
   s.add_component("env", il::PluginKind::Env, "Environment (default: the experiment's env)");
-  s.add_component("policy", il::PluginKind::Policy, "A policy plugin to evaluate (e.g. a scripted controller)").optional();
+  s.add_component("policy", il::PluginKind::Policy, "A policy plugin to evaluate (e.g. a scripted controller)")
+      .optional();
   s.add_artifact("checkpoint", "A policy checkpoint to evaluate: '@stage/policy' or a path").optional();
   s.add_seeds("seeds", "1000000:1000050", "Evaluation seeds, one episode each; keep them disjoint from training seeds");
   s.add_bool("deterministic", true, "Mean/greedy actions (false: sample)");

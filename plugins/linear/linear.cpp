@@ -13,7 +13,8 @@ class Linear final : public il::Policy {
   Linear(const il::Params& p, const il::CreateContext& ctx) : part_(p.get_string("observation")) {
     if (!ctx.observation_space || !ctx.action_space) throw il::Error("linear needs the environment's spaces");
     const auto& box = ctx.observation_space->at(part_).box;
-    if (box.dtype != il::DType::Float32) throw il::Error("linear needs a float32 observation part, '" + part_ + "' is " + il::dtype_name(box.dtype));
+    if (box.dtype != il::DType::Float32)
+      throw il::Error("linear needs a float32 observation part, '" + part_ + "' is " + il::dtype_name(box.dtype));
     if (ctx.action_space->discrete) throw il::Error("linear needs a continuous action space");
     in_ = box.numel();
     out_ = ctx.action_space->box.numel();
@@ -35,11 +36,13 @@ class Linear final : public il::Policy {
   std::vector<double> parameters() const override { return w_; }
   void set_parameters(const std::vector<double>& p) override {
     if (p.size() != w_.size())
-      throw il::Error("linear: " + std::to_string(p.size()) + " parameters given, expected " + std::to_string(w_.size()));
+      throw il::Error("linear: " + std::to_string(p.size()) + " parameters given, expected " +
+                      std::to_string(w_.size()));
     w_ = p;
   }
   void save(const std::filesystem::path& dir) const override {
-    il::write_file_atomic(dir / "linear.json", nlohmann::json{{"in", in_}, {"out", out_}, {"weights", w_}}.dump() + "\n");
+    il::write_file_atomic(dir / "linear.json",
+                          nlohmann::json{{"in", in_}, {"out", out_}, {"weights", w_}}.dump() + "\n");
   }
   void load(const std::filesystem::path& dir) override {
     auto path = dir / "linear.json";
@@ -66,5 +69,5 @@ il::PluginObject* create(const il::Params& p, const il::CreateContext& c) { retu
 
 }  // namespace
 
-IL_PLUGIN(il::PluginKind::Policy, "Linear policy a = clip(W s + b) with a flat parameter vector", nullptr, describe, create,
-          nullptr)
+IL_PLUGIN(il::PluginKind::Policy, "Linear policy a = clip(W s + b) with a flat parameter vector", nullptr, describe,
+          create, nullptr)

@@ -25,7 +25,8 @@ class Mlp final : public il::nn::ActionRegressor {
       : ActionRegressor(ctx, p.get_string("observation")), activation_(p.get_string("activation")) {
     const auto& box = observation_box();
     if (box.dtype != il::DType::Float32)
-      throw il::Error("mlp needs a float32 observation part, '" + observation_part() + "' is " + il::dtype_name(box.dtype));
+      throw il::Error("mlp needs a float32 observation part, '" + observation_part() + "' is " +
+                      il::dtype_name(box.dtype));
     hidden_ = p.get_int_list("layers");
     net_ = Net(box.numel(), action_space().box.numel(), hidden_, activation_);
   }
@@ -35,7 +36,9 @@ class Mlp final : public il::nn::ActionRegressor {
     auto x = obs.reshape({obs.size(0), -1}).to(torch::kFloat32);
     return net_->head(net_->body->is_empty() ? x : net_->body->forward(x));
   }
-  torch::Tensor to_env(const torch::Tensor& y) const override { return torch::max(torch::min(y, action_high()), action_low()); }
+  torch::Tensor to_env(const torch::Tensor& y) const override {
+    return torch::max(torch::min(y, action_high()), action_low());
+  }
   torch::Tensor to_network(const torch::Tensor& a) const override { return a; }
   std::string torchscript_forward() const override {
     std::ostringstream s;

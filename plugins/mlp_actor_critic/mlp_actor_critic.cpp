@@ -41,7 +41,8 @@ class MlpActorCritic final : public il::nn::ActorCritic {
       : ActorCritic(ctx, p.get_string("observation")), activation_(p.get_string("activation")) {
     const auto& box = observation_box();
     if (box.dtype != il::DType::Float32)
-      throw il::Error("mlp_actor_critic needs a float32 observation part, '" + observation_part() + "' is " + il::dtype_name(box.dtype));
+      throw il::Error("mlp_actor_critic needs a float32 observation part, '" + observation_part() + "' is " +
+                      il::dtype_name(box.dtype));
     pi_ = p.get_int_list("pi_layers");
     vf_ = p.get_int_list("vf_layers");
     net_ = Net(box.numel(), action_space().box.numel(), pi_, vf_, activation_, p.get_float("log_std_init"),
@@ -63,9 +64,11 @@ class MlpActorCritic final : public il::nn::ActorCritic {
     std::ostringstream s;
     s << "    x = obs.reshape([obs.size(0), -1]).float()\n";
     if (net_->obs_rms)
-      s << "    x = torch.clamp((x - self.obs_rms_mean.float()) / torch.sqrt(self.obs_rms_var + 1e-8).float(), -10.0, 10.0)\n";
+      s << "    x = torch.clamp((x - self.obs_rms_mean.float()) / torch.sqrt(self.obs_rms_var + 1e-8).float(), -10.0, "
+           "10.0)\n";
     for (std::size_t i = 0; i < pi_.size(); ++i)
-      s << "    x = torch." << activation_ << "(torch.linear(x, self.pi_" << 2 * i << "_weight, self.pi_" << 2 * i << "_bias))\n";
+      s << "    x = torch." << activation_ << "(torch.linear(x, self.pi_" << 2 * i << "_weight, self.pi_" << 2 * i
+        << "_bias))\n";
     s << "    mean = torch.linear(x, self.action_net_weight, self.action_net_bias)\n";
     return s.str();
   }

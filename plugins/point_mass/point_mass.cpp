@@ -24,8 +24,11 @@ struct SplitMix64 {
 class PointMass final : public il::Env {
  public:
   explicit PointMass(const il::Params& p)
-      : max_steps_(p.get_int("max_steps")), dt_(p.get_float("dt")), damping_(p.get_float("damping")),
-        goal_radius_(p.get_float("goal_radius")), action_cost_(p.get_float("action_cost")) {
+      : max_steps_(p.get_int("max_steps")),
+        dt_(p.get_float("dt")),
+        damping_(p.get_float("damping")),
+        goal_radius_(p.get_float("goal_radius")),
+        action_cost_(p.get_float("action_cost")) {
     obs_.parts.push_back({"state", il::Box{{6}, il::DType::Float32, {-4.0f}, {4.0f}}});
     act_.box = il::Box{{2}, il::DType::Float32, {-1.0f}, {1.0f}};
     rng_.s = 0x5eed;
@@ -99,5 +102,5 @@ const char* kDetails =
 
 }  // namespace
 
-IL_PLUGIN(il::PluginKind::Env, "2-D point mass reaching a random goal (example environment)", kDetails, describe, create,
-          nullptr)
+IL_PLUGIN(il::PluginKind::Env, "2-D point mass reaching a random goal (example environment)", kDetails, describe,
+          create, nullptr)

@@ -12,11 +12,11 @@
 // `checkpoint/` (model, optimizer, counters, reward normaliser, episode buffer); a re-run stage
 // (runner resume) continues from it. Env states are not restored: the envs restart with fresh
 // seeds, so a resumed run is equivalent but not bit-identical to an uninterrupted one.
+#include <spdlog/spdlog.h>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <nlohmann/json.hpp>
-#include <spdlog/spdlog.h>
 
 #include "il/algorithm.h"
 #include "il/checkpoint.h"
@@ -37,11 +37,13 @@ class Ppo final : public il::Algorithm {
   void run(il::StageContext& ctx) override {
     // ---- settings ----
     const auto& p = ctx.params();
-    const int64_t total_timesteps = p.get_int("total_timesteps"), n_envs = p.get_int("n_envs"), n_steps = p.get_int("n_steps");
+    const int64_t total_timesteps = p.get_int("total_timesteps"), n_envs = p.get_int("n_envs"),
+                  n_steps = p.get_int("n_steps");
     const int64_t batch_size = p.get_int("batch_size"), n_epochs = p.get_int("n_epochs");
     const double lr0 = p.get_float("learning_rate"), gamma = p.get_float("gamma"), lam = p.get_float("gae_lambda");
     const double clip = p.get_float("clip_range"), clip_vf = p.get_float("clip_range_vf");
-    const double ent_coef = p.get_float("ent_coef"), vf_coef = p.get_float("vf_coef"), max_grad_norm = p.get_float("max_grad_norm");
+    const double ent_coef = p.get_float("ent_coef"), vf_coef = p.get_float("vf_coef"),
+                 max_grad_norm = p.get_float("max_grad_norm");
     const double target_kl = p.get_float("target_kl");
     const bool linear_lr = p.get_string("lr_schedule") == "linear", norm_adv = p.get_bool("normalize_advantage");
     const bool norm_reward = p.get_bool("normalize_reward");
@@ -53,13 +55,16 @@ class Ppo final : public il::Algorithm {
     il::EnvFactory factory = ctx.env_factory();
     auto policy = ctx.make_policy("policy", factory.observation_space(), factory.action_space());
     auto* ac = dynamic_cast<il::nn::ActorCritic*>(policy.get());
-    if (!ac) throw il::Error("ppo: policy '" + policy->component().plugin + "' is not an actor-critic (use mlp_actor_critic or cnn_actor_critic)");
+    if (!ac)
+      throw il::Error("ppo: policy '" + policy->component().plugin +
+                      "' is not an actor-critic (use mlp_actor_critic or cnn_actor_critic)");
     il::VecEnv envs(factory, static_cast<int>(n_envs), threads_or("env_threads"), {ac->observation_part()});
     policy->seed(il::mix_seed(ctx.seed(), "ppo/actions"));
     at::Generator shuffle_gen = at::detail::createCPUGenerator(il::mix_seed(ctx.seed(), "ppo/minibatches"));
     // SB3 ActorCriticPolicy: Adam with eps 1e-5.
     torch::optim::Adam optimizer(ac->module().parameters(), torch::optim::AdamOptions(lr0).eps(1e-5));
-    il::nn::RunningMeanStd ret_rms;  // reward normalisation (SB3 VecNormalize: scale by the std of the discounted return)
+    il::nn::RunningMeanStd
+        ret_rms;  // reward normalisation (SB3 VecNormalize: scale by the std of the discounted return)
     std::vector<double> ret(static_cast<std::size_t>(n_envs), 0.0);
 
     // ---- resume ----
@@ -83,8 +88,11 @@ class Ppo final : public il::Algorithm {
       torch::save(ret_rms, (out.temp_path() / "ret_rms.pt").string());
       json e = json::array();
       for (auto [r, l] : ep_info) e.push_back({r, l});
-      il::write_file_atomic(out.temp_path() / "state.json",
-                            json{{"num_timesteps", num_timesteps}, {"n_updates", n_updates}, {"iteration", iteration}, {"ep_info", e}}.dump() + "\n");
+      il::write_file_atomic(
+          out.temp_path() / "state.json",
+          json{{"num_timesteps", num_timesteps}, {"n_updates", n_updates}, {"iteration", iteration}, {"ep_info", e}}
+                  .dump() +
+              "\n");
       out.commit();
     };
 
@@ -194,8 +202,9 @@ class Ppo final : public il::Algorithm {
         for (int64_t start = 0; start < n_batch; start += batch_size) {
           Tensor mb = perm.slice(0, start, std::min(start + batch_size, n_batch));
           auto [values, logp, entropy] = ac->evaluate_actions(b_obs.index_select(0, mb), b_act.index_select(0, mb));
-          il::nn::PpoLoss l = il::nn::ppo_loss(logp, b_logp.index_select(0, mb), b_adv.index_select(0, mb), values,
-                                               b_val.index_select(0, mb), b_ret.index_select(0, mb), entropy, loss_opts);
+          il::nn::PpoLoss l =
+              il::nn::ppo_loss(logp, b_logp.index_select(0, mb), b_adv.index_select(0, mb), values,
+                               b_val.index_select(0, mb), b_ret.index_select(0, mb), entropy, loss_opts);
           double approx_kl = l.approx_kl;
           clip_fractions.push_back(l.clip_fraction);
           pg_losses.push_back(l.pg_loss.item<double>());
@@ -275,17 +284,21 @@ void describe(il::Schema& s) {
   s.add_int("batch_size", 64, "Minibatch size").range(1, 1e8);
   s.add_int("n_epochs", 10, "Passes over each rollout").range(1, 1000);
   s.add_float("learning_rate", 3e-4, "Adam learning rate (initial value for the linear schedule)").range(0, 1);
-  s.add_string("lr_schedule", "constant", "constant, or linear decay to 0 over total_timesteps").choices({"constant", "linear"});
+  s.add_string("lr_schedule", "constant", "constant, or linear decay to 0 over total_timesteps")
+      .choices({"constant", "linear"});
   s.add_float("gamma", 0.99, "Discount factor").range(0, 1);
   s.add_float("gae_lambda", 0.95, "GAE lambda").range(0, 1);
   s.add_float("clip_range", 0.2, "Policy ratio clip").range(0, 10);
-  s.add_float("clip_range_vf", 0.0, "Value clip around the old values (0: no value clipping, SB3's None)").range(0, 1e9);
+  s.add_float("clip_range_vf", 0.0, "Value clip around the old values (0: no value clipping, SB3's None)")
+      .range(0, 1e9);
   s.add_bool("normalize_advantage", true, "Normalise advantages per minibatch");
   s.add_float("ent_coef", 0.0, "Entropy bonus coefficient").range(-10, 10);
   s.add_float("vf_coef", 0.5, "Value loss coefficient").range(0, 1e6);
   s.add_float("max_grad_norm", 0.5, "Gradient norm clip").range(0, 1e9);
-  s.add_float("target_kl", 0.0, "Stop an update's epochs when approx_kl > 1.5 target_kl (0: off, SB3's None)").range(0, 100);
-  s.add_bool("normalize_reward", false, "Scale rewards by the running std of the discounted return (VecNormalize), clip 10");
+  s.add_float("target_kl", 0.0, "Stop an update's epochs when approx_kl > 1.5 target_kl (0: off, SB3's None)")
+      .range(0, 100);
+  s.add_bool("normalize_reward", false,
+             "Scale rewards by the running std of the discounted return (VecNormalize), clip 10");
   s.add_int("checkpoint_every", 10, "Rollout/update iterations between resumable checkpoints").range(1, 1e9);
   s.add_int("env_threads", 0, "Threads stepping the environments (0: the run's threads)").range(0, 1024);
   // Measured: the MLP's small matrix products are fastest on 1 thread (2 OpenMP threads made a

@@ -3,12 +3,12 @@
 // configuration, then the BC network's training samples/s (batch 64/256, channels_last or not)
 // and inference rate. Anchor: SB3 PPO CnnPolicy runs 57 timesteps/s on this machine type.
 //   ppo_bench [--iterations N] [--threads T] [--skip-ppo] [--skip-bc]
+#include <unistd.h>
 #include <chrono>
 #include <cstring>
 #include <iostream>
-#include <sstream>
-#include <unistd.h>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "il/files.h"
 #include "il/nn/torch_policy.h"
@@ -37,8 +37,11 @@ static json run_ppo(il::PluginRegistry& reg, const std::string& name, const std:
     rollout += j["time/rollout_s"].get<double>(), train += j["time/train_s"].get<double>();
     steps = j["step"].get<double>();
   }
-  json out = {{"config", name}, {"timesteps", steps}, {"timesteps_per_s", steps / (rollout + train)},
-              {"rollout_steps_per_s", steps / rollout}, {"rollout_fraction", rollout / (rollout + train)}};
+  json out = {{"config", name},
+              {"timesteps", steps},
+              {"timesteps_per_s", steps / (rollout + train)},
+              {"rollout_steps_per_s", steps / rollout},
+              {"rollout_fraction", rollout / (rollout + train)}};
   fs::remove_all(dir);
   return out;
 }
@@ -48,8 +51,9 @@ static json bench_bc(il::PluginRegistry& reg, bool channels_last, int64_t batch,
   obs.parts.push_back({"pixels", il::Box{{96, 96, 3}, il::DType::UInt8, {0}, {255}}});
   il::ActionSpace act;
   act.box = il::Box{{3}, il::DType::Float32, {-1, 0, 0}, {1, 1, 1}};
-  auto spec = il::component_from_yaml(std::string("{plugin: cnn, channels_last: ") + (channels_last ? "true" : "false") + "}",
-                                      il::PluginKind::Policy, "bench", reg);
+  auto spec =
+      il::component_from_yaml(std::string("{plugin: cnn, channels_last: ") + (channels_last ? "true" : "false") + "}",
+                              il::PluginKind::Policy, "bench", reg);
   il::CreateContext ctx{&obs, &act};
   auto policy = reg.create_as<il::Policy>(spec, ctx);
   auto* net = dynamic_cast<il::nn::ActionRegressor*>(policy.get());
@@ -75,18 +79,25 @@ static json bench_bc(il::PluginRegistry& reg, bool channels_last, int64_t batch,
   t0 = std::chrono::steady_clock::now();
   for (int i = 0; i < 5; ++i) net->forward(x);
   double infer_b = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 5;
-  return {{"channels_last", channels_last}, {"batch", batch}, {"train_samples_per_s", batch * iters / train_s},
-          {"infer_batch1_ms", infer1 * 1e3}, {"infer_samples_per_s", batch / infer_b}};
+  return {{"channels_last", channels_last},
+          {"batch", batch},
+          {"train_samples_per_s", batch * iters / train_s},
+          {"infer_batch1_ms", infer1 * 1e3},
+          {"infer_samples_per_s", batch / infer_b}};
 }
 
 int main(int argc, char** argv) {
   int iterations = 2, threads = 2;
   bool ppo = true, bc = true;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) iterations = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--skip-ppo")) ppo = false;
-    else if (!std::strcmp(argv[i], "--skip-bc")) bc = false;
+    if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc)
+      iterations = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc)
+      threads = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--skip-ppo"))
+      ppo = false;
+    else if (!std::strcmp(argv[i], "--skip-bc"))
+      bc = false;
     else {
       std::cerr << "usage: ppo_bench [--iterations N] [--threads T] [--skip-ppo] [--skip-bc]\n";
       return 2;
@@ -101,17 +112,19 @@ int main(int argc, char** argv) {
       // The tutorial's SB3 CnnPolicy configuration (configs/expert_pixels.yaml).
       results.push_back(run_ppo(reg, "pixels_cnn_actor_critic",
                                 "  plugin: ppo\n  policy: {plugin: cnn_actor_critic}\n  n_envs: 8\n  n_steps: 512\n"
-                                "  batch_size: 256\n  n_epochs: 10\n  learning_rate: 0.0003\n  torch_threads: " + t +
-                                    "\n  total_timesteps: " + std::to_string(4096 * iterations) + "\n",
+                                "  batch_size: 256\n  n_epochs: 10\n  learning_rate: 0.0003\n  torch_threads: " +
+                                    t + "\n  total_timesteps: " + std::to_string(4096 * iterations) + "\n",
                                 threads));
       std::cout << results.back().dump() << std::endl;
       // The state expert's configuration (configs/expert_state.yaml).
       // Keep in step with configs/expert_state.yaml.
-      std::string state = "  plugin: ppo\n  policy: {plugin: mlp_actor_critic, observation: state, pi_layers: [128, 128],\n"
-                          "    vf_layers: [128, 128], log_std_init: -1.0, normalize_observations: true}\n"
-                          "  n_envs: 16\n  n_steps: 256\n  batch_size: 512\n  n_epochs: 10\n  normalize_reward: true\n"
-                          "  torch_threads: 1\n"
-                          "  total_timesteps: " + std::to_string(4096 * iterations) + "\n";
+      std::string state =
+          "  plugin: ppo\n  policy: {plugin: mlp_actor_critic, observation: state, pi_layers: [128, 128],\n"
+          "    vf_layers: [128, 128], log_std_init: -1.0, normalize_observations: true}\n"
+          "  n_envs: 16\n  n_steps: 256\n  batch_size: 512\n  n_epochs: 10\n  normalize_reward: true\n"
+          "  torch_threads: 1\n"
+          "  total_timesteps: " +
+          std::to_string(4096 * iterations) + "\n";
       results.push_back(run_ppo(reg, "state_mlp_actor_critic", state, threads));
       std::cout << results.back().dump() << std::endl;
     }

@@ -35,4 +35,5 @@ il::PluginObject* create(const il::Params& p, const il::CreateContext& c) { retu
 
 }  // namespace
 
-IL_PLUGIN(il::PluginKind::Policy, "Scripted PD controller for point_mass (example expert)", nullptr, describe, create, nullptr)
+IL_PLUGIN(il::PluginKind::Policy, "Scripted PD controller for point_mass (example expert)", nullptr, describe, create,
+          nullptr)

@@ -41,5 +41,5 @@ const char* const kOutputs[] = {nullptr};
 
 }  // namespace
 
-IL_PLUGIN(il::PluginKind::Algorithm, "Writes the run's report: plots, summary tables, side-by-side video", nullptr, describe,
-          create, kOutputs)
+IL_PLUGIN(il::PluginKind::Algorithm, "Writes the run's report: plots, summary tables, side-by-side video", nullptr,
+          describe, create, kOutputs)

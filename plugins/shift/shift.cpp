@@ -28,27 +28,34 @@ class Shift final : public il::Algorithm {
     auto expert = ctx.policy_or_checkpoint("expert", "expert_checkpoint", envs);
     auto learner = ctx.load_policy(ctx.input_path("checkpoint"));
     auto* net = dynamic_cast<il::nn::ActionRegressor*>(learner.get());
-    if (!net) throw il::Error(ctx.name() + ": learner '" + learner->component().plugin + "' is not an action regressor");
+    if (!net)
+      throw il::Error(ctx.name() + ": learner '" + learner->component().plugin + "' is not an action regressor");
     const std::string part = learner->observation_part();
     il::Dataset ds = il::Dataset::load(ctx.input_path("dataset"), {part});
     const double frac = p.get_float("val_fraction");
-    std::vector<int64_t> rows = frac >= 1.0 ? im::rows_of(ds.episode_rows()) : im::split_by_episode(ds.episode_rows(), frac).val;
+    std::vector<int64_t> rows =
+        frac >= 1.0 ? im::rows_of(ds.episode_rows()) : im::split_by_episode(ds.episode_rows(), frac).val;
     im::MixtureOptions o;
     o.parallel_envs = static_cast<int>(p.get_int("parallel_envs"));
     o.threads = ctx.threads();
     o.seed = il::mix_seed(ctx.seed(), "shift");
-    auto r = im::shift_diagnostic(*net, *expert, envs, im::obs_tensor(ds.transitions(), part), im::label_tensor(ds.transitions()),
-                                  rows, p.get_seeds("seeds"), o);
-    json j = {{"expert_states_loss", num(r.expert_states_loss)}, {"learner_states_loss", num(r.learner_states_loss)},
+    auto r = im::shift_diagnostic(*net, *expert, envs, im::obs_tensor(ds.transitions(), part),
+                                  im::label_tensor(ds.transitions()), rows, p.get_seeds("seeds"), o);
+    json j = {{"expert_states_loss", num(r.expert_states_loss)},
+              {"learner_states_loss", num(r.learner_states_loss)},
               {"gap", num(r.learner_states_loss - r.expert_states_loss)},
               {"ratio", num(r.learner_states_loss / r.expert_states_loss)},
-              {"expert_states", r.expert_states},           {"learner_states", r.learner_states},
-              {"learner_episodes", r.learner_episodes},     {"learner_mean_reward", r.learner_mean_reward}};
+              {"expert_states", r.expert_states},
+              {"learner_states", r.learner_states},
+              {"learner_episodes", r.learner_episodes},
+              {"learner_mean_reward", r.learner_mean_reward}};
     il::write_file_atomic(ctx.output_path("shift", "shift.json"), j.dump(2) + "\n");
     ctx.log_metrics(0, im::shift_metrics(r));
     for (const auto& [k, v] : j.items()) ctx.summary()[k] = v;
-    ctx.log().info("{}: imitation loss on held-out expert states {:.5f} ({} states), on the learner's own states {:.5f} ({} states)",
-                   ctx.name(), r.expert_states_loss, r.expert_states, r.learner_states_loss, r.learner_states);
+    ctx.log().info(
+        "{}: imitation loss on held-out expert states {:.5f} ({} states), on the learner's own states {:.5f} ({} "
+        "states)",
+        ctx.name(), r.expert_states_loss, r.expert_states, r.learner_states_loss, r.learner_states);
   }
 };
 
@@ -56,8 +63,10 @@ void describe(il::Schema& s) {
   s.add_component("env", il::PluginKind::Env, "Environment (default: the experiment's env)");
   s.add_artifact("checkpoint", "The learner: a saved action-regressor policy ('@bc/policy')");
   s.add_artifact("dataset", "Expert demonstrations holding the held-out expert states ('@demos/dataset')");
-  s.add_float("val_fraction", 0.1, "Held-out episodes: the last ceil(f * E), as bc/dagger hold out (1: all)").range(0, 1);
-  s.add_component("expert", il::PluginKind::Policy, "The expert labelling the learner's states, as a policy plugin").optional();
+  s.add_float("val_fraction", 0.1, "Held-out episodes: the last ceil(f * E), as bc/dagger hold out (1: all)")
+      .range(0, 1);
+  s.add_component("expert", il::PluginKind::Policy, "The expert labelling the learner's states, as a policy plugin")
+      .optional();
   s.add_artifact("expert_checkpoint", "The expert as a saved policy").optional();
   s.add_seeds("seeds", "3000000:3000004", "Episodes the learner drives alone (disjoint from evaluation seeds)");
   s.add_int("parallel_envs", 8, "Environment copies stepped together").range(1, 1024);
@@ -74,5 +83,6 @@ const char* const kOutputs[] = {"shift", nullptr};
 
 }  // namespace
 
-IL_PLUGIN_V(il::PluginKind::Algorithm, "Distribution-shift diagnostic: imitation loss on expert vs learner-visited states",
-            nullptr, describe, create, kOutputs, validate)
+IL_PLUGIN_V(il::PluginKind::Algorithm,
+            "Distribution-shift diagnostic: imitation loss on expert vs learner-visited states", nullptr, describe,
+            create, kOutputs, validate)

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -70,7 +70,8 @@ std::vector<uint8_t> load_png(const std::string& path) {
   std::vector<uint8_t> out(static_cast<std::size_t>(m.rows) * m.cols * 3);
   for (int y = 0; y < m.rows; ++y)
     for (int x = 0; x < m.cols; ++x)
-      for (int c = 0; c < 3; ++c) out[(static_cast<std::size_t>(y) * m.cols + x) * 3 + c] = m.at<cv::Vec3b>(y, x)[2 - c];
+      for (int c = 0; c < 3; ++c)
+        out[(static_cast<std::size_t>(y) * m.cols + x) * 3 + c] = m.at<cv::Vec3b>(y, x)[2 - c];
   return out;
 }
 
@@ -181,8 +182,7 @@ TEST(EnvPlugin, BadActionsAreErrors) {
   EXPECT_NO_THROW(c.step({2.0f, 1.5f, -1.0f}));  // out of the box: not clipped, not rejected (Gymnasium)
   Slot d(make_env({{"continuous", false}}));
   d.reset(0);
-  for (float bad : {5.0f, -1.0f, 2.5f, nan})
-    EXPECT_THROW(d.step({bad}), il::Error) << bad;
+  for (float bad : {5.0f, -1.0f, 2.5f, nan}) EXPECT_THROW(d.step({bad}), il::Error) << bad;
   EXPECT_THROW(d.step({1, 2}), il::Error);
   for (float ok : {0.0f, 1.0f, 2.0f, 3.0f, 4.0f}) EXPECT_NO_THROW(d.step({ok}));
 }
@@ -346,7 +346,8 @@ TEST(EnvPlugin, TraceMatchesTheReferenceForSeed0) {
   const std::string cmd = std::string(IL_TEST_RUNNER) + " trace car_racing --seed 0 --schedule " + ref +
                           "/trajectory.json --out " + tmp.path.string() + " > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  for (const char* f : {"track.json", "trajectory.json", "frames/reset.png", "frames/step_000.png", "frames/step_299.png"})
+  for (const char* f :
+       {"track.json", "trajectory.json", "frames/reset.png", "frames/step_000.png", "frames/step_299.png"})
     EXPECT_TRUE(fs::exists(tmp.path / f)) << f;
   const auto traj = load_json((tmp.path / "trajectory.json").string());
   EXPECT_EQ(traj["steps"].size(), 300u);
@@ -373,7 +374,8 @@ TEST(EnvPlugin, TraceAndBenchAreGeneric) {
   EXPECT_EQ(traj["steps"][0]["action"], nlohmann::json::parse("[1.0, 0.0]"));
   const fs::path out = tmp.path / "bench.json";
   const std::string bench = std::string(IL_TEST_RUNNER) +
-                            " bench car_racing --obs state --envs 2 --threads 2 --steps 200 --resets 4 > " + out.string();
+                            " bench car_racing --obs state --envs 2 --threads 2 --steps 200 --resets 4 > " +
+                            out.string();
   ASSERT_EQ(std::system(bench.c_str()), 0);
   std::ifstream in(out);
   const auto j = nlohmann::json::parse(in);

@@ -36,8 +36,8 @@ TEST(RenderFrames, ResetFramesMatchGymnasium) {
         }
         if (d) (in_text_region(y, x) ? diff_text : diff_outside)++;
       }
-    std::printf("seed %d: differing pixels outside text %d, inside text %d, MAD %.5f\n", seed,
-                diff_outside, diff_text, sad / (96 * 96 * 3));
+    std::printf("seed %d: differing pixels outside text %d, inside text %d, MAD %.5f\n", seed, diff_outside, diff_text,
+                sad / (96 * 96 * 3));
     EXPECT_EQ(diff_outside, 0) << "seed " << seed;
   }
 }

@@ -18,8 +18,7 @@ struct Action {
 
 Action scheduled(const json& traj, int k) {
   for (const auto& s : traj["action_schedule"])
-    if (k >= s[0].get<int>() && k <= s[1].get<int>())
-      return {s[2].get<float>(), s[3].get<float>(), s[4].get<float>()};
+    if (k >= s[0].get<int>() && k <= s[1].get<int>()) return {s[2].get<float>(), s[3].get<float>(), s[4].get<float>()};
   return {0, 0, 0};
 }
 

@@ -34,7 +34,7 @@ TEST(SimRng, SeedSequenceAndPcg64Seed0) {
   ASSERT_EQ(words, std::vector<uint32_t>{0});
   EXPECT_EQ(NumpyRng::seed_pool(words), (std::array<uint32_t, 4>{0xfe40eb07, 0x4f363a36, 0x4eb2009d, 0xc89a7aa7}));
   EXPECT_EQ(NumpyRng::generate_state(words), (std::array<uint64_t, 4>{0xdb2cd7e7b0f478beULL, 0xabf4641a2c71ba49ULL,
-                                                                       0x20c6ed6d9d7b8d41ULL, 0x2c4099de223c39d4ULL}));
+                                                                      0x20c6ed6d9d7b8d41ULL, 0x2c4099de223c39d4ULL}));
   NumpyRng rng(0);
   EXPECT_TRUE(rng.state() == hex128("0x1aa1b5345996452d09585eb7a69561e3"));
   EXPECT_TRUE(rng.inc() == hex128("0x418ddadb3af71a82588133bc447873a9"));
@@ -146,8 +146,7 @@ TEST(SimTrack, SpecCheckValues) {
       {1, 275, 1, 55, -0.26035313616750955, -0.13744237520572603, 217.53147682409394, -54.35557919914339},
       {42, 283, 1, 63, -0.26168746819177713, -1.3133235980426123, 114.8374287814211, -28.95908809181966},
       {123456789, 288, 1, 56, -0.2575938521760559, -0.09175106955189348, 220.03201699062916, -54.39696192458964},
-      {(1ULL << 40) + 7, 273, 1, 49, -0.2561611720593753, -1.2279598696481153, 133.00745404034342,
-       -32.7967618808081},
+      {(1ULL << 40) + 7, 273, 1, 49, -0.2561611720593753, -1.2279598696481153, 133.00745404034342, -32.7967618808081},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.seed);

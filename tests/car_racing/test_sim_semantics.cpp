@@ -41,7 +41,9 @@ struct Snapshot {
 };
 
 Snapshot snap(const CarRacingSim& s) {
-  return {s.hull(), {s.wheel_omega(0), s.wheel_omega(1), s.wheel_omega(2), s.wheel_omega(3)}, s.reward(),
+  return {s.hull(),
+          {s.wheel_omega(0), s.wheel_omega(1), s.wheel_omega(2), s.wheel_omega(3)},
+          s.reward(),
           s.tile_visited_count()};
 }
 
@@ -401,7 +403,7 @@ TEST(SimSemantics, StateVectorDriverFinishesALap) {
   int k = 0;
   for (; k < 1000; ++k) {
     sim.state(s);
-    const float steer = std::clamp(2.0f * std::atan2(s[14], s[15]), -1.0f, 1.0f);  // ahead point 2
+    const float steer = std::clamp(2.0f * std::atan2(s[14], s[15]), -1.0f, 1.0f);             // ahead point 2
     const float target = 60.0f - 35.0f * std::min(1.0f, std::abs(std::atan2(s[22], s[23])));  // point 6
     r = sim.step(steer, s[0] < target ? 1.0f : 0.0f, s[0] > target + 4 ? 0.5f : 0.0f);
     total += r.reward;

@@ -17,7 +17,8 @@ TEST(Metrics, ManyConcurrentWritesGiveValidJsonLines) {
     for (int t = 0; t < 4; ++t)
       ts.emplace_back([&, t] {
         for (int i = 0; i < 2500; ++i)
-          w.write("stage" + std::to_string(t), i, {{"train/loss", i * 0.5}, {"rollout/ep_rew_mean", -1.0 * i}, {"nan", std::nan("")}});
+          w.write("stage" + std::to_string(t), i,
+                  {{"train/loss", i * 0.5}, {"rollout/ep_rew_mean", -1.0 * i}, {"nan", std::nan("")}});
       });
     for (auto& t : ts) t.join();
   }

@@ -26,7 +26,8 @@ json read_json(const fs::path& p) { return json::parse(il::read_file(p)); }
 TEST(Runner, RunWritesTheRunDirectory) {
   TempDir d;
   write_text(d.path / "spec.yaml", kSpec);
-  auto r = run_command(runner() + " " + (d.path / "spec.yaml").string() + " results_dir=" + (d.path / "results").string());
+  auto r =
+      run_command(runner() + " " + (d.path / "spec.yaml").string() + " results_dir=" + (d.path / "results").string());
   ASSERT_EQ(r.status, 0) << r.output;
   fs::path exp = d.path / "results" / "e2e";
   ASSERT_TRUE(fs::is_directory(exp));
@@ -51,7 +52,8 @@ TEST(Runner, MalformedSpecExitsNonZeroAndWritesNothing) {
   std::string bad = kSpec;
   bad.replace(bad.find("iterations: 3"), 13, "iterations: x");
   write_text(d.path / "bad.yaml", bad);
-  auto r = run_command(runner() + " " + (d.path / "bad.yaml").string() + " results_dir=" + (d.path / "results").string());
+  auto r =
+      run_command(runner() + " " + (d.path / "bad.yaml").string() + " results_dir=" + (d.path / "results").string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("bad.yaml:5:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("train.iterations"), std::string::npos) << r.output;
@@ -113,11 +115,14 @@ TEST(Runner, SameSeedSameNumbers) {
   TempDir d;
   write_text(d.path / "spec.yaml", kSpec);
   for (auto name : {"a", "b"})
-    ASSERT_EQ(run_command(runner() + " " + (d.path / "spec.yaml").string() + " --run-dir " + (d.path / name).string()).status, 0);
+    ASSERT_EQ(
+        run_command(runner() + " " + (d.path / "spec.yaml").string() + " --run-dir " + (d.path / name).string()).status,
+        0);
   auto sa = read_json(d.path / "a" / "summary.json"), sb = read_json(d.path / "b" / "summary.json");
   EXPECT_EQ(sa["stages"]["trained"]["mean_reward"], sb["stages"]["trained"]["mean_reward"]);
   EXPECT_EQ(il::read_file(d.path / "a/train/policy/linear.json"), il::read_file(d.path / "b/train/policy/linear.json"));
-  auto r = run_command(runner() + " " + (d.path / "spec.yaml").string() + " seed=1 --run-dir " + (d.path / "c").string());
+  auto r =
+      run_command(runner() + " " + (d.path / "spec.yaml").string() + " seed=1 --run-dir " + (d.path / "c").string());
   ASSERT_EQ(r.status, 0);
   EXPECT_NE(il::read_file(d.path / "a/train/policy/linear.json"), il::read_file(d.path / "c/train/policy/linear.json"));
 }

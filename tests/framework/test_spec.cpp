@@ -162,7 +162,8 @@ TEST(Spec, SeveralErrorsAreReportedTogether) {
 
 TEST(Spec, OverridesUseDottedKeys) {
   auto reg = test_registry();
-  auto spec = parse_spec(kGood, "spec.yaml", {"train.iterations=7", "seed=11", "env.max_steps=20", "~train.iterations"}, reg);
+  auto spec =
+      parse_spec(kGood, "spec.yaml", {"train.iterations=7", "seed=11", "env.max_steps=20", "~train.iterations"}, reg);
   EXPECT_EQ(spec.seed, 11);
   EXPECT_EQ(spec.stages[0].component.params.get_int("iterations"), 20);  // deleted -> default
   EXPECT_EQ(spec.env->params.get_int("max_steps"), 20);

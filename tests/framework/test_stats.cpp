@@ -28,15 +28,21 @@ TEST(ThreadPool, RunsEveryIndexOnceAndPropagatesErrors) {
   std::vector<int> hits(1000);
   for (int rep = 0; rep < 20; ++rep) pool.parallel_for(1000, [&](int64_t i) { hits[i]++; });
   for (int h : hits) EXPECT_EQ(h, 20);
-  EXPECT_THROW(pool.parallel_for(10, [](int64_t i) { if (i == 5) throw std::runtime_error("x"); }), std::runtime_error);
+  EXPECT_THROW(pool.parallel_for(10,
+                                 [](int64_t i) {
+                                   if (i == 5) throw std::runtime_error("x");
+                                 }),
+               std::runtime_error);
   pool.parallel_for(4, [&](int64_t i) { hits[i] = -1; });
   EXPECT_EQ(hits[3], -1);
 }
 
 // Wikipedia's Welch's t-test example 1: t = -2.46, dof = 24.99; t(0.975, 24) = 2.0639.
 TEST(Stats, WelchDifferenceMatchesTheTextbookExample) {
-  const std::vector<double> a = {27.5, 21.0, 19.0, 23.6, 17.0, 17.9, 16.9, 20.1, 21.9, 22.6, 23.1, 19.6, 19.0, 21.7, 21.4};
-  const std::vector<double> b = {27.1, 22.0, 20.8, 23.4, 23.4, 23.5, 25.8, 22.0, 24.8, 20.2, 21.9, 22.1, 22.9, 20.5, 24.4};
+  const std::vector<double> a = {27.5, 21.0, 19.0, 23.6, 17.0, 17.9, 16.9, 20.1,
+                                 21.9, 22.6, 23.1, 19.6, 19.0, 21.7, 21.4};
+  const std::vector<double> b = {27.1, 22.0, 20.8, 23.4, 23.4, 23.5, 25.8, 22.0,
+                                 24.8, 20.2, 21.9, 22.1, 22.9, 20.5, 24.4};
   const il::Difference d = il::welch_difference(a, b);
   EXPECT_NEAR(d.diff, -2.16667, 1e-4);
   EXPECT_NEAR(d.dof, 24.9885, 1e-3);

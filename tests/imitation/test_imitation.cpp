@@ -8,12 +8,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
-#include <map>
-#include <numeric>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <numeric>
 
 #include "il/checkpoint.h"
 #include "il/dataset.h"
@@ -172,7 +172,8 @@ TEST(Imitation, BcReducesItsLoss) {
   o.lr = 5.0;
   o.patience = 1;
   o.epochs = 50;
-  auto r2 = im::train_regressor(*dynamic_cast<il::nn::ActionRegressor*>(p2.get()), obs, labels, split.train, split.val, o);
+  auto r2 =
+      im::train_regressor(*dynamic_cast<il::nn::ActionRegressor*>(p2.get()), obs, labels, split.train, split.val, o);
   EXPECT_TRUE(r2.stopped_early);
   EXPECT_LT(r2.epochs.size(), 50u);
 
@@ -223,9 +224,7 @@ dagger:
   save_dataset: true
   reserve_episode_steps: 25
 )";
-  {
-    std::ofstream(d.path / "spec.yaml") << spec;
-  }
+  { std::ofstream(d.path / "spec.yaml") << spec; }
   auto [rc, out] = run_command(std::string(IL_TEST_RUNNER) + " " + (d.path / "spec.yaml").string() +
                                " results_dir=" + (d.path / "results").string());
   ASSERT_EQ(rc, 0) << out;
@@ -261,7 +260,8 @@ dagger:
   ASSERT_EQ(curve.size(), 3u);  // round 0 (BC) + 2 rounds
   EXPECT_EQ(curve[0]["labels"].get<int64_t>(), n_demo);
   int64_t round_steps[3] = {0, 0, 0};
-  for (std::size_t e = 0; e < agg.episodes().size(); ++e) round_steps[agg.episodes()[e].seed < 103 ? 1 : 2] += agg.episodes()[e].length;
+  for (std::size_t e = 0; e < agg.episodes().size(); ++e)
+    round_steps[agg.episodes()[e].seed < 103 ? 1 : 2] += agg.episodes()[e].length;
   EXPECT_EQ(curve[1]["new_labels"].get<int64_t>(), round_steps[1]);
   EXPECT_EQ(curve[2]["new_labels"].get<int64_t>(), round_steps[2]);
   EXPECT_EQ(curve[2]["labels"].get<int64_t>(), n_demo + round_steps[1] + round_steps[2]);
@@ -321,8 +321,8 @@ TEST(Imitation, MixtureWithBetaOneIsTheExpert) {
 TEST(Imitation, MiniStudyEndToEnd) {
   TempDir d;
   auto t0 = std::chrono::steady_clock::now();
-  auto [rc, out] = run_command(std::string(IL_TEST_RUNNER) + " " + IL_TEST_SOURCE_DIR + "/configs/dagger_mini.yaml results_dir=" +
-                               (d.path / "results").string());
+  auto [rc, out] = run_command(std::string(IL_TEST_RUNNER) + " " + IL_TEST_SOURCE_DIR +
+                               "/configs/dagger_mini.yaml results_dir=" + (d.path / "results").string());
   ASSERT_EQ(rc, 0) << out;
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("mini study: %.1f s\n", wall);
@@ -334,7 +334,8 @@ TEST(Imitation, MiniStudyEndToEnd) {
   for (const char* st : {"eval_expert", "eval_bc", "eval_dagger"}) {
     json e = read_json(run / st / "eval.json");
     EXPECT_EQ(e["episodes"].get<int>(), 3) << st;
-    for (const char* k : {"mean_reward", "std_reward", "ci95_low", "ci95_high", "lap_rate", "mean_tiles", "per_episode"})
+    for (const char* k :
+         {"mean_reward", "std_reward", "ci95_low", "ci95_high", "lap_rate", "mean_tiles", "per_episode"})
       EXPECT_TRUE(e.contains(k)) << st << " " << k;
   }
   il::Dataset demos = il::Dataset::load(run / "demos" / "dataset.h5");

@@ -2,15 +2,15 @@
 // closed form, the normaliser's statistics, checkpoint and TorchScript round trips, the BC
 // network's parameter count, and a short PPO run on point_mass that must beat the untrained policy.
 #include <gtest/gtest.h>
-#include <torch/script.h>
 #include <signal.h>
 #include <sys/wait.h>
+#include <torch/script.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "il/checkpoint.h"
 #include "il/files.h"
@@ -70,8 +70,10 @@ il::ObservationBatch random_batch(const il::ObservationSpace& space, int64_t n, 
   il::ObservationBatch b(space, n);
   torch::manual_seed(seed);
   auto t = il::nn::part_tensor(b, 0);
-  if (t.scalar_type() == torch::kUInt8) t.copy_(torch::randint(0, 256, t.sizes()).to(torch::kUInt8));
-  else t.copy_(torch::randn(t.sizes()) * 2);
+  if (t.scalar_type() == torch::kUInt8)
+    t.copy_(torch::randint(0, 256, t.sizes()).to(torch::kUInt8));
+  else
+    t.copy_(torch::randn(t.sizes()) * 2);
   return b;
 }
 
@@ -138,7 +140,8 @@ TEST(PpoLoss, ClippedSurrogateAndGradientDirection) {
   Tensor logp = torch::tensor({0.0f, std::log(1.5f)}), z = torch::zeros({2});
   il::nn::PpoLossOptions o2;
   o2.clip_range_vf = 0.5;
-  auto l = il::nn::ppo_loss(logp, z, torch::tensor({1.f, -1.f}), torch::tensor({2.f, 0.f}), z, torch::tensor({1.f, 1.f}), z, o2);
+  auto l = il::nn::ppo_loss(logp, z, torch::tensor({1.f, -1.f}), torch::tensor({2.f, 0.f}), z,
+                            torch::tensor({1.f, 1.f}), z, o2);
   EXPECT_NEAR(l.clip_fraction, 0.5, 1e-9);
   EXPECT_NEAR(l.approx_kl, 0.5 * (0.5 - std::log(1.5)), 1e-6);
   EXPECT_NEAR(l.value_loss.item<double>(), 0.5 * (0.25 + 1.0), 1e-6);  // value 2 clipped to 0.5
@@ -202,9 +205,10 @@ TEST(Policies, CnnHasTheTutorialParameterCount) {
 
 TEST(Policies, CheckpointRoundTripGivesTheSameActions) {
   TempDir d;
-  for (auto [yaml, spaces] : {std::pair{std::string("{plugin: mlp_actor_critic, normalize_observations: true}"), state_spaces()},
-                              std::pair{std::string("plugin: cnn"), pixel_spaces()},
-                              std::pair{std::string("plugin: cnn_actor_critic"), pixel_spaces()}}) {
+  for (auto [yaml, spaces] :
+       {std::pair{std::string("{plugin: mlp_actor_critic, normalize_observations: true}"), state_spaces()},
+        std::pair{std::string("plugin: cnn"), pixel_spaces()},
+        std::pair{std::string("plugin: cnn_actor_critic"), pixel_spaces()}}) {
     auto p = make_policy(yaml, spaces);
     auto* tp = dynamic_cast<il::nn::TorchPolicy*>(p.get());
     ASSERT_NE(tp, nullptr);
@@ -232,7 +236,8 @@ TEST(Policies, CheckpointRoundTripGivesTheSameActions) {
     auto m = torch::jit::load(pt.string());
     Tensor y = m.forward({il::nn::part_tensor(b, 0)}).toTensor();
     ASSERT_EQ(y.numel(), static_cast<int64_t>(a1.size()));
-    for (std::size_t i = 0; i < a1.size(); ++i) EXPECT_NEAR(y.flatten()[static_cast<int64_t>(i)].item<float>(), a1[i], 1e-5) << yaml;
+    for (std::size_t i = 0; i < a1.size(); ++i)
+      EXPECT_NEAR(y.flatten()[static_cast<int64_t>(i)].item<float>(), a1[i], 1e-5) << yaml;
   }
 }
 
@@ -253,7 +258,8 @@ trained: {plugin: evaluator, checkpoint: "@train/policy", seeds: "100:130"}
   } ro{d.path / "run"};
   il::write_file_atomic(d.path / "spec.yaml", spec);
   std::string cmd = std::string(IL_TEST_RUNNER) + " run " + (d.path / "spec.yaml").string() + " --run-dir " +
-                    ro.run_dir.string() + " --plugin-path " + IL_TEST_PLUGIN_DIR + " > " + (d.path / "out.txt").string() + " 2>&1";
+                    ro.run_dir.string() + " --plugin-path " + IL_TEST_PLUGIN_DIR + " > " +
+                    (d.path / "out.txt").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << il::read_file(d.path / "out.txt");
   auto summary = nlohmann::json::parse(il::read_file(ro.run_dir / "summary.json"));
   double before = summary["stages"]["untrained"]["mean_reward"], after = summary["stages"]["trained"]["mean_reward"];
@@ -261,9 +267,9 @@ trained: {plugin: evaluator, checkpoint: "@train/policy", seeds: "100:130"}
   EXPECT_TRUE(fs::exists(ro.run_dir / "train" / "checkpoint" / "state.json"));
   // Every SB3 metric is logged.
   std::string metrics = il::read_file(ro.run_dir / "metrics.jsonl");
-  for (auto k : {"train/std", "train/value_loss", "train/explained_variance", "train/entropy_loss", "train/policy_gradient_loss",
-                 "train/approx_kl", "train/clip_fraction", "train/loss", "train/learning_rate", "rollout/ep_rew_mean",
-                 "rollout/ep_len_mean", "time/fps"})
+  for (auto k : {"train/std", "train/value_loss", "train/explained_variance", "train/entropy_loss",
+                 "train/policy_gradient_loss", "train/approx_kl", "train/clip_fraction", "train/loss",
+                 "train/learning_rate", "rollout/ep_rew_mean", "rollout/ep_len_mean", "time/fps"})
     EXPECT_NE(metrics.find(k), std::string::npos) << k;
 }
 
@@ -274,9 +280,11 @@ TEST(Ppo, KilledTrainingResumesFromItsLastCheckpoint) {
   il::Progress::set_quiet(true);
   TempDir d;
   const int64_t total = 100 * 512;  // whole rollouts of 4 x 128
-  il::write_file_atomic(d.path / "spec.yaml", "experiment: ppo_resume\nseed: 0\nenv: {plugin: point_mass, max_steps: 100}\n"
-                                              "stages: [train]\ntrain: {plugin: ppo, total_timesteps: " + std::to_string(total) +
-                                              ", n_envs: 4, n_steps: 128, batch_size: 256, checkpoint_every: 1}\n");
+  il::write_file_atomic(d.path / "spec.yaml",
+                        "experiment: ppo_resume\nseed: 0\nenv: {plugin: point_mass, max_steps: 100}\n"
+                        "stages: [train]\ntrain: {plugin: ppo, total_timesteps: " +
+                            std::to_string(total) +
+                            ", n_envs: 4, n_steps: 128, batch_size: 256, checkpoint_every: 1}\n");
   const fs::path run = d.path / "run", state = run / "train" / "checkpoint" / "state.json";
   const std::string spec = (d.path / "spec.yaml").string(), rd = run.string(), out = (d.path / "out1.txt").string();
   pid_t pid = fork();
@@ -284,8 +292,8 @@ TEST(Ppo, KilledTrainingResumesFromItsLastCheckpoint) {
   if (pid == 0) {
     FILE* f = std::freopen(out.c_str(), "w", stderr);
     (void)f;
-    execl(IL_TEST_RUNNER, IL_TEST_RUNNER, "run", spec.c_str(), "--run-dir", rd.c_str(), "--plugin-path", IL_TEST_PLUGIN_DIR,
-          static_cast<char*>(nullptr));
+    execl(IL_TEST_RUNNER, IL_TEST_RUNNER, "run", spec.c_str(), "--run-dir", rd.c_str(), "--plugin-path",
+          IL_TEST_PLUGIN_DIR, static_cast<char*>(nullptr));
     _exit(127);
   }
   // Kill once two checkpoints exist (the second one replaced the first atomically).
@@ -294,8 +302,7 @@ TEST(Ppo, KilledTrainingResumesFromItsLastCheckpoint) {
     usleep(10000);
     try {
       if (fs::exists(state)) at = nlohmann::json::parse(il::read_file(state)).at("num_timesteps").get<int64_t>();
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
   }
   kill(pid, SIGKILL);
   int status = 0;
@@ -330,4 +337,3 @@ TEST(Ppo, KilledTrainingResumesFromItsLastCheckpoint) {
   EXPECT_LE(restarts, 1);
   EXPECT_EQ(last, total);
 }
-

@@ -98,7 +98,8 @@ void check_plot_files(const fs::path& img) {
     std::string svg = il::read_file(img / (std::string(p) + ".svg"));
     EXPECT_NE(svg.find("<svg"), std::string::npos) << p;
     EXPECT_NE(svg.find("</svg>"), std::string::npos) << p;
-    EXPECT_NE(svg.find(std::string("width=\"") + (std::string(p) == "ppo_metrics" ? "1200" : "800")), std::string::npos) << p;
+    EXPECT_NE(svg.find(std::string("width=\"") + (std::string(p) == "ppo_metrics" ? "1200" : "800")), std::string::npos)
+        << p;
     EXPECT_NE(il::read_file(img / (std::string(p) + ".gp")).find(std::string(p) + ".dat"), std::string::npos) << p;
   }
 }
@@ -156,7 +157,8 @@ TEST_F(Report, UnderscoresInTitlesAreEscaped) {
         s.replace(at, from.size(), to);
     il::write_file_atomic(f, s);
   };
-  rename(d / "spec.yaml", {{"[expert,", "[train_expert,"}, {"\nexpert:", "\ntrain_expert:"}, {"@expert/", "@train_expert/"}});
+  rename(d / "spec.yaml",
+         {{"[expert,", "[train_expert,"}, {"\nexpert:", "\ntrain_expert:"}, {"@expert/", "@train_expert/"}});
   for (const char* f : {"metrics.jsonl", "summary.json", "state.json"})
     rename(d / f, {{"\"expert\"", "\"train_expert\""}, {"\"expert/", "\"train_expert/"}});
   auto r = il::write_report(d, quiet());
@@ -196,14 +198,17 @@ TEST_F(Report, MarkdownTableHasTheFixtureNumbers) {
     EXPECT_NE(l.find(b), std::string::npos) << l << " wants " << b;
   }
   // Expert labels: BC = the demonstrations' transitions, DAgger = its aggregated labels.
-  EXPECT_NE(row["| BC"].find("| " + std::to_string(s["collect"]["transitions"].get<int64_t>()) + " |"), std::string::npos);
-  EXPECT_NE(row["| DAgger"].find("| " + std::to_string(s["dagger"]["labels"].get<int64_t>()) + " |"), std::string::npos);
+  EXPECT_NE(row["| BC"].find("| " + std::to_string(s["collect"]["transitions"].get<int64_t>()) + " |"),
+            std::string::npos);
+  EXPECT_NE(row["| DAgger"].find("| " + std::to_string(s["dagger"]["labels"].get<int64_t>()) + " |"),
+            std::string::npos);
   // The shift table: BC's learner-state vs expert-state loss from the shift_bc record.
   EXPECT_NE(md.find("learner-state loss"), std::string::npos);
   EXPECT_NE(md.find("after round 5"), std::string::npos);
   // The HTML carries the same table.
   std::string html = il::read_file(d / "report.html");
-  EXPECT_NE(html.find("<td class=\"n\">" + f2(s["eval_bc"]["mean_reward"]) + " ± " + f2(s["eval_bc"]["std_reward"]) + "</td>"),
+  EXPECT_NE(html.find("<td class=\"n\">" + f2(s["eval_bc"]["mean_reward"]) + " ± " + f2(s["eval_bc"]["std_reward"]) +
+                      "</td>"),
             std::string::npos);
 }
 
@@ -251,18 +256,24 @@ TEST_F(Report, AnswerStatesTheVerdictWithTheFixtureNumbers) {
   };
   il::write_report(a, quiet());
   std::string md = il::read_file(a / "report.md");
-  const double e = mean(rewards(a, "eval_expert")), bc = mean(rewards(a, "eval_bc")), dg = mean(rewards(a, "eval_dagger"));
+  const double e = mean(rewards(a, "eval_expert")), bc = mean(rewards(a, "eval_bc")),
+               dg = mean(rewards(a, "eval_dagger"));
   EXPECT_NE(md.find("## Did DAgger fix BC's distribution shift?"), std::string::npos);
-  EXPECT_NE(md.find("- **Yes: DAgger beats BC.** DAgger - BC reward " + fmt1(dg - bc, "%+.1f") + " (95 % CI ["), std::string::npos) << md;
+  EXPECT_NE(md.find("- **Yes: DAgger beats BC.** DAgger - BC reward " + fmt1(dg - bc, "%+.1f") + " (95 % CI ["),
+            std::string::npos)
+      << md;
   EXPECT_NE(md.find("paired by evaluation seed"), std::string::npos);
-  EXPECT_NE(md.find("DAgger recovers " + fmt1(100 * (dg - bc) / (e - bc), "%.0f") + " % of the expert - BC gap"), std::string::npos) << md;
+  EXPECT_NE(md.find("DAgger recovers " + fmt1(100 * (dg - bc) / (e - bc), "%.0f") + " % of the expert - BC gap"),
+            std::string::npos)
+      << md;
   EXPECT_NE(md.find("**Distribution shift:** BC's imitation loss"), std::string::npos);
   auto o = quiet();
   o.out = tmp_ / "agg";
   il::write_multi_report({a, b}, o);
   md = il::read_file(tmp_ / "agg" / "report.md");
   const double d2 = mean(rewards(b, "eval_dagger")) - mean(rewards(b, "eval_bc"));
-  EXPECT_NE(md.find("DAgger - BC reward " + fmt1(((dg - bc) + d2) / 2, "%+.1f") + " (95 % CI ["), std::string::npos) << md;
+  EXPECT_NE(md.find("DAgger - BC reward " + fmt1(((dg - bc) + d2) / 2, "%+.1f") + " (95 % CI ["), std::string::npos)
+      << md;
   EXPECT_NE(md.find("over 2 runs, paired by run"), std::string::npos);
 }
 
@@ -276,9 +287,12 @@ TEST_F(Report, SeveralRunsAggregateWithCIs) {
   check_plot_files(tmp_ / "agg" / "report");
   check_html_refs(tmp_ / "agg" / "report.html");
   std::string md = il::read_file(tmp_ / "agg" / "report.md");
-  json sa = json::parse(il::read_file(a / "summary.json"))["stages"], sb = json::parse(il::read_file(b / "summary.json"))["stages"];
+  json sa = json::parse(il::read_file(a / "summary.json"))["stages"],
+       sb = json::parse(il::read_file(b / "summary.json"))["stages"];
   double ma = sa["eval_dagger"]["mean_reward"], mb = sb["eval_dagger"]["mean_reward"];
-  EXPECT_NE(md.find("(2 runs) | DAgger | " + f2((ma + mb) / 2) + " ± " + f2(std::abs(ma - mb) / 2) + " |"), std::string::npos) << md;
+  EXPECT_NE(md.find("(2 runs) | DAgger | " + f2((ma + mb) / 2) + " ± " + f2(std::abs(ma - mb) / 2) + " |"),
+            std::string::npos)
+      << md;
   // The curve's data: per round, the mean over runs and a CI that contains it.
   std::ifstream dat(tmp_ / "agg" / "report" / "dagger_curve.dat");
   std::string line;
@@ -295,7 +309,8 @@ TEST_F(Report, SeveralRunsAggregateWithCIs) {
   EXPECT_NE(il::read_file(tmp_ / "agg" / "report" / "rewards_boxplot.gp").find("n=100"), std::string::npos);
   // The label-budget plot: one point per run and method.
   EXPECT_EQ(png_size(tmp_ / "agg" / "report" / "label_budget.png"), (std::pair<uint32_t, uint32_t>{800, 500}));
-  EXPECT_NE(il::read_file(tmp_ / "agg" / "report" / "label_budget.dat").find(std::to_string(sa["dagger"]["labels"].get<int64_t>())),
+  EXPECT_NE(il::read_file(tmp_ / "agg" / "report" / "label_budget.dat")
+                .find(std::to_string(sa["dagger"]["labels"].get<int64_t>())),
             std::string::npos);
   EXPECT_EQ(r.plots.size(), 6u);
 }
@@ -348,7 +363,10 @@ TEST_F(Report, CommandLine) {
   EXPECT_EQ(run(std::string(IL_RUNNER) + " report --no-video " + d.string(), &err), 0) << err;
   EXPECT_TRUE(fs::is_regular_file(d / "report.html"));
   fs::path b = copy("run_b");
-  EXPECT_EQ(run(std::string(IL_RUNNER) + " report --no-video --out " + (tmp_ / "agg").string() + " " + d.string() + " " + b.string(), &err), 0)
+  EXPECT_EQ(run(std::string(IL_RUNNER) + " report --no-video --out " + (tmp_ / "agg").string() + " " + d.string() +
+                    " " + b.string(),
+                &err),
+            0)
       << err;
   EXPECT_TRUE(fs::is_regular_file(tmp_ / "agg" / "report.md"));
   fs::remove(b / "summary.json");
@@ -411,15 +429,16 @@ eval_trained: {plugin: evaluator, checkpoint: "@train/policy", seeds: "1000:1010
 report: {plugin: report}
 )");
   std::string err;
-  ASSERT_EQ(run(std::string(IL_RUNNER) + " " + (tmp_ / "study.yaml").string() + " --run-dir " + (tmp_ / "run").string() +
-                    " --plugin-path " + plugins.string(),
+  ASSERT_EQ(run(std::string(IL_RUNNER) + " " + (tmp_ / "study.yaml").string() + " --run-dir " +
+                    (tmp_ / "run").string() + " --plugin-path " + plugins.string(),
                 &err),
             0)
       << err;
   std::string md = il::read_file(tmp_ / "run" / "report.md");
   json s = json::parse(il::read_file(tmp_ / "run" / "summary.json"))["stages"];
   EXPECT_EQ(s["report"]["status"], "done");
-  EXPECT_NE(md.find("| Expert (reach_controller) | scripted (reach_controller) | " + f2(s["eval_expert"]["mean_reward"]) + " ± "),
+  EXPECT_NE(md.find("| Expert (reach_controller) | scripted (reach_controller) | " +
+                    f2(s["eval_expert"]["mean_reward"]) + " ± "),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| eval_trained | cem | " + f2(s["eval_trained"]["mean_reward"])), std::string::npos) << md;

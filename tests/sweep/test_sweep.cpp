@@ -55,7 +55,9 @@ CommandResult run_command(const std::string& cmd) {
 const std::string kBase = std::string(IL_TEST_SOURCE_DIR) + "/configs/point_mass.yaml";
 const std::string kRunner = IL_TEST_RUNNER;
 // Small trials: 10 evaluation episodes, few CEM iterations.
-const std::string kFast = "overrides: [eval_expert.seeds=\"1000:1004\", eval_trained.seeds=\"1000:1004\", train.population=8, train.episodes=1]\n";
+const std::string kFast =
+    "overrides: [eval_expert.seeds=\"1000:1004\", eval_trained.seeds=\"1000:1004\", train.population=8, "
+    "train.episodes=1]\n";
 
 il::SweepSpec parse(const std::string& yaml, const std::vector<std::string>& args = {}) {
   return il::parse_sweep_spec("base: " + kBase + "\n" + yaml, "test_sweep.yaml", fs::current_path(), args);
@@ -104,10 +106,13 @@ TEST(SweepExpand, GridIsTheCrossProductWithSeedsInnermost) {
 }
 
 TEST(SweepExpand, SeedRangesScalarsAndFixedOverrides) {
-  auto s = parse("overrides: [train.episodes=2]\nsweep:\n  train.population: 16\n  eval_trained.seeds: \"1000:1010\"\nseeds: \"3:6\"\n");
+  auto s = parse(
+      "overrides: [train.episodes=2]\nsweep:\n  train.population: 16\n  eval_trained.seeds: \"1000:1010\"\nseeds: "
+      "\"3:6\"\n");
   ASSERT_EQ(s.trials.size(), 3u);
   EXPECT_EQ(all_overrides(s), (std::vector<std::string>{"seed=3", "seed=4", "seed=5"}));
-  EXPECT_EQ(s.fixed, (std::vector<std::string>{"train.episodes=2", "train.population=16", "eval_trained.seeds=\"1000:1010\""}));
+  EXPECT_EQ(s.fixed,
+            (std::vector<std::string>{"train.episodes=2", "train.population=16", "eval_trained.seeds=\"1000:1010\""}));
   auto none = parse("objective: stages.train.best_return\n");
   ASSERT_EQ(none.trials.size(), 1u);  // no dimension: one trial of the base spec
   EXPECT_TRUE(none.trials[0].overrides.empty());
@@ -136,7 +141,9 @@ TEST(SweepExpand, Ranges) {
 }
 
 TEST(SweepExpand, RandomDrawsAreSeeded) {
-  std::string y = "mode: random\nsamples: 5\nsweep:\n  lr: {loguniform: [0.0001, 0.1]}\n  n: {randint: [1, 4]}\n  act: [relu, tanh]\nseeds: [0, 1]\n";
+  std::string y =
+      "mode: random\nsamples: 5\nsweep:\n  lr: {loguniform: [0.0001, 0.1]}\n  n: {randint: [1, 4]}\n  act: [relu, "
+      "tanh]\nseeds: [0, 1]\n";
   auto a = parse("random_seed: 1\n" + y), b = parse("random_seed: 1\n" + y), c = parse("random_seed: 2\n" + y);
   ASSERT_EQ(a.trials.size(), 10u);  // 5 draws x 2 seeds
   EXPECT_EQ(all_overrides(a), all_overrides(b));
@@ -159,9 +166,9 @@ TEST(SweepExpand, RandomDrawsAreSeeded) {
 }
 
 TEST(SweepExpand, CommandLineMultirunSyntax) {
-  auto s = il::parse_sweep_spec("experiment: x\n", "configs/dagger.yaml", fs::current_path(),
-                                {"bc.epochs=5,10,20", "seed=0,1,2", "train.iterations=3", "a.b=range(1,4)",
-                                 "c=choice(x,'y,z')", "d=[1,2]"});
+  auto s = il::parse_sweep_spec(
+      "experiment: x\n", "configs/dagger.yaml", fs::current_path(),
+      {"bc.epochs=5,10,20", "seed=0,1,2", "train.iterations=3", "a.b=range(1,4)", "c=choice(x,'y,z')", "d=[1,2]"});
   EXPECT_EQ(s.base, fs::absolute("configs/dagger.yaml").lexically_normal());
   ASSERT_EQ(s.dims.size(), 3u);
   EXPECT_EQ(s.dims[0].values, (std::vector<std::string>{"5", "10", "20"}));
@@ -219,13 +226,13 @@ TEST(SweepSlurm, ScriptContent) {
   il::Sweep sw = il::prepare_sweep(spec, reg, opt);
   std::string s = il::slurm_script(sw, {0, 1, 3}, opt);
   EXPECT_EQ(s.rfind("#!/bin/bash\n", 0), 0u) << s;
-  for (const std::string line :
-       {"#SBATCH --array=0-1,3%3\n", "#SBATCH --cpus-per-task=4\n", "#SBATCH --mem=2G\n", "#SBATCH --time=00:30:00\n",
-        "#SBATCH --partition=debug\n", "#SBATCH --account=lab\n", "#SBATCH --exclusive\n", "module load gcc\n",
-        "#SBATCH --job-name=sweep-test_sweep\n"})
+  for (const std::string line : {"#SBATCH --array=0-1,3%3\n", "#SBATCH --cpus-per-task=4\n", "#SBATCH --mem=2G\n",
+                                 "#SBATCH --time=00:30:00\n", "#SBATCH --partition=debug\n", "#SBATCH --account=lab\n",
+                                 "#SBATCH --exclusive\n", "module load gcc\n", "#SBATCH --job-name=sweep-test_sweep\n"})
     EXPECT_NE(s.find(line), std::string::npos) << line << " not in\n" << s;
   EXPECT_NE(s.find("#SBATCH --output=" + (sw.dir / "slurm").string() + "/%A_%a.out\n"), std::string::npos) << s;
-  EXPECT_NE(s.find("exec /opt/il/bin/runner sweep " + sw.dir.string() + " --trial \"$SLURM_ARRAY_TASK_ID\" --plugin-path /opt/il/plugins\n"),
+  EXPECT_NE(s.find("exec /opt/il/bin/runner sweep " + sw.dir.string() +
+                   " --trial \"$SLURM_ARRAY_TASK_ID\" --plugin-path /opt/il/plugins\n"),
             std::string::npos)
       << s;
   // every #SBATCH line comes before the first command
@@ -243,14 +250,17 @@ TEST(SweepSlurm, ScriptContent) {
 
 TEST(SweepSlurm, DryRunPrintsTheScriptAndSubmitsNothing) {
   TempDir tmp;
-  std::string spec = write_spec(tmp.path, "s.yaml", kFast + "sweep:\n  train.iterations: [2, 3]\nseeds: [0, 1, 2]\nlauncher: {name: slurm, mem: 1G}\n");
+  std::string spec =
+      write_spec(tmp.path, "s.yaml",
+                 kFast + "sweep:\n  train.iterations: [2, 3]\nseeds: [0, 1, 2]\nlauncher: {name: slurm, mem: 1G}\n");
   fs::path dir = tmp.path / "sweep";
   // sbatch that fails loudly if it is ever called
   auto r = run_command("PATH=/nonexistent " + kRunner + " sweep " + spec + " --dry-run --sweep-dir " + dir.string());
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("#SBATCH --array=0-5\n"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("#SBATCH --mem=1G\n"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find(" sweep " + dir.string() + " --trial \"$SLURM_ARRAY_TASK_ID\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" sweep " + dir.string() + " --trial \"$SLURM_ARRAY_TASK_ID\""), std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(dir / "sweep.sbatch"));
   // --launcher on the command line picks the launcher; local --dry-run lists the commands
   std::string local = write_spec(tmp.path, "l.yaml", kFast + "sweep:\n  train.iterations: [2, 3]\n");
@@ -265,7 +275,9 @@ TEST(SweepSlurm, DryRunPrintsTheScriptAndSubmitsNothing) {
 
 TEST(SweepSlurm, MissingSbatchIsAClearError) {
   TempDir tmp;
-  std::string spec = write_spec(tmp.path, "s.yaml", kFast + "sweep:\n  train.iterations: [2]\nlauncher: {name: slurm, sbatch: /nonexistent/sbatch}\n");
+  std::string spec =
+      write_spec(tmp.path, "s.yaml",
+                 kFast + "sweep:\n  train.iterations: [2]\nlauncher: {name: slurm, sbatch: /nonexistent/sbatch}\n");
   auto r = run_command(kRunner + " sweep " + spec + " --sweep-dir " + (tmp.path / "sw").string());
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.output.find("sbatch failed"), std::string::npos) << r.output;
@@ -338,9 +350,10 @@ TEST(SweepLocal, RealSweepOnPointMass) {
 TEST(SweepLocal, CommandLineSweepOfAnExperimentSpecAndTheDefaultDirectory) {
   TempDir tmp;
   // results_dir points into the temp dir so the default sweep directory lands there
-  auto r = run_command("cd " + tmp.path.string() + " && " + kRunner + " sweep " + kBase +
-                       " train.iterations=1,2 seed=0 eval_expert.seeds='\"1000:1002\"' eval_trained.seeds='\"1000:1002\"'"
-                       " train.population=4 train.episodes=1 --parallel 2");
+  auto r =
+      run_command("cd " + tmp.path.string() + " && " + kRunner + " sweep " + kBase +
+                  " train.iterations=1,2 seed=0 eval_expert.seeds='\"1000:1002\"' eval_trained.seeds='\"1000:1002\"'"
+                  " train.population=4 train.episodes=1 --parallel 2");
   ASSERT_EQ(r.status, 0) << r.output;
   fs::path exp = tmp.path / "results" / "point_mass";
   ASSERT_TRUE(fs::exists(exp)) << r.output;
@@ -365,9 +378,10 @@ TEST(SweepLocal, FailedTrialsAreIsolatedAndRetried) {
   TempDir tmp;
   // trial 2 has an out-of-range value (fails validation: never launched), trial 1 a checkpoint
   // that is not one (its run fails in eval_trained); the others complete.
-  std::string spec = write_spec(tmp.path, "f.yaml",
-                                kFast + "sweep:\n  train.iterations: [1, -4]\n  eval_trained.checkpoint: [\"@train/policy\", " + kBase +
-                                    "]\nthreads: 1\nparallel: 2\n");
+  std::string spec =
+      write_spec(tmp.path, "f.yaml",
+                 kFast + "sweep:\n  train.iterations: [1, -4]\n  eval_trained.checkpoint: [\"@train/policy\", " +
+                     kBase + "]\nthreads: 1\nparallel: 2\n");
   fs::path dir = tmp.path / "sweep";
   auto r = run_command(kRunner + " sweep " + spec + " --sweep-dir " + dir.string());
   EXPECT_EQ(r.status, 1) << r.output;
@@ -376,9 +390,11 @@ TEST(SweepLocal, FailedTrialsAreIsolatedAndRetried) {
   // order: (1, ok) (1, bad) (-4, ok) (-4, bad)
   EXPECT_EQ(m["trials"][0]["status"], "done") << m.dump(2);
   EXPECT_EQ(m["trials"][1]["status"], "failed") << m.dump(2);
-  EXPECT_NE(m["trials"][1]["error"].get<std::string>().find("not a policy checkpoint"), std::string::npos) << m["trials"][1]["error"];
+  EXPECT_NE(m["trials"][1]["error"].get<std::string>().find("not a policy checkpoint"), std::string::npos)
+      << m["trials"][1]["error"];
   EXPECT_EQ(m["trials"][2]["status"], "invalid");
-  EXPECT_NE(m["trials"][2]["error"].get<std::string>().find("iterations"), std::string::npos) << m["trials"][2]["error"];
+  EXPECT_NE(m["trials"][2]["error"].get<std::string>().find("iterations"), std::string::npos)
+      << m["trials"][2]["error"];
   EXPECT_EQ(m["trials"][0]["error"], nullptr);
   EXPECT_FALSE(fs::exists(dir / "trial_2"));
   EXPECT_TRUE(m["trials"][1]["objective"].is_null());
@@ -407,7 +423,8 @@ TEST(SweepLocal, KilledSweepResumesWithoutRerunningCompletedTrials) {
     int null = ::open("/dev/null", O_WRONLY);
     ::dup2(null, 1);
     ::dup2(null, 2);
-    ::execl(kRunner.c_str(), kRunner.c_str(), "sweep", spec.c_str(), "--sweep-dir", dir.c_str(), "--no-report", nullptr);
+    ::execl(kRunner.c_str(), kRunner.c_str(), "sweep", spec.c_str(), "--sweep-dir", dir.c_str(), "--no-report",
+            nullptr);
     ::_exit(127);
   }
   // kill -9 the sweep once the first trial is done and the second has started
@@ -427,8 +444,7 @@ TEST(SweepLocal, KilledSweepResumesWithoutRerunningCompletedTrials) {
         ::kill(pid, SIGKILL);
         killed = true;
       }
-    } catch (...) {
-    }
+    } catch (...) {}
   }
   int st = 0;
   ::waitpid(pid, &st, 0);
@@ -440,7 +456,8 @@ TEST(SweepLocal, KilledSweepResumesWithoutRerunningCompletedTrials) {
   ASSERT_LT(done_before, 5);
   std::map<int, fs::file_time_type> done_mtime;
   for (const auto& t : before["trials"])
-    if (t["status"] == "done") done_mtime[t["index"]] = fs::last_write_time(dir / t["run_dir"].get<std::string>() / "state.json");
+    if (t["status"] == "done")
+      done_mtime[t["index"]] = fs::last_write_time(dir / t["run_dir"].get<std::string>() / "state.json");
   // the killed sweep's trial process died with it (PR_SET_PDEATHSIG): nothing keeps running
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   auto r = run_command(kRunner + " sweep " + spec + " --sweep-dir " + dir.string());
@@ -494,7 +511,8 @@ TEST(SweepLocal, ExampleSpecsExpand) {
 // --- a real single-node Slurm cluster -----------------------------------------------------------
 
 TEST(SweepSlurm, RealSlurmCluster) {
-  if (std::system("command -v sbatch >/dev/null 2>&1 && command -v slurmctld >/dev/null 2>&1 && command -v munged >/dev/null 2>&1") != 0)
+  if (std::system("command -v sbatch >/dev/null 2>&1 && command -v slurmctld >/dev/null 2>&1 && command -v munged "
+                  ">/dev/null 2>&1") != 0)
     GTEST_SKIP() << "Slurm is not installed (sbatch, slurmctld, munged): the real-Slurm sweep test is skipped; "
                     "install slurm-wlm and munge to run it (the dry-run and script tests always run)";
   if (::geteuid() != 0) GTEST_SKIP() << "the single-node Slurm test starts slurmd, which needs root: skipped";
@@ -511,13 +529,15 @@ TEST(SweepSlurm, RealSlurmCluster) {
   } stop{script + " stop " + (tmp.path / "slurm").string() + " >/dev/null 2>&1"};
   std::string env = ". " + (tmp.path / "slurm" / "env.sh").string() + " && ";
   std::string spec = write_spec(tmp.path, "slurm.yaml",
-                                kFast + "sweep:\n  train.iterations: [1, 2]\nseeds: [0, 1]\nthreads: 1\n"
-                                        "launcher: {name: slurm, cpus: 1, mem: 200M, time: \"00:05:00\"}\n");
+                                kFast +
+                                    "sweep:\n  train.iterations: [1, 2]\nseeds: [0, 1]\nthreads: 1\n"
+                                    "launcher: {name: slurm, cpus: 1, mem: 200M, time: \"00:05:00\"}\n");
   fs::path dir = tmp.path / "sweep";
   auto r = run_command(env + "timeout 240 " + kRunner + " sweep " + spec + " --wait --sweep-dir " + dir.string());
   std::string diag;
   for (const auto& e : fs::directory_iterator(tmp.path / "slurm"))
-    if (e.path().extension() == ".log") diag += "--- " + e.path().string() + "\n" + il::read_file(e.path()).substr(0, 3000);
+    if (e.path().extension() == ".log")
+      diag += "--- " + e.path().string() + "\n" + il::read_file(e.path()).substr(0, 3000);
   ASSERT_EQ(r.status, 0) << r.output << diag;
   json m = manifest(dir);
   EXPECT_EQ(count_status(m, "done"), 4) << m.dump(2);

@@ -8,9 +8,9 @@ namespace il {
 
 // Where a value came from: a spec file position, or a command-line override.
 struct SourceLoc {
-  std::string file;  // spec path, or "command line"
-  int line = -1;     // 1-based; -1 when unknown
-  int column = -1;   // 1-based
+  std::string file;         // spec path, or "command line"
+  int line = -1;            // 1-based; -1 when unknown
+  int column = -1;          // 1-based
   std::string str() const;  // "file:line:col" (omits what is unknown)
 };
 

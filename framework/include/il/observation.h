@@ -26,7 +26,9 @@ class Observation {
     return {reinterpret_cast<T*>(parts_[i]), static_cast<std::size_t>(space_->parts[i].box.numel())};
   }
   template <class T>
-  std::span<T> part(const std::string& name) const { return part<T>(checked_index(name)); }
+  std::span<T> part(const std::string& name) const {
+    return part<T>(checked_index(name));
+  }
 
  private:
   int checked_index(const std::string& name) const;
@@ -47,9 +49,13 @@ class ObservationBatch {
   const uint8_t* part_data(int part) const { return data_[part].data(); }
   int index(const std::string& name) const;
   template <class T>
-  const T* part(const std::string& name) const { return reinterpret_cast<const T*>(data_[checked_index(name)].data()); }
+  const T* part(const std::string& name) const {
+    return reinterpret_cast<const T*>(data_[checked_index(name)].data());
+  }
   template <class T>
-  T* part(const std::string& name) { return reinterpret_cast<T*>(data_[checked_index(name)].data()); }
+  T* part(const std::string& name) {
+    return reinterpret_cast<T*>(data_[checked_index(name)].data());
+  }
   // Copies slot `from` of `src` (same space) into slot `to`.
   void copy_slot(int64_t to, const ObservationBatch& src, int64_t from);
 

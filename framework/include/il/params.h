@@ -55,10 +55,23 @@ class Schema {
   class Ref {
    public:
     Ref(ParamDef& d) : d_(d) {}
-    Ref& range(double lo, double hi) { d_.min = lo; d_.max = hi; return *this; }
-    Ref& min(double lo) { d_.min = lo; return *this; }
-    Ref& max(double hi) { d_.max = hi; return *this; }
-    Ref& choices(std::vector<std::string> c) { d_.choices = std::move(c); return *this; }
+    Ref& range(double lo, double hi) {
+      d_.min = lo;
+      d_.max = hi;
+      return *this;
+    }
+    Ref& min(double lo) {
+      d_.min = lo;
+      return *this;
+    }
+    Ref& max(double hi) {
+      d_.max = hi;
+      return *this;
+    }
+    Ref& choices(std::vector<std::string> c) {
+      d_.choices = std::move(c);
+      return *this;
+    }
     Ref& required();
     // For Component parameters: the plugin used (with its defaults) when the key is absent.
     Ref& default_plugin(const std::string& name);
@@ -76,7 +89,7 @@ class Schema {
   Ref add_float_list(const std::string& name, std::vector<double> def, const std::string& doc);
   Ref add_string_list(const std::string& name, std::vector<std::string> def, const std::string& doc);
   Ref add_seeds(const std::string& name, const std::string& def, const std::string& doc);
-  Ref add_artifact(const std::string& name, const std::string& doc);  // required unless .optional()
+  Ref add_artifact(const std::string& name, const std::string& doc);                    // required unless .optional()
   Ref add_component(const std::string& name, PluginKind kind, const std::string& doc);  // required unless .optional()
 
   const std::vector<ParamDef>& params() const { return defs_; }

@@ -57,12 +57,19 @@ typedef const il::PluginDescriptor* (*il_plugin_entry_fn)();
 // Defines the entry point. IL_PLUGIN_NAME is set by il_add_plugin() from the target name, so the
 // name a user writes in a spec is the library's name.
 //   IL_PLUGIN(il::PluginKind::Env, "A 2-D point mass", describe_fn, create_fn, nullptr, outputs)
-#define IL_PLUGIN(KIND, SUMMARY, DETAILS, DESCRIBE, CREATE, OUTPUTS) IL_PLUGIN_V(KIND, SUMMARY, DETAILS, DESCRIBE, CREATE, OUTPUTS, nullptr)
-#define IL_PLUGIN_V(KIND, SUMMARY, DETAILS, DESCRIBE, CREATE, OUTPUTS, VALIDATE)          \
-  extern "C" __attribute__((visibility("default"))) const ::il::PluginDescriptor*          \
-  il_plugin_descriptor() {                                                                \
-    static const ::il::PluginDescriptor d{IL_PLUGIN_ABI_VERSION, sizeof(::il::PluginDescriptor), \
-                                          KIND,    IL_PLUGIN_NAME, SUMMARY, DETAILS,       \
-                                          DESCRIBE, CREATE, OUTPUTS, VALIDATE};                      \
-    return &d;                                                                            \
+#define IL_PLUGIN(KIND, SUMMARY, DETAILS, DESCRIBE, CREATE, OUTPUTS) \
+  IL_PLUGIN_V(KIND, SUMMARY, DETAILS, DESCRIBE, CREATE, OUTPUTS, nullptr)
+#define IL_PLUGIN_V(KIND, SUMMARY, DETAILS, DESCRIBE, CREATE, OUTPUTS, VALIDATE)                           \
+  extern "C" __attribute__((visibility("default"))) const ::il::PluginDescriptor* il_plugin_descriptor() { \
+    static const ::il::PluginDescriptor d{IL_PLUGIN_ABI_VERSION,                                           \
+                                          sizeof(::il::PluginDescriptor),                                  \
+                                          KIND,                                                            \
+                                          IL_PLUGIN_NAME,                                                  \
+                                          SUMMARY,                                                         \
+                                          DETAILS,                                                         \
+                                          DESCRIBE,                                                        \
+                                          CREATE,                                                          \
+                                          OUTPUTS,                                                         \
+                                          VALIDATE};                                                       \
+    return &d;                                                                                             \
   }

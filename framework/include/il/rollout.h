@@ -14,22 +14,24 @@
 namespace il {
 
 struct RolloutOptions {
-  int parallel_envs = 8;      // environment copies stepped together
-  int threads = 1;            // threads stepping them
-  bool deterministic = true;  // mean/greedy actions
-  int64_t max_steps = 0;      // cap per episode (0: the env's own limit)
+  int parallel_envs = 8;                 // environment copies stepped together
+  int threads = 1;                       // threads stepping them
+  bool deterministic = true;             // mean/greedy actions
+  int64_t max_steps = 0;                 // cap per episode (0: the env's own limit)
   std::vector<std::string> extra_parts;  // observation parts to produce besides the policy's
 };
 
 struct RolloutHooks {
   // Before a copy steps: the observation the action was chosen from, and the action.
-  std::function<void(int slot, int64_t seed, int64_t t, const Observation& obs, std::span<const float> action)> on_action;
+  std::function<void(int slot, int64_t seed, int64_t t, const Observation& obs, std::span<const float> action)>
+      on_action;
   // After the step: its outcome and the observation it led to (the final one if the episode ended).
   std::function<void(int slot, int64_t seed, int64_t t, const StepResult& r, const Info& info, const Observation& next)>
       on_outcome;
   // Chooses the action for slots instead of the policy (e.g. DAgger's expert/learner mixture);
   // called with the batch after the policy has written its actions.
-  std::function<void(const ObservationBatch& obs, std::span<float> actions, const std::vector<int64_t>& seeds)> override_actions;
+  std::function<void(const ObservationBatch& obs, std::span<float> actions, const std::vector<int64_t>& seeds)>
+      override_actions;
 };
 
 std::vector<EpisodeResult> run_episodes(Policy& policy, const EnvFactory& envs, const std::vector<int64_t>& seeds,

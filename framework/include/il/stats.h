@@ -6,7 +6,7 @@ namespace il {
 
 struct Summary {
   int n = 0;
-  double mean = 0, std = 0;  // std: population (ddof 0), as numpy and SB3's evaluate_policy report
+  double mean = 0, std = 0;            // std: population (ddof 0), as numpy and SB3's evaluate_policy report
   double ci95_low = 0, ci95_high = 0;  // Student-t interval for the mean (sample std, n-1 dof)
   double min = 0, max = 0;
 };

@@ -46,7 +46,7 @@ class PluginRegistry;
 
 struct SweepTrial {
   int index = 0;
-  std::vector<std::string> overrides;        // the swept overrides, "key=value" (seed last)
+  std::vector<std::string> overrides;         // the swept overrides, "key=value" (seed last)
   std::map<std::string, std::string> params;  // key -> value text, for reports
 };
 
@@ -60,22 +60,22 @@ struct SweepDimension {
 };
 
 struct SweepSpec {
-  std::string file;                      // the sweep spec (or the experiment spec of a CLI sweep)
-  fs::path base;                         // the experiment spec, absolute
-  std::string name;                      // sweep name (the spec file's stem)
-  std::vector<std::string> fixed;        // overrides applied to every trial (before the swept ones)
-  std::vector<SweepDimension> dims;      // swept keys in order (seeds not included)
-  std::vector<int64_t> seeds;            // empty: the base spec's seed
-  std::string mode = "grid";             // grid | random
-  int64_t samples = 0;                   // random mode: number of draws
+  std::string file;                  // the sweep spec (or the experiment spec of a CLI sweep)
+  fs::path base;                     // the experiment spec, absolute
+  std::string name;                  // sweep name (the spec file's stem)
+  std::vector<std::string> fixed;    // overrides applied to every trial (before the swept ones)
+  std::vector<SweepDimension> dims;  // swept keys in order (seeds not included)
+  std::vector<int64_t> seeds;        // empty: the base spec's seed
+  std::string mode = "grid";         // grid | random
+  int64_t samples = 0;               // random mode: number of draws
   uint64_t random_seed = 0;
   std::string objective = "stages.eval_trained.mean_reward";
   std::string direction = "max";
-  int parallel = 0;                      // 0: cores / threads per trial
-  int threads = 0;                       // threads per trial (0: the base spec's, else 1)
+  int parallel = 0;                                    // 0: cores / threads per trial
+  int threads = 0;                                     // threads per trial (0: the base spec's, else 1)
   nlohmann::json launcher = nlohmann::json::object();  // {name: local|slurm, ...options}
-  std::vector<SweepTrial> trials;        // the expansion
-  std::vector<std::string> swept_keys() const;  // dims' keys, plus "seed" when seeds are swept
+  std::vector<SweepTrial> trials;                      // the expansion
+  std::vector<std::string> swept_keys() const;         // dims' keys, plus "seed" when seeds are swept
 };
 
 // Reads a sweep spec (a YAML with `base:`), or an experiment spec to be swept from the command
@@ -90,14 +90,14 @@ void expand_trials(SweepSpec& spec);
 std::vector<std::string> split_sweep_values(const std::string& value);
 
 struct SweepOptions {
-  fs::path runner;                       // the runner executable the trials run with
-  std::vector<fs::path> plugin_dirs;     // passed on as --plugin-path
-  fs::path sweep_dir;                    // empty: derived from the spec
-  std::string launcher;                  // overrides spec.launcher.name
-  int parallel = 0;                      // overrides spec.parallel
-  bool dry_run = false;                  // print what would run / the sbatch script
-  bool wait = false;                     // slurm: wait for the array job (sbatch --wait)
-  bool report = true;                    // write the sweep report at the end (local, or slurm --wait)
+  fs::path runner;                    // the runner executable the trials run with
+  std::vector<fs::path> plugin_dirs;  // passed on as --plugin-path
+  fs::path sweep_dir;                 // empty: derived from the spec
+  std::string launcher;               // overrides spec.launcher.name
+  int parallel = 0;                   // overrides spec.parallel
+  bool dry_run = false;               // print what would run / the sbatch script
+  bool wait = false;                  // slurm: wait for the array job (sbatch --wait)
+  bool report = true;                 // write the sweep report at the end (local, or slurm --wait)
   bool quiet = false;
 };
 

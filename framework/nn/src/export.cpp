@@ -26,7 +26,8 @@ void export_torchscript(const TorchPolicy& policy, const std::filesystem::path& 
   try {
     m.define(src);
   } catch (const std::exception& e) {
-    throw Error("TorchScript export of '" + policy.component().plugin + "' failed to compile:\n" + src + "\n" + e.what());
+    throw Error("TorchScript export of '" + policy.component().plugin + "' failed to compile:\n" + src + "\n" +
+                e.what());
   }
   m.eval();
   m.save(file.string());

@@ -78,8 +78,10 @@ torch::Tensor box_high(const Box& b) { return bound(b, true); }
 void orthogonal_init(torch::nn::Module& layer, double gain) {
   torch::NoGradGuard ng;
   for (auto& item : layer.named_parameters(false)) {
-    if (item.key() == "weight") torch::nn::init::orthogonal_(item.value(), gain);
-    else if (item.key() == "bias") item.value().zero_();
+    if (item.key() == "weight")
+      torch::nn::init::orthogonal_(item.value(), gain);
+    else if (item.key() == "bias")
+      item.value().zero_();
   }
 }
 
@@ -87,9 +89,12 @@ torch::nn::Sequential make_mlp(int64_t in, const std::vector<int64_t>& hidden, c
   torch::nn::Sequential s;
   for (int64_t h : hidden) {
     s->push_back(torch::nn::Linear(in, h));
-    if (activation == "tanh") s->push_back(torch::nn::Tanh());
-    else if (activation == "relu") s->push_back(torch::nn::ReLU());
-    else throw Error("unknown activation '" + activation + "' (expected tanh or relu)");
+    if (activation == "tanh")
+      s->push_back(torch::nn::Tanh());
+    else if (activation == "relu")
+      s->push_back(torch::nn::ReLU());
+    else
+      throw Error("unknown activation '" + activation + "' (expected tanh or relu)");
     in = h;
   }
   return s;
@@ -102,9 +107,7 @@ torch::Tensor DiagGaussian::log_prob(const torch::Tensor& x) const {
   auto z = (x - mean) * torch::exp(-log_std);
   return (-0.5 * z * z - log_std - kLogSqrt2Pi).sum(-1);
 }
-torch::Tensor DiagGaussian::entropy() const {
-  return (0.5 + kLogSqrt2Pi + log_std).sum(-1).expand({mean.size(0)});
-}
+torch::Tensor DiagGaussian::entropy() const { return (0.5 + kLogSqrt2Pi + log_std).sum(-1).expand({mean.size(0)}); }
 torch::Tensor DiagGaussian::sample(c10::optional<at::Generator> gen) const {
   return mean + torch::exp(log_std) * at::randn(mean.sizes(), gen, mean.options());
 }
@@ -168,7 +171,8 @@ void TorchPolicy::load(const std::filesystem::path& dir) {
     ar.load_from(path.string());
     module().load(ar);
   } catch (const c10::Error& e) {
-    throw Error(path.string() + ": cannot load the model (wrong architecture or corrupt file): " + e.what_without_backtrace());
+    throw Error(path.string() +
+                ": cannot load the model (wrong architecture or corrupt file): " + e.what_without_backtrace());
   }
   after_load();
 }
@@ -176,7 +180,8 @@ void TorchPolicy::load(const std::filesystem::path& dir) {
 void copy_actions(const torch::Tensor& a, std::span<float> actions) {
   auto c = a.to(torch::kFloat32).contiguous();
   if (static_cast<std::size_t>(c.numel()) != actions.size())
-    throw Error("policy produced " + std::to_string(c.numel()) + " action values for a buffer of " + std::to_string(actions.size()));
+    throw Error("policy produced " + std::to_string(c.numel()) + " action values for a buffer of " +
+                std::to_string(actions.size()));
   std::memcpy(actions.data(), c.data_ptr<float>(), actions.size() * sizeof(float));
 }
 

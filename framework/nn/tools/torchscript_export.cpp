@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
     il::PluginRegistry registry(il::PluginRegistry::default_search_path());
     auto policy = il::load_policy(argv[1], registry);
     auto* tp = dynamic_cast<il::nn::TorchPolicy*>(policy.get());
-    if (!tp) throw il::Error(std::string(argv[1]) + ": policy '" + policy->component().plugin + "' is not a torch policy");
+    if (!tp)
+      throw il::Error(std::string(argv[1]) + ": policy '" + policy->component().plugin + "' is not a torch policy");
     il::nn::export_torchscript(*tp, argv[2]);
     std::cout << "wrote " << argv[2] << " (observation part '" << tp->observation_part() << "')\n";
   } catch (const std::exception& e) {

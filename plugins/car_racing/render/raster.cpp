@@ -42,10 +42,14 @@ bool gfx_clip_line(int& x1, int& y1, int& x2, int& y2, int w, int h) {
   const int left = 0, right = w - 1, top = 0, bottom = h - 1;
   auto encode = [&](int x, int y) {
     int code = 0;
-    if (x < left) code |= 1;
-    else if (x > right) code |= 2;
-    if (y < top) code |= 8;
-    else if (y > bottom) code |= 4;
+    if (x < left)
+      code |= 1;
+    else if (x > right)
+      code |= 2;
+    if (y < top)
+      code |= 8;
+    else if (y > bottom)
+      code |= 4;
     return code;
   };
   auto s16 = [](int32_t v) { return int(int16_t(uint16_t(uint32_t(v)))); };
@@ -89,18 +93,20 @@ void gfx_aapolygon(Canvas& cv, const int16_t* vx, const int16_t* vy, int n, uint
   gfx_aaline(vx[n - 1], vy[n - 1], vx[0], vy[0], cv.w, cv.h, op);
 }
 
-int gfx_fill_row_spans(const int16_t* vx, const int16_t* vy, int n, int miny, int maxy, int y,
-                       int* left, int* right) {
+int gfx_fill_row_spans(const int16_t* vx, const int16_t* vy, int n, int miny, int maxy, int y, int* left, int* right) {
   int64_t ints[16];
   int k = 0;
   for (int i = 0; i < n; ++i) {
     int j = i ? i - 1 : n - 1;
     int ya = vy[j], yb = vy[i], xa, xb;
     if (ya < yb) {
-      xa = vx[j]; xb = vx[i];
+      xa = vx[j];
+      xb = vx[i];
     } else if (ya > yb) {
-      ya = vy[i]; yb = vy[j];
-      xa = vx[i]; xb = vx[j];
+      ya = vy[i];
+      yb = vy[j];
+      xa = vx[i];
+      xb = vx[j];
     } else {
       continue;
     }
@@ -165,10 +171,13 @@ int pg_fill_row_spans(const int* vx, const int* vy, int n, int maxy, int y, int*
     int j = i ? i - 1 : n - 1;
     int ya = vy[j], yb = vy[i], xa, xb;
     if (ya < yb) {
-      xa = vx[j]; xb = vx[i];
+      xa = vx[j];
+      xb = vx[i];
     } else if (ya > yb) {
-      ya = vy[i]; yb = vy[j];
-      xa = vx[i]; xb = vx[j];
+      ya = vy[i];
+      yb = vy[j];
+      xa = vx[i];
+      xb = vx[j];
     } else {
       continue;
     }
@@ -273,8 +282,7 @@ void smoothscale_reference(const Canvas& cv, uint8_t* out, int dw, int dh) {
   std::vector<uint8_t> src(size_t(cv.w) * cv.h * 3), tmp(size_t(dw) * cv.h * 3);
   for (int r = 0; r < cv.h; ++r)
     for (int x = 0; x < cv.w; ++x)
-      for (int ch = 0; ch < 3; ++ch)
-        src[(size_t(r) * cv.w + x) * 3 + ch] = uint8_t(cv.mem_row(r)[x] >> (8 * ch));
+      for (int ch = 0; ch < 3; ++ch) src[(size_t(r) * cv.w + x) * 3 + ch] = uint8_t(cv.mem_row(r)[x] >> (8 * ch));
   for (int r = 0; r < cv.h; ++r)
     for (int ch = 0; ch < 3; ++ch)
       shrink_line(&src[size_t(r) * cv.w * 3 + ch], cv.w, 3, &tmp[size_t(r) * dw * 3 + ch], dw, 3);

@@ -36,11 +36,26 @@ struct Rotation {
   explicit Rotation(double a);
   void apply(double x, double y, double& ox, double& oy) const {
     switch (quadrant) {
-      case 0: ox = x; oy = y; return;
-      case 1: ox = -y; oy = x; return;
-      case 2: ox = -x; oy = -y; return;
-      case 3: ox = y; oy = -x; return;
-      default: ox = c * x - s * y; oy = s * x + c * y; return;
+      case 0:
+        ox = x;
+        oy = y;
+        return;
+      case 1:
+        ox = -y;
+        oy = x;
+        return;
+      case 2:
+        ox = -x;
+        oy = -y;
+        return;
+      case 3:
+        ox = y;
+        oy = -x;
+        return;
+      default:
+        ox = c * x - s * y;
+        oy = s * x + c * y;
+        return;
     }
   }
 };
@@ -72,8 +87,7 @@ void gfx_filled_polygon(Canvas& cv, const int16_t* vx, const int16_t* vy, int n,
 void pg_polygon(Canvas& cv, const int* vx, const int* vy, int n, uint32_t c);
 
 // SDL_gfx fill spans for one row (sorted pairs, not clipped); returns the number of spans.
-int gfx_fill_row_spans(const int16_t* vx, const int16_t* vy, int n, int miny, int maxy, int y,
-                       int* left, int* right);
+int gfx_fill_row_spans(const int16_t* vx, const int16_t* vy, int n, int miny, int maxy, int y, int* left, int* right);
 
 // pygame.draw.polygon scanline spans for one row (miny < maxy; without the final horizontal-edge
 // pass, which the caller draws after all rows of the polygon).
@@ -113,12 +127,19 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& 
   if (!gfx_clip_line(x1, y1, x2, y2, w, h)) return;
   int xx0 = x1, yy0 = y1, xx1 = x2, yy1 = y2;
   if (yy0 > yy1) {
-    int t = yy0; yy0 = yy1; yy1 = t;
-    t = xx0; xx0 = xx1; xx1 = t;
+    int t = yy0;
+    yy0 = yy1;
+    yy1 = t;
+    t = xx0;
+    xx0 = xx1;
+    xx1 = t;
   }
   int dx = xx1 - xx0, dy = yy1 - yy0;
   int xdir = 1;
-  if (dx < 0) { xdir = -1; dx = -dx; }
+  if (dx < 0) {
+    xdir = -1;
+    dx = -dx;
+  }
   if (dx == 0) {
     if (dy > 0) {
       for (int y = yy0; y <= yy0 + dy; ++y) op(x1, x1, y, 255);
@@ -129,7 +150,11 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& 
   }
   if (dy == 0) {
     int a = xx0, b = xx0 + xdir * dx;
-    if (a > b) { int t = a; a = b; b = t; }
+    if (a > b) {
+      int t = a;
+      a = b;
+      b = t;
+    }
     op(a, b, y1, 255);
     return;
   }
@@ -141,7 +166,10 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& 
     for (int k = dy - 1; k > 0; --k) {
       uint32_t old = acc;
       acc += adj;
-      if (acc <= old) { x = xn; xn += xdir; }
+      if (acc <= old) {
+        x = xn;
+        xn += xdir;
+      }
       yy0 += 1;
       int wgt = int(acc >> 24);
       pair(x, (255 * (255 - wgt)) >> 8, xn, (255 * wgt) >> 8, yy0);
@@ -152,7 +180,10 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& 
     for (int k = dx - 1; k > 0; --k) {
       uint32_t old = acc;
       acc += adj;
-      if (acc <= old) { y = yn; yn += 1; }
+      if (acc <= old) {
+        y = yn;
+        yn += 1;
+      }
       xx0 += xdir;
       int wgt = int(acc >> 24);
       op(xx0, xx0, y, (255 * (255 - wgt)) >> 8);

@@ -1,10 +1,10 @@
 #include "render/renderer.h"
 
+#include <emmintrin.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <emmintrin.h>
 
 #include "constants.h"
 
@@ -75,7 +75,7 @@ double np_sign(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : v; }
 template <class B>
 void draw_frame(B& b, const Scene& sc) {
   const Camera cam(sc);
-  auto gfx_poly = [&](const double (*p)[2], int n, uint32_t c, bool clip, bool bg) {
+  auto gfx_poly = [&](const double(*p)[2], int n, uint32_t c, bool clip, bool bg) {
     double x[8], y[8];
     for (int i = 0; i < n; ++i) cam.map(p[i][0], p[i][1], x[i], y[i]);
     if (clip && !visible(x, y, n)) return;
@@ -84,8 +84,10 @@ void draw_frame(B& b, const Scene& sc) {
       ix[i] = gfx_coord(x[i]);
       iy[i] = gfx_coord(y[i]);
     }
-    if (bg) b.background(ix, iy, c);
-    else b.gfx(ix, iy, n, c);
+    if (bg)
+      b.background(ix, iy, c);
+    else
+      b.gfx(ix, iy, n, c);
   };
   const double P = PLAYFIELD;
   const double bg[4][2] = {{P, P}, {P, -P}, {-P, -P}, {-P, P}};
@@ -94,22 +96,20 @@ void draw_frame(B& b, const Scene& sc) {
   const double G = GRASS_DIM;
   for (int gx = -20; gx < 20; gx += 2) {
     for (int gy = -20; gy < 20; gy += 2) {
-      const double q[4][2] = {{G * gx + G, G * gy + 0},
-                              {G * gx + 0, G * gy + 0},
-                              {G * gx + 0, G * gy + G},
-                              {G * gx + G, G * gy + G}};
+      const double q[4][2] = {
+          {G * gx + G, G * gy + 0}, {G * gx + 0, G * gy + 0}, {G * gx + 0, G * gy + G}, {G * gx + G, G * gy + G}};
       gfx_poly(q, 4, grass, true, false);
     }
   }
   if (sc.road) {
     for (const RoadQuad& r : *sc.road) {
-      const double q[4][2] = {{r.v[0][0], r.v[0][1]}, {r.v[1][0], r.v[1][1]},
-                              {r.v[2][0], r.v[2][1]}, {r.v[3][0], r.v[3][1]}};
+      const double q[4][2] = {
+          {r.v[0][0], r.v[0][1]}, {r.v[1][0], r.v[1][1]}, {r.v[2][0], r.v[2][1]}, {r.v[3][0], r.v[3][1]}};
       gfx_poly(q, 4, color_of(*r.color), true, false);
     }
   }
 
-  auto world_poly = [&](const Transform2f& t, const float (*v)[2], int n, uint32_t c) {
+  auto world_poly = [&](const Transform2f& t, const float(*v)[2], int n, uint32_t c) {
     int ix[8], iy[8];
     for (int i = 0; i < n; ++i) {
       double wx, wy, sx, sy;
@@ -149,7 +149,7 @@ void draw_frame(B& b, const Scene& sc) {
   b.hud();
   const double W = WINDOW_W, H = WINDOW_H;
   const double s = W / 40.0, h = H / 40.0;
-  auto pg_rect = [&](const double (*p)[2], uint32_t c) {
+  auto pg_rect = [&](const double(*p)[2], uint32_t c) {
     int ix[4], iy[4];
     for (int i = 0; i < 4; ++i) {
       ix[i] = pg_coord(p[i][0]);
@@ -169,10 +169,8 @@ void draw_frame(B& b, const Scene& sc) {
   };
   auto horiz = [&](int place, double val, double raw, uint32_t c) {
     if (!(std::fabs(raw) > 1e-4)) return;
-    const double p[4][2] = {{place * s, H - 4 * h},
-                            {(place + val) * s, H - 4 * h},
-                            {(place + val) * s, H - 2 * h},
-                            {place * s, H - 2 * h}};
+    const double p[4][2] = {
+        {place * s, H - 4 * h}, {(place + val) * s, H - 4 * h}, {(place + val) * s, H - 2 * h}, {place * s, H - 2 * h}};
     pg_rect(p, c);
   };
   const SceneHud& hud = sc.hud;
@@ -266,8 +264,7 @@ struct CanvasBackend {
   }
 };
 
-inline uint32_t shrink_value(uint32_t sum, uint32_t s_in, int frac_in, uint32_t s_last, int cnt,
-                             int recip) {
+inline uint32_t shrink_value(uint32_t sum, uint32_t s_in, int frac_in, uint32_t s_last, int cnt, int recip) {
   uint32_t out = (((4 * s_last * uint32_t(cnt)) >> 16) + ((4 * s_in * uint32_t(frac_in)) >> 16) + sum) & 0xffff;
   return std::min<uint32_t>((out * uint32_t(recip)) >> 16, 255);
 }
@@ -314,9 +311,12 @@ struct Renderer::RowRecorder {
     for (int i = 0; i < n; ++i) {  // the fill loops' edge walk, horizontal edges dropped
       int j = i ? i - 1 : n - 1;
       Edge e;
-      if (iy[j] < iy[i]) e = {iy[j], iy[i], ix[j], ix[i] - ix[j], 0, 0};
-      else if (iy[j] > iy[i]) e = {iy[i], iy[j], ix[i], ix[j] - ix[i], 0, 0};
-      else continue;
+      if (iy[j] < iy[i])
+        e = {iy[j], iy[i], ix[j], ix[i] - ix[j], 0, 0};
+      else if (iy[j] > iy[i])
+        e = {iy[i], iy[j], ix[i], ix[j] - ix[i], 0, 0};
+      else
+        continue;
       e.den = uint32_t(e.yb - e.ya);
       e.inv = uint32_t((uint64_t(1) << 32) / e.den - (e.den == 1));  // den = 1: 2^32 - 1, still exact
       p.e[p.ne++] = e;
@@ -646,7 +646,7 @@ struct Coverage {
     w[0] = ~uint64_t(0);
     w[kWords - 1] = ~uint64_t(0) << ((WINDOW_W + kOff) & 63);
   }
-  static uint64_t from(int k) { return ~uint64_t(0) << k; }        // bits k..63
+  static uint64_t from(int k) { return ~uint64_t(0) << k; }         // bits k..63
   static uint64_t upto(int k) { return ~uint64_t(0) >> (63 - k); }  // bits 0..k
   bool all(int a, int b) const {
     a += kOff;
@@ -701,7 +701,7 @@ bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
   };
   marks[0] = marks[1] = 0;
   const int n = int(ops.size());
-  RowOp* runs = live_.data();  // live runs from the end down, pad = boundary flags
+  RowOp* runs = live_.data();        // live runs from the end down, pad = boundary flags
   RowOp* blends = live_.data() + n;  // live blends, likewise
   int nr = 0, nb = 0;
   Coverage cov;
@@ -713,8 +713,7 @@ bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
       continue;
     }
     if (cov.all(op.x0, op.x1)) continue;
-    op.pad = uint8_t((cov.bit(op.x0 - 1) && cov.bit(op.x0) ? 0 : 2) |
-                     (cov.bit(op.x1) && cov.bit(op.x1 + 1) ? 0 : 4));
+    op.pad = uint8_t((cov.bit(op.x0 - 1) && cov.bit(op.x0) ? 0 : 2) | (cov.bit(op.x1) && cov.bit(op.x1 + 1) ? 0 : 4));
     runs[nr++] = op;
     cov.set(op.x0, op.x1);
   }
@@ -834,9 +833,7 @@ void Renderer::xpass_row(const uint32_t* src, const ShrinkAxis& ax, uint8_t* dst
       for (int ch = 0; ch < 24; ch += 8) {
         uint32_t sum = 0;
         for (int x = ax.full0[j]; x < ax.full1[j]; ++x) sum += src[x] >> ch & 255;
-        v |= shrink_value(sum, p_in >> ch & 255, ax.frac_in[j], p_last >> ch & 255, ax.cnt[j],
-                          ax.recip)
-             << ch;
+        v |= shrink_value(sum, p_in >> ch & 255, ax.frac_in[j], p_last >> ch & 255, ax.cnt[j], ax.recip) << ch;
       }
       if (uniform) {
         cache_c_[j] = c0;
@@ -895,8 +892,7 @@ void Renderer::xpass_row_marked(const Px& src_ref, const uint64_t* marks, uint8_
       const uint8_t* u = hit.c == c ? hit.v : uniform_row(c);
       // 16-byte copies may run up to 15 bytes past the run: later cells overwrite them.
       for (int b = 3 * j; b < 3 * k; b += 16)
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + b),
-                         _mm_loadu_si128(reinterpret_cast<const __m128i*>(u + b)));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + b), _mm_loadu_si128(reinterpret_cast<const __m128i*>(u + b)));
       j = k;
       if (j >= STATE_W) break;
     }

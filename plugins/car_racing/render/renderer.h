@@ -78,14 +78,14 @@ class Renderer {
 
   Canvas canvas_;
   ShrinkAxis sx96_, sy96_, sx600_, sy400_;
-  std::vector<uint8_t> tmp_;        // x-pass result, canvas rows x dst width x 3
-  std::vector<uint32_t> cache_c_;   // per output column: last uniform colour seen
-  std::vector<uint32_t> cache_v_;   // ... and its x-pass value (packed RGB)
+  std::vector<uint8_t> tmp_;          // x-pass result, canvas rows x dst width x 3
+  std::vector<uint32_t> cache_c_;     // per output column: last uniform colour seen
+  std::vector<uint32_t> cache_v_;     // ... and its x-pass value (packed RGB)
   std::vector<int> span_l_, span_r_;  // fast path scratch: one polygon's fill spans per row
   std::vector<uint8_t> span_m_;
   std::vector<std::vector<RowOp>> rows_;  // fast path: pixel ops per canvas memory row
   std::vector<uint32_t> rowbuf_;
-  std::vector<int16_t> cell_of_;   // fast path: output cell of a colour boundary (96 = none)
+  std::vector<int16_t> cell_of_;  // fast path: output cell of a colour boundary (96 = none)
   std::vector<uint16_t> ysum_;
   struct UniformRow {  // x-pass output of a row of one colour, per cached colour
     uint32_t c = 0xffffffffu;
@@ -94,8 +94,8 @@ class Renderer {
   std::vector<UniformRow> urow_;
   const uint8_t* uniform_row(uint32_t c);
   std::vector<uint8_t> rowbuf8_;
-  std::vector<uint32_t> pal_;  // fast path palette: frame colours, then the row's blends
-  std::vector<uint64_t> wide_;  // the same colours with channels spread for summing
+  std::vector<uint32_t> pal_;     // fast path palette: frame colours, then the row's blends
+  std::vector<uint64_t> wide_;    // the same colours with channels spread for summing
   std::vector<uint32_t> colors_;  // fast path: this frame's polygon colours
   bool palette_full_ = false;
   mutable std::vector<RowOp> live_;  // replay scratch: the row's live runs and blends

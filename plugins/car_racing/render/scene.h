@@ -36,11 +36,11 @@ struct SceneCar {
 };
 
 struct SceneHud {
-  double true_speed = 0;                  // |hull linear velocity|
-  std::array<double, 4> wheel_omega{};    // ABS bars
-  double steer_joint_angle = 0;           // wheel 0 joint angle
-  double hull_angular_velocity = 0;       // gyroscope
-  double score = 0;                       // env.reward at render time (before this step's -0.1)
+  double true_speed = 0;                // |hull linear velocity|
+  std::array<double, 4> wheel_omega{};  // ABS bars
+  double steer_joint_angle = 0;         // wheel 0 joint angle
+  double hull_angular_velocity = 0;     // gyroscope
+  double score = 0;                     // env.reward at render time (before this step's -0.1)
 };
 
 struct Scene {

@@ -85,13 +85,12 @@ double wrap_pi(double a) {
 
 const std::array<std::string_view, STATE_DIM>& state_names() {
   static const std::array<std::string_view, STATE_DIM> names = {
-      "vx_forward", "vy_lateral", "yaw_rate", "omega_fl", "omega_fr", "omega_rl", "omega_rr", "steer_angle",
-      "lateral_offset", "heading_error",
-      "ahead0_right", "ahead0_fwd", "ahead1_right", "ahead1_fwd", "ahead2_right", "ahead2_fwd",
-      "ahead3_right", "ahead3_fwd", "ahead4_right", "ahead4_fwd", "ahead5_right", "ahead5_fwd",
-      "ahead6_right", "ahead6_fwd", "ahead7_right", "ahead7_fwd", "ahead8_right", "ahead8_fwd",
-      "ahead9_right", "ahead9_fwd",
-      "visited_fraction", "on_grass_fl", "on_grass_fr", "on_grass_rl", "on_grass_rr"};
+      "vx_forward",       "vy_lateral",  "yaw_rate",       "omega_fl",      "omega_fr",     "omega_rl",
+      "omega_rr",         "steer_angle", "lateral_offset", "heading_error", "ahead0_right", "ahead0_fwd",
+      "ahead1_right",     "ahead1_fwd",  "ahead2_right",   "ahead2_fwd",    "ahead3_right", "ahead3_fwd",
+      "ahead4_right",     "ahead4_fwd",  "ahead5_right",   "ahead5_fwd",    "ahead6_right", "ahead6_fwd",
+      "ahead7_right",     "ahead7_fwd",  "ahead8_right",   "ahead8_fwd",    "ahead9_right", "ahead9_fwd",
+      "visited_fraction", "on_grass_fl", "on_grass_fr",    "on_grass_rl",   "on_grass_rr"};
   return names;
 }
 
@@ -218,7 +217,7 @@ void CarRacingSim::create_tiles() {
   const int n = static_cast<int>(track_.points.size());
   // Sized before any address is taken: fixture user data and render-list colours point into it.
   tiles_.resize(n);
-  b2BodyDef bd;       // static, at the origin
+  b2BodyDef bd;  // static, at the origin
   road_body_ = world_.CreateBody(&bd);
   for (int i = 0; i < n; ++i) {
     TileRec& tile = tiles_[i];

@@ -36,7 +36,7 @@ struct ReportOptions {
 };
 
 struct ReportResult {
-  std::filesystem::path dir;       // where report.md / report.html were written
+  std::filesystem::path dir;  // where report.md / report.html were written
   std::filesystem::path markdown, html;
   std::vector<std::string> plots;    // plot names produced (report/NAME.png/.svg)
   std::vector<std::string> missing;  // plots skipped: "NAME: why"

@@ -109,4 +109,3 @@ inline std::vector<uint8_t> load_png_rgb(const std::string& path, int& w, int& h
 }
 
 }  // namespace car_racing::test
-

@@ -45,13 +45,34 @@ int main() {
   auto rs = test::load_reset_scene(0);
   Renderer r;
   std::vector<uint8_t> out(96 * 96 * 3), video(400 * 600 * 3);
-  auto ramp = [&](int i) { rs->scene.t = 0.02 * (1 + i % 49); place_on_track(*rs, size_t(i)); };
-  auto full = [&](int i) { rs->scene.t = 1.0 + 0.02 * i; place_on_track(*rs, size_t(i)); };
-  double ref_ramp = frames_per_s(10, [&](int i) { ramp(i); r.render_state_pixels_reference(rs->scene, out.data()); });
-  double ref_full = frames_per_s(10, [&](int i) { full(i); r.render_state_pixels_reference(rs->scene, out.data()); });
-  double fast_ramp = frames_per_s(500, [&](int i) { ramp(i); r.render_state_pixels(rs->scene, out.data()); });
-  double fast_full = frames_per_s(500, [&](int i) { full(i); r.render_state_pixels(rs->scene, out.data()); });
-  double video_full = frames_per_s(50, [&](int i) { full(i); r.render_rgb_array(rs->scene, video.data()); });
+  auto ramp = [&](int i) {
+    rs->scene.t = 0.02 * (1 + i % 49);
+    place_on_track(*rs, size_t(i));
+  };
+  auto full = [&](int i) {
+    rs->scene.t = 1.0 + 0.02 * i;
+    place_on_track(*rs, size_t(i));
+  };
+  double ref_ramp = frames_per_s(10, [&](int i) {
+    ramp(i);
+    r.render_state_pixels_reference(rs->scene, out.data());
+  });
+  double ref_full = frames_per_s(10, [&](int i) {
+    full(i);
+    r.render_state_pixels_reference(rs->scene, out.data());
+  });
+  double fast_ramp = frames_per_s(500, [&](int i) {
+    ramp(i);
+    r.render_state_pixels(rs->scene, out.data());
+  });
+  double fast_full = frames_per_s(500, [&](int i) {
+    full(i);
+    r.render_state_pixels(rs->scene, out.data());
+  });
+  double video_full = frames_per_s(50, [&](int i) {
+    full(i);
+    r.render_rgb_array(rs->scene, video.data());
+  });
   std::printf(
       "{\"reference_zoom_ramp_fps\": %.1f, \"reference_full_zoom_fps\": %.1f, "
       "\"fast_zoom_ramp_fps\": %.1f, \"fast_full_zoom_fps\": %.1f, \"rgb_array_full_zoom_fps\": %.1f}\n",

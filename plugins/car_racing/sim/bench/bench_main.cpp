@@ -57,7 +57,6 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"steps\": %d, \"steps_per_s\": %.0f, \"resets\": %d, \"resets_per_s\": %.0f, \"reset_ms\": %.4f, "
       "\"heap_allocs_in_step_loops\": %ld, \"checksum\": %.6g}\n",
-      done, done / step_time, n_resets, n_resets / reset_time, 1000.0 * reset_time / n_resets, news_in_steps,
-      checksum);
+      done, done / step_time, n_resets, n_resets / reset_time, 1000.0 * reset_time / n_resets, news_in_steps, checksum);
   return 0;
 }

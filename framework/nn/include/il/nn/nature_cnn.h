@@ -29,7 +29,8 @@ inline std::string nature_cnn_torchscript(const std::string& prefix) {
   const char* strides[] = {"4", "2", "1"};
   for (int i = 0; i < 3; ++i) {
     std::string n = prefix + std::to_string(2 * i);
-    s += "    x = torch.relu(torch.conv2d(x, self." + n + "_weight, self." + n + "_bias, [" + strides[i] + ", " + strides[i] + "]))\n";
+    s += "    x = torch.relu(torch.conv2d(x, self." + n + "_weight, self." + n + "_bias, [" + strides[i] + ", " +
+         strides[i] + "]))\n";
   }
   return s + "    x = x.flatten(1)\n";
 }

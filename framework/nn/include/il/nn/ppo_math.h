@@ -11,9 +11,9 @@ namespace il::nn {
 // last_values [N] = V(observation after the last step). Truncated episodes must already carry
 // reward += gamma * V(final observation) (SB3), since done stops the bootstrap.
 // Returns advantages [T, N]; returns = advantages + values.
-IL_NN_API torch::Tensor compute_gae(const torch::Tensor& rewards, const torch::Tensor& values, const torch::Tensor& dones,
-                                    const torch::Tensor& valid, const torch::Tensor& last_values, double gamma,
-                                    double lambda);
+IL_NN_API torch::Tensor compute_gae(const torch::Tensor& rewards, const torch::Tensor& values,
+                                    const torch::Tensor& dones, const torch::Tensor& valid,
+                                    const torch::Tensor& last_values, double gamma, double lambda);
 
 struct PpoLossOptions {
   double clip_range = 0.2;

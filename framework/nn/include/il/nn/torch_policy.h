@@ -77,7 +77,7 @@ class IL_NN_API ActorCritic : public TorchPolicy {
   DiagGaussian distribution(const ActorCriticOutput& out) const { return {out.mean, out.log_std}; }
   // SB3 evaluate_actions: value [N], log_prob [N], entropy [N] of the given (unclipped) actions.
   std::tuple<torch::Tensor, torch::Tensor, torch::Tensor> evaluate_actions(const torch::Tensor& obs,
-                                                                          const torch::Tensor& actions);
+                                                                           const torch::Tensor& actions);
   // Mean (deterministic) or sample, clipped to the action bounds like SB3 does for a Box.
   void act(const ObservationBatch& obs, std::span<float> actions, bool deterministic) override;
   std::string torchscript_forward() const override;
