@@ -10,10 +10,16 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-# CarRacing is bit-exact with Python only without FMA contraction / fast-math (spec, top).
+# CarRacing is bit-exact with Python only without FMA contraction / fast-math (docs/car_racing.md §2).
 add_compile_options(-ffp-contract=off)
-# -Wno-restrict: GCC 12 false positive inside libstdc++ string concatenation (GCC PR 105329).
-set(IL_WARNINGS -Wall -Wextra -Wno-restrict)
+
+# Sanitizers for the whole build (the asan preset): IL_SANITIZE=address;undefined.
+set(IL_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address;undefined")
+if(IL_SANITIZE)
+  list(JOIN IL_SANITIZE "," _il_san)
+  add_compile_options(-fsanitize=${_il_san} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${_il_san})
+endif()
 
 include(GNUInstallDirs)
 # Every built plugin lands in one folder so the runner finds it by name without installing.
@@ -31,7 +37,6 @@ endif()
 
 add_subdirectory(framework)
 add_subdirectory(plugins)
-add_subdirectory(tools)
 if(IL_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

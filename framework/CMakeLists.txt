@@ -5,6 +5,14 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 
+# il::warnings: the project's one warning set, linked by every in-tree target and, through the
+# exported package, by out-of-tree plugins (il_add_plugin). Presets add -Werror (ci).
+# -Wno-restrict: GCC 12 false positive inside libstdc++ string concatenation (GCC PR 105329).
+add_library(il_warnings INTERFACE)
+add_library(il::warnings ALIAS il_warnings)
+set_target_properties(il_warnings PROPERTIES EXPORT_NAME warnings)
+target_compile_options(il_warnings INTERFACE -Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+
 add_library(il_core SHARED
   src/error.cpp src/files.cpp src/spaces.cpp src/observation.cpp src/params.cpp src/env.cpp
   src/registry.cpp src/spec.cpp src/metrics.cpp src/progress.cpp src/stats.cpp src/threadpool.cpp
@@ -17,7 +25,7 @@ target_include_directories(il_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # nlohmann_json is part of the public API (stage summaries); spdlog is used by plugins for logging.
 target_link_libraries(il_core PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog PRIVATE yaml-cpp hdf5::hdf5 ${CMAKE_DL_LIBS} pthread)
-target_compile_options(il_core PRIVATE ${IL_WARNINGS})
+target_link_libraries(il_core PRIVATE il::warnings)
 target_compile_features(il_core PUBLIC cxx_std_20)
 
 add_executable(runner runner/main.cpp runner/commands.cpp runner/cmd_evaluate.cpp runner/cmd_trace.cpp runner/cmd_bench.cpp
@@ -26,13 +34,13 @@ set_target_properties(runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 find_package(ZLIB REQUIRED)  # PNG frames of `runner trace`
 target_link_libraries(runner PRIVATE il_core CLI11::CLI11 ZLIB::ZLIB)
-target_compile_options(runner PRIVATE ${IL_WARNINGS})
+target_link_libraries(runner PRIVATE il::warnings)
 
 include(cmake/ILPlugin.cmake)
 
 # --- install + CMake package (find_package(ILFramework)) ---
 include(CMakePackageConfigHelpers)
-install(TARGETS il_core EXPORT ILFrameworkTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS il_core il_warnings EXPORT ILFrameworkTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS runner RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/il DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT ILFrameworkTargets NAMESPACE il:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ILFramework)

@@ -3,10 +3,10 @@
 # Run as root or as a user with sudo. The one list of dependencies: README and CI call this.
 set -euo pipefail
 packages=(
-  cmake ninja-build g++ pkg-config python3
-  libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev libcli11-dev
+  cmake ninja-build g++ git clang-format python3
+  libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev libcli11-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libbox2d-dev libopencv-dev libeigen3-dev
+  libbox2d-dev libopencv-dev
   libtorch-dev libopenblas0-openmp
   libhdf5-dev
   gnuplot-nox

@@ -7,12 +7,22 @@ add_library(il_nn SHARED src/nn.cpp src/ppo_math.cpp src/export.cpp)
 add_library(il::nn ALIAS il_nn)
 set_target_properties(il_nn PROPERTIES OUTPUT_NAME il_nn VERSION ${PROJECT_VERSION} SOVERSION 0
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-target_include_directories(il_nn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(il_nn PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(il_nn PUBLIC il_core ${TORCH_LIBRARIES})
-target_compile_options(il_nn PRIVATE ${IL_WARNINGS})
+target_link_libraries(il_nn PRIVATE il::warnings)
 
 # Exports a policy checkpoint to a TorchScript file that Python's torch.jit.load runs.
 add_executable(torchscript_export tools/torchscript_export.cpp)
 set_target_properties(torchscript_export PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_link_libraries(torchscript_export PRIVATE il_nn)
-target_compile_options(torchscript_export PRIVATE ${IL_WARNINGS})
+target_link_libraries(torchscript_export PRIVATE il::warnings)
+
+# Installed and exported (il::nn) so the installed torch plugins load and out-of-tree plugins can
+# use the nn layer: a separate export set, loaded by ILFrameworkConfig.cmake only when Torch is found.
+set_target_properties(il_nn PROPERTIES EXPORT_NAME nn)
+install(TARGETS il_nn EXPORT ILFrameworkNNTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/il/nn DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/il)
+install(EXPORT ILFrameworkNNTargets NAMESPACE il:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ILFramework)
+install(TARGETS torchscript_export RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set_target_properties(torchscript_export PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")

@@ -9,7 +9,7 @@ target_include_directories(il_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SO
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(il_report PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(il_report PUBLIC il_core PRIVATE yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc opencv_videoio)
-target_compile_options(il_report PRIVATE ${IL_WARNINGS})
+target_link_libraries(il_report PRIVATE il::warnings)
 install(TARGETS il_report LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES include/il/report.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/il)
 

@@ -1,5 +1,5 @@
 // runner trace ENV --seed S --schedule FILE --out DIR: one episode under an open-loop action
-// schedule, written in the layout of ../shared/reference/car_racing_v3/seed_*/ so any seed can be
+// schedule, written in the layout of tests/data/car_racing_v3/seed_*/ so any seed can be
 // compared with a recording of the real environment:
 //   DIR/track.json       env_id, seed and the env's trace_json("episode") fields
 //   DIR/trajectory.json  the schedule and one record per step: step, action, reward, terminated,

@@ -43,6 +43,21 @@ void VecEnv::reset(uint64_t seed) {
   });
 }
 
+void VecEnv::reset(const std::vector<std::optional<uint64_t>>& seeds) {
+  if (seeds.size() != envs_.size())
+    throw Error("vector env reset: " + std::to_string(seeds.size()) + " seeds for " + std::to_string(size()) +
+                " copies");
+  pool_->parallel_for(size(), [&](int64_t i) {
+    infos_[i].clear();
+    envs_[i]->reset(seeds[i], obs_.at(i), infos_[i]);
+    rewards_[i] = 0;
+    terminated_[i] = truncated_[i] = needs_reset_[i] = 0;
+    was_reset_[i] = 1;
+    ep_reward_[i] = 0;
+    ep_length_[i] = 0;
+  });
+}
+
 void VecEnv::step(std::span<const float> actions) {
   const auto dim = static_cast<std::size_t>(action_space().dim());
   if (actions.size() != dim * envs_.size())

@@ -1,7 +1,7 @@
 // car_racing: Gymnasium's CarRacing-v3 as a framework environment. The simulation core
 // (sim/car_racing_sim.h) and the renderer (render/renderer.h) do the work; this file maps them
 // onto il::Env: spaces, parameters, info, skipping the render when nobody reads pixels, and the
-// trace data `runner trace` writes (the field names of ../shared/reference/car_racing_v3).
+// trace data `runner trace` writes (the field names of the recordings in tests/data/car_racing_v3).
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -56,7 +56,7 @@ class CarRacingEnv final : public il::Env {
   il::StepResult step(std::span<const float> a, il::Observation obs, il::Info& info) override {
     il::check_action(act_, a, "car_racing");
     if (!sim_.has_episode()) throw il::Error("car_racing: step() called before reset()");
-    // No clipping: Gymnasium passes the float32 values on as doubles (spec §2.3).
+    // No clipping: Gymnasium passes the float32 values on as doubles (docs/car_racing.md §4.3).
     car_racing::StepResult r = act_.discrete ? sim_.step_discrete(static_cast<int>(a[0])) : sim_.step(a[0], a[1], a[2]);
     const int visited = sim_.tile_visited_count();
     info.set("tiles_visited", visited);
@@ -168,7 +168,8 @@ void describe(il::Schema& s) {
   s.add_float("lap_complete_percent", 0.95,
               "Fraction of tiles that must be visited before returning to the start tile ends the lap")
       .range(0, 1);
-  s.add_bool("domain_randomize", false, "Random road, background and grass colours at every reset (spec §3.3)");
+  s.add_bool("domain_randomize", false,
+             "Random road, background and grass colours at every reset (docs/car_racing.md §5.6)");
   s.add_bool("continuous", true,
              "Box([-1,0,0],[1,1,1]) actions [steer, gas, brake] if true, Discrete(5) "
              "(nothing, right, left, gas, brake) if false");

@@ -1,4 +1,4 @@
-// CarRacing-v3 constants (../shared/spec/car_racing_v3.md §1). Shared by the simulation and the
+// CarRacing-v3 constants (docs/car_racing.md §3). Shared by the simulation and the
 // renderer; values are written the way Gymnasium computes them so the doubles are identical.
 #pragma once
 #include <array>

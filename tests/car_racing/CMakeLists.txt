@@ -1,14 +1,12 @@
-# CarRacing tests read the Gymnasium recordings in ../shared/reference/car_racing_v3.
-get_filename_component(IL_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
-set(IL_SHARED_DIR ${IL_SHARED_DIR} CACHE PATH "The read-only shared/ folder (spec and reference data)")
+# CarRacing tests compare with the Gymnasium recordings in tests/data/car_racing_v3 (its README),
+# found through il_test_support's data_dir().
 
 file(GLOB _sim_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_sim_*.cpp)
 if(_sim_tests AND TARGET car_racing_sim)
   add_executable(car_racing_sim_tests ${_sim_tests})
   find_package(nlohmann_json REQUIRED)
-  target_link_libraries(car_racing_sim_tests PRIVATE car_racing_sim GTest::gtest_main nlohmann_json::nlohmann_json)
-  target_compile_options(car_racing_sim_tests PRIVATE ${IL_WARNINGS})
-  target_compile_definitions(car_racing_sim_tests PRIVATE IL_SHARED_DIR="${IL_SHARED_DIR}")
+  target_link_libraries(car_racing_sim_tests PRIVATE car_racing_sim il_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(car_racing_sim_tests PRIVATE il::warnings)
   gtest_discover_tests(car_racing_sim_tests DISCOVERY_TIMEOUT 60)
 endif()
 
@@ -18,11 +16,12 @@ if(_render_tests AND TARGET car_racing_render)
   find_package(box2d REQUIRED)
   find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
   find_package(nlohmann_json REQUIRED)
-  target_link_libraries(car_racing_render_tests PRIVATE car_racing_render GTest::gtest_main
+  # ref_scene.h (shared with the render benchmark) finds the recordings through IL_TEST_DATA_DIR.
+  target_compile_definitions(car_racing_render_tests PRIVATE IL_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+  target_link_libraries(car_racing_render_tests PRIVATE car_racing_render il_test_support GTest::gtest_main
                         box2d::box2d opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json)
   target_include_directories(car_racing_render_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
-  target_compile_options(car_racing_render_tests PRIVATE ${IL_WARNINGS})
-  target_compile_definitions(car_racing_render_tests PRIVATE IL_SHARED_DIR="${IL_SHARED_DIR}")
+  target_link_libraries(car_racing_render_tests PRIVATE il::warnings)
   gtest_discover_tests(car_racing_render_tests DISCOVERY_TIMEOUT 60)
 endif()
 
@@ -31,12 +30,10 @@ file(GLOB _env_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_env_*.cp
 if(_env_tests AND TARGET car_racing)
   add_executable(car_racing_env_tests ${_env_tests})
   find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
-  target_link_libraries(car_racing_env_tests PRIVATE il_core car_racing_sim car_racing_render GTest::gtest_main
+  target_link_libraries(car_racing_env_tests PRIVATE il_core il_test_support car_racing_sim car_racing_render GTest::gtest_main
                         opencv_core opencv_imgcodecs)
   target_include_directories(car_racing_env_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
-  target_compile_options(car_racing_env_tests PRIVATE ${IL_WARNINGS})
+  target_link_libraries(car_racing_env_tests PRIVATE il::warnings)
   add_dependencies(car_racing_env_tests car_racing point_mass runner)
-  target_compile_definitions(car_racing_env_tests PRIVATE IL_SHARED_DIR="${IL_SHARED_DIR}"
-    IL_TEST_PLUGIN_DIR="${IL_PLUGIN_BUILD_DIR}" IL_TEST_RUNNER="$<TARGET_FILE:runner>")
   gtest_discover_tests(car_racing_env_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -1,5 +1,5 @@
 // The car_racing plugin through the framework: loaded by name like a spec would, compared with the
-// simulation core and the Gymnasium recordings; VecEnv determinism and autoreset; runner trace.
+// simulation core and the Gymnasium recordings; VecEnv determinism and autoreset; runner trace and bench.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -16,6 +16,7 @@
 #include "il/registry.h"
 #include "il/stage.h"
 #include "il/vec_env.h"
+#include "il_test/support.h"
 #include "render/renderer.h"
 #include "sim/car_racing_sim.h"
 #include "test_sim_common.h"
@@ -25,10 +26,8 @@ namespace fs = std::filesystem;
 namespace car_racing::test {
 namespace {
 
-il::PluginRegistry& registry() {
-  static il::PluginRegistry reg({IL_TEST_PLUGIN_DIR});
-  return reg;
-}
+using il::test::registry;
+using il::test::TempDir;
 
 il::ComponentSpec spec(std::initializer_list<std::pair<const char*, il::Value>> overrides = {}) {
   il::ComponentSpec s;
@@ -87,7 +86,7 @@ int diff_outside_score(const uint8_t* a, const uint8_t* b) {
   return n;
 }
 
-TEST(EnvPlugin, LoadsAndDocumentsParametersAndState) {
+TEST(EnvPlugin, DocumentsItsParametersAndEveryStateComponent) {
   const auto& p = registry().get("car_racing");
   EXPECT_EQ(p.kind(), il::PluginKind::Env);
   for (const char* name : {"lap_complete_percent", "domain_randomize", "continuous", "max_episode_steps"}) {
@@ -100,7 +99,9 @@ TEST(EnvPlugin, LoadsAndDocumentsParametersAndState) {
   ASSERT_NE(p.descriptor->details, nullptr);
   const std::string details = p.descriptor->details;
   for (const auto& n : state_names()) EXPECT_NE(details.find(std::string(n)), std::string::npos) << n;
+}
 
+TEST(EnvPlugin, ObservesPixelsAndStateAndActsInTheContinuousBox) {
   auto env = make_env();
   EXPECT_EQ(env->observation_space().at("pixels").box.str(), "Box(0, 255, (96, 96, 3), uint8)");
   EXPECT_EQ(env->observation_space().at("state").box.numel(), STATE_DIM);
@@ -108,6 +109,9 @@ TEST(EnvPlugin, LoadsAndDocumentsParametersAndState) {
   EXPECT_FALSE(env->action_space().discrete);
   EXPECT_EQ(env->action_space().box.low, (std::vector<float>{-1, 0, 0}));
   EXPECT_EQ(env->action_space().box.high, (std::vector<float>{1, 1, 1}));
+}
+
+TEST(EnvPlugin, DiscreteVariantHasFiveActions) {
   auto disc = make_env({{"continuous", false}});
   EXPECT_TRUE(disc->action_space().discrete);
   EXPECT_EQ(disc->action_space().n, 5);
@@ -170,20 +174,38 @@ TEST(EnvPlugin, PixelsSkippedWhenOnlyStateRequestedAndCorrectWhenRequestedAgain)
   EXPECT_EQ(0, std::memcmp(lazy.pixels(), full.pixels(), 96 * 96 * 3));
 }
 
-TEST(EnvPlugin, BadActionsAreErrors) {
-  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+TEST(EnvPlugin, StepBeforeResetIsAnError) {
   Slot c(make_env());
   EXPECT_THROW(c.step({0, 1, 0}), il::Error);  // before reset
+}
+
+TEST(EnvPlugin, NonFiniteOrWrongSizeContinuousActionsAreErrors) {
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  Slot c(make_env());
   c.reset(0);
   EXPECT_THROW(c.step({nan, 1, 0}), il::Error);
   EXPECT_THROW(c.step({0, inf, 0}), il::Error);
   EXPECT_THROW(c.step({0, 1}), il::Error);
   EXPECT_THROW(c.step({0, 1, 0, 0}), il::Error);
+}
+
+TEST(EnvPlugin, ContinuousActionsOutsideTheBoxAreAccepted) {
+  Slot c(make_env());
+  c.reset(0);
   EXPECT_NO_THROW(c.step({2.0f, 1.5f, -1.0f}));  // out of the box: not clipped, not rejected (Gymnasium)
+}
+
+TEST(EnvPlugin, InvalidDiscreteActionsAreErrors) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
   Slot d(make_env({{"continuous", false}}));
   d.reset(0);
   for (float bad : {5.0f, -1.0f, 2.5f, nan}) EXPECT_THROW(d.step({bad}), il::Error) << bad;
   EXPECT_THROW(d.step({1, 2}), il::Error);
+}
+
+TEST(EnvPlugin, EveryDiscreteActionIsAccepted) {
+  Slot d(make_env({{"continuous", false}}));
+  d.reset(0);
   for (float ok : {0.0f, 1.0f, 2.0f, 3.0f, 4.0f}) EXPECT_NO_THROW(d.step({ok}));
 }
 
@@ -201,7 +223,7 @@ TEST(EnvPlugin, DiscreteActionsMatchTheSimulation) {
   }
 }
 
-TEST(EnvPlugin, TruncationAtMaxEpisodeSteps) {
+TEST(EnvPlugin, TruncatesAfter1000StepsByDefaultReportingNoLapAndSomeTiles) {
   Slot s(make_env());
   s.env->request_parts({"state"});
   s.reset(0);
@@ -212,9 +234,18 @@ TEST(EnvPlugin, TruncationAtMaxEpisodeSteps) {
   }
   EXPECT_EQ(s.info.get("lap_finished").value_or(-1), 0.0);
   EXPECT_GT(s.info.get("tile_fraction").value_or(-1), 0.0);
+}
+
+TEST(EnvPlugin, MaxEpisodeStepsSetsTheTruncationStep) {
   Slot short_ep(make_env({{"max_episode_steps", int64_t{5}}}));
   short_ep.reset(0);
   for (int k = 1; k <= 5; ++k) EXPECT_EQ(short_ep.step({0, 1, 0}).truncated, k == 5);
+}
+
+TEST(EnvPlugin, TimeLimitCounterRestartsWithTheEpisode) {
+  Slot short_ep(make_env({{"max_episode_steps", int64_t{5}}}));
+  short_ep.reset(0);
+  for (int k = 1; k <= 5; ++k) short_ep.step({0, 1, 0});
   short_ep.reset(std::nullopt);  // the TimeLimit counter restarts with the episode
   EXPECT_FALSE(short_ep.step({0, 1, 0}).truncated);
 }
@@ -266,7 +297,7 @@ TEST(EnvPlugin, VecEnvSameResultsForOneAndTwoThreads) {
   EXPECT_EQ(vec_trace(1, {"state"}, 300), vec_trace(2, {"state"}, 300));
 }
 
-TEST(EnvPlugin, VecEnvAutoresetAtTruncation) {
+TEST(EnvPlugin, VecEnvCopyMatchesAHandDrivenEnvThroughAnAutoresetAtTruncation) {
   il::EnvFactory f(registry(), spec({{"max_episode_steps", int64_t{10}}}));
   il::VecEnv v(f, 2, 2);
   v.reset(7);
@@ -298,7 +329,7 @@ TEST(EnvPlugin, VecEnvAutoresetAtTruncation) {
   EXPECT_EQ(v.rewards()[1], ref.step({0.1f, 0.8f, 0.0f}).reward);
 }
 
-TEST(EnvPlugin, VecEnvAutoresetAtTermination) {
+TEST(EnvPlugin, VecEnvCopyMatchesAHandDrivenEnvThroughAnAutoresetAtTermination) {
   const uint64_t seed = seed_terminating_at_step0();
   ASSERT_NE(seed, UINT64_MAX) << "no seed in 0..199 visits tile 0 second during reset";
   auto s = spec({{"lap_complete_percent", 0.0}});
@@ -325,55 +356,58 @@ TEST(EnvPlugin, VecEnvAutoresetAtTermination) {
   EXPECT_EQ(0, std::memcmp(v.observations().part<float>("state"), ref.state(), STATE_DIM * sizeof(float)));
 }
 
-bool have_python() { return std::system("python3 -c 'import json, zlib' > /dev/null 2>&1") == 0; }
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string t = (fs::temp_directory_path() / "car_racing_trace_XXXXXX").string();
-    path = ::mkdtemp(t.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
+// `runner trace` writes the recordings' layout; compare it with seed 0's recording field by field.
 TEST(EnvPlugin, TraceMatchesTheReferenceForSeed0) {
-  if (!have_python()) GTEST_SKIP() << "python3 not available for compare_trace.py";
   TempDir tmp;
   const std::string ref = ref_dir(0);
-  const std::string cmd = std::string(IL_TEST_RUNNER) + " trace car_racing --seed 0 --schedule " + ref +
+  const std::string cmd = il::test::runner() + " trace car_racing --seed 0 --schedule " + ref +
                           "/trajectory.json --out " + tmp.path.string() + " > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-  for (const char* f :
-       {"track.json", "trajectory.json", "frames/reset.png", "frames/step_000.png", "frames/step_299.png"})
-    EXPECT_TRUE(fs::exists(tmp.path / f)) << f;
-  const auto traj = load_json((tmp.path / "trajectory.json").string());
-  EXPECT_EQ(traj["steps"].size(), 300u);
-  const std::string cmp = "python3 " + std::string(IL_SHARED_DIR) + "/tools/compare_trace.py " + ref + " " +
-                          tmp.path.string() + " > " + (tmp.path / "cmp.json").string();
-  EXPECT_EQ(std::system(cmp.c_str()), 0);
-  std::ifstream in(tmp.path / "cmp.json");
-  const auto res = nlohmann::json::parse(in);
-  std::printf("compare_trace seed 0: %s\n", res.dump().c_str());
-  EXPECT_TRUE(res["track_exact"].get<bool>());
-  EXPECT_EQ(res["pos_err_step0"].get<double>(), 0.0);
-  EXPECT_EQ(res["tiles_equal_frac"].get<double>(), 1.0);
+  const auto got_track = load_json((tmp.path / "track.json").string());
+  const auto ref_track = load_json(ref + "/track.json");
+  ASSERT_EQ(got_track["num_tiles"], ref_track["num_tiles"]);
+  ASSERT_EQ(got_track["track"].size(), ref_track["track"].size());
+  for (size_t i = 0; i < ref_track["track"].size(); ++i)
+    for (size_t c = 0; c < 4; ++c)
+      ASSERT_EQ(got_track["track"][i][c].get<double>(), ref_track["track"][i][c].get<double>()) << "tile " << i;
+
+  const auto got = load_json((tmp.path / "trajectory.json").string())["steps"];
+  const auto want = load_json(ref + "/trajectory.json")["steps"];
+  ASSERT_EQ(got.size(), 300u);
+  ASSERT_EQ(got.size(), want.size());
+  // Step 0 is bit-exact; later steps drift by Box2D 2.4 vs 2.3 float rounding (docs/car_racing.md §13.1), so
+  // positions are compared within 0.1 mm for the first 50 steps and tile counts over the whole drive.
+  EXPECT_EQ(got[0]["hull_position"], want[0]["hull_position"]);
+  for (size_t k = 0; k < 50; ++k) {
+    const double dx = got[k]["hull_position"][0].get<double>() - want[k]["hull_position"][0].get<double>();
+    const double dy = got[k]["hull_position"][1].get<double>() - want[k]["hull_position"][1].get<double>();
+    EXPECT_LT(std::hypot(dx, dy), 1e-4) << "step " << k;
+  }
+  for (size_t k = 0; k < got.size(); ++k)
+    EXPECT_EQ(got[k]["tile_visited_count"], want[k]["tile_visited_count"]) << "step " << k;
+  for (const char* f : {"reset", "step_000"}) {
+    const auto a = load_png((tmp.path / "frames" / (std::string(f) + ".png")).string());
+    const auto b = load_png(ref + "/frames/" + f + ".png");
+    EXPECT_EQ(diff_outside_score(a.data(), b.data()), 0) << f;
+  }
 }
 
-TEST(EnvPlugin, TraceAndBenchAreGeneric) {
+TEST(EnvPlugin, TraceCommandTracesAnotherEnvFromASchedule) {
   TempDir tmp;
   const fs::path sched = tmp.path / "schedule.json";
   std::ofstream(sched) << R"({"num_steps": 20, "action_schedule": [[0, 9, 1.0, 0.0], [10, 19, 0.0, -1.0]]})";
-  const std::string cmd = std::string(IL_TEST_RUNNER) + " trace point_mass --seed 1 --schedule " + sched.string() +
-                          " --out " + (tmp.path / "pm").string() + " > /dev/null 2>&1";
+  const std::string cmd = il::test::runner() + " trace point_mass --seed 1 --schedule " + sched.string() + " --out " +
+                          (tmp.path / "pm").string() + " > /dev/null 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   const auto traj = load_json((tmp.path / "pm" / "trajectory.json").string());
   ASSERT_GE(traj["steps"].size(), 1u);
   EXPECT_EQ(traj["steps"][0]["action"], nlohmann::json::parse("[1.0, 0.0]"));
+}
+
+TEST(EnvPlugin, BenchCommandReportsItsThroughputAsJson) {
+  TempDir tmp;
   const fs::path out = tmp.path / "bench.json";
-  const std::string bench = std::string(IL_TEST_RUNNER) +
+  const std::string bench = il::test::runner() +
                             " bench car_racing --obs state --envs 2 --threads 2 --steps 200 --resets 4 > " +
                             out.string();
   ASSERT_EQ(std::system(bench.c_str()), 0);

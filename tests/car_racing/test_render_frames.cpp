@@ -14,7 +14,7 @@ bool in_text_region(int y, int x) { return y >= 86 && y <= 93 && x <= 26; }
 
 TEST(RenderFrames, ResetFramesMatchGymnasium) {
   Renderer r;
-  std::vector<uint8_t> ref(96 * 96 * 3), fast(96 * 96 * 3);
+  std::vector<uint8_t> ref(96 * 96 * 3);
   for (int seed = 0; seed < 5; ++seed) {
     auto rs = load_reset_scene(seed);
     int w, h;
@@ -22,8 +22,6 @@ TEST(RenderFrames, ResetFramesMatchGymnasium) {
     ASSERT_EQ(w, 96);
     ASSERT_EQ(h, 96);
     r.render_state_pixels_reference(rs->scene, ref.data());
-    r.render_state_pixels(rs->scene, fast.data());
-    EXPECT_EQ(ref, fast) << "seed " << seed;
     int diff_outside = 0, diff_text = 0;
     double sad = 0;
     for (int y = 0; y < 96; ++y)
@@ -42,8 +40,19 @@ TEST(RenderFrames, ResetFramesMatchGymnasium) {
   }
 }
 
+TEST(RenderFrames, FastEqualsReferenceOnTheRecordedResetScenes) {
+  Renderer r;
+  std::vector<uint8_t> ref(96 * 96 * 3), fast(96 * 96 * 3);
+  for (int seed = 0; seed < 5; ++seed) {
+    auto rs = load_reset_scene(seed);
+    r.render_state_pixels_reference(rs->scene, ref.data());
+    r.render_state_pixels(rs->scene, fast.data());
+    EXPECT_EQ(ref, fast) << "seed " << seed;
+  }
+}
+
 // The canvas at full zoom: the hull origin lands on (500, 200) before the flip, row 599 after.
-TEST(RenderFrames, FullZoomCarPosition) {
+TEST(RenderFrames, FullZoomPutsTheCarAtCanvasRow599AndObservationRow72) {
   auto rs = load_reset_scene(0);
   rs->scene.t = 1.5;
   Renderer r;
@@ -55,7 +64,15 @@ TEST(RenderFrames, FullZoomCarPosition) {
   EXPECT_GT(p[0], 150);
   EXPECT_LT(p[1], 60);
   EXPECT_LT(p[2], 60);
-  std::vector<uint8_t> ref(96 * 96 * 3);
+}
+
+TEST(RenderFrames, FastEqualsReferenceAtFullZoom) {
+  auto rs = load_reset_scene(0);
+  rs->scene.t = 1.5;
+  Renderer r;
+  std::vector<uint8_t> out(96 * 96 * 3), ref(96 * 96 * 3);
+  r.render_state_pixels_canvas(rs->scene, out.data());  // the canvas variant first, as the position test does
+  r.render_state_pixels(rs->scene, out.data());
   r.render_state_pixels_reference(rs->scene, ref.data());
   EXPECT_EQ(ref, out);
 }

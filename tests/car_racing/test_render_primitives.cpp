@@ -1,4 +1,4 @@
-// Hand-checkable cases for the pygame / SDL_gfx primitives (spec §8.1, §8.6-8.9).
+// Hand-checkable cases for the pygame / SDL_gfx primitives (docs/car_racing.md §11.3, §11.8-§11.11).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -42,7 +42,7 @@ TEST(RenderPrimitives, PygameClipsToCanvas) {
 
 // SDL_gfx's fill rounds the 16.16 crossings inwards by one unit, so an axis-aligned rectangle
 // covers [x0, x1] x [y0, y1] as well (the last row through the y == maxy rule).
-TEST(RenderPrimitives, GfxFilledRectangle) {
+TEST(RenderPrimitives, GfxFilledRectangleCoversBothEdges) {
   Canvas cv(50, 40);
   const int16_t x[4] = {30, 10, 10, 30}, y[4] = {5, 5, 25, 25};
   gfx_filled_polygon(cv, x, y, 4, rgb(7, 7, 7));
@@ -51,7 +51,7 @@ TEST(RenderPrimitives, GfxFilledRectangle) {
       EXPECT_EQ(cv.row(yy)[xx], (xx >= 10 && xx <= 30 && yy >= 5 && yy <= 25) ? rgb(7, 7, 7) : 0u);
 }
 
-TEST(RenderPrimitives, AalineAxisAlignedRunsAreOpaqueAndInclusive) {
+TEST(RenderPrimitives, AalineHorizontalIsOneOpaqueRunIncludingBothEnds) {
   int n = 0, opaque = 0;
   gfx_aaline(2, 3, 9, 3, 100, 100, [&](int x0, int x1, int y, int a) {
     EXPECT_EQ(x0, 2);
@@ -62,6 +62,9 @@ TEST(RenderPrimitives, AalineAxisAlignedRunsAreOpaqueAndInclusive) {
   });
   EXPECT_EQ(n, 1);
   EXPECT_EQ(opaque, 1);
+}
+
+TEST(RenderPrimitives, AalineVerticalIsOneOpaquePixelPerRowIncludingBothEnds) {
   std::vector<int> rows;
   gfx_aaline(4, 9, 4, 2, 100, 100, [&](int x0, int x1, int y, int a) {
     EXPECT_EQ(x0, 4);
@@ -75,7 +78,7 @@ TEST(RenderPrimitives, AalineAxisAlignedRunsAreOpaqueAndInclusive) {
 }
 
 // A diagonal: first endpoint opaque, dy - 1 steps of two blended pixels, last endpoint omitted.
-TEST(RenderPrimitives, AalineDiagonalEndpoints) {
+TEST(RenderPrimitives, AalineDiagonalIsAnOpaqueFirstEndpointThenBlendedPairsWithoutTheLast) {
   std::vector<std::array<int, 3>> ops;
   gfx_aaline(10, 20, 5, 15, 100, 100, [&](int x0, int, int y, int a) { ops.push_back({x0, y, a}); });
   ASSERT_EQ(ops.size(), 1u + 2 * 4);
@@ -88,7 +91,7 @@ TEST(RenderPrimitives, AalineDiagonalEndpoints) {
   EXPECT_EQ(ops[8], (std::array<int, 3>{9, 20, 0}));
 }
 
-TEST(RenderPrimitives, AalineClippedAway) {
+TEST(RenderPrimitives, AalineEntirelyOffTheCanvasDrawsNothing) {
   int n = 0;
   gfx_aaline(-10, -5, -3, -20, 100, 100, [&](int, int, int, int) { n++; });
   EXPECT_EQ(n, 0);
@@ -118,10 +121,14 @@ TEST(RenderPrimitives, SmoothscaleOfConstantIsConstant) {
   }
 }
 
-TEST(RenderPrimitives, ShrinkAxisConstants) {
+TEST(RenderPrimitives, ShrinkAxisReciprocalIsDstOverSrcIn16BitFixedPoint) {
   ShrinkAxis x(1000, 96), y(800, 96);
   EXPECT_EQ(x.recip, 6291);
   EXPECT_EQ(y.recip, 7864);
+}
+
+TEST(RenderPrimitives, ShrinkAxisOutputsStartOnTheFirstSampleAndEndOnTheLast) {
+  ShrinkAxis x(1000, 96), y(800, 96);
   EXPECT_EQ(x.last.back(), 999);  // exactly n_dst outputs, the last one on the last sample
   EXPECT_LE(y.last.back(), 799);
   EXPECT_EQ(x.full0[0], 0);
@@ -138,30 +145,39 @@ TEST(RenderPrimitives, RotateRadQuarterTurnsAreExact) {
   Rotation(2 * M_PI).apply(3, 4, ox, oy);
   EXPECT_EQ(ox, 3);
   EXPECT_EQ(oy, 4);
+}
+
+TEST(RenderPrimitives, RotateRadOfOtherAnglesIsCosAndSin) {
+  double ox, oy;
   Rotation r(0.3);
   r.apply(1, 0, ox, oy);
   EXPECT_EQ(ox, std::cos(0.3));
   EXPECT_EQ(oy, std::sin(0.3));
 }
 
-TEST(RenderPrimitives, CoordinateConversions) {
+TEST(RenderPrimitives, GfxCoordTruncatesTowardZeroAndWrapsToSint16) {
   EXPECT_EQ(gfx_coord(-0.9), 0);
   EXPECT_EQ(gfx_coord(12.99), 12);
   EXPECT_EQ(gfx_coord(65536.0 + 5.5), 5);  // Sint16 wrap
   EXPECT_EQ(gfx_coord(32768.0), -32768);
-  EXPECT_EQ(pg_coord(-3.7), -3);
 }
 
-TEST(RenderPrimitives, ScoreString) {
+TEST(RenderPrimitives, PgCoordTruncatesTowardZero) { EXPECT_EQ(pg_coord(-3.7), -3); }
+
+TEST(RenderPrimitives, ScoreStringIsZeroPaddedToFourCharactersIncludingTheSign) {
   EXPECT_EQ(score_string(0.0), "0000");
   EXPECT_EQ(score_string(-0.1), "-000");
   EXPECT_EQ(score_string(6.2696), "0006");
   EXPECT_EQ(score_string(-5.7), "-006");
-  EXPECT_EQ(score_string(2.5), "0002");  // half to even
-  EXPECT_EQ(score_string(3.5), "0004");
-  EXPECT_EQ(score_string(12345.2), "12345");
   EXPECT_EQ(score_string(-100.4), "-100");
 }
+
+TEST(RenderPrimitives, ScoreStringRoundsHalfToEven) {
+  EXPECT_EQ(score_string(2.5), "0002");  // half to even
+  EXPECT_EQ(score_string(3.5), "0004");
+}
+
+TEST(RenderPrimitives, ScoreStringKeepsEveryDigitOfLongerScores) { EXPECT_EQ(score_string(12345.2), "12345"); }
 
 }  // namespace
 }  // namespace car_racing

@@ -4,10 +4,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "il_test/support.h"
+
 namespace car_racing::test {
 
 inline std::string ref_dir(int seed) {
-  return std::string(IL_SHARED_DIR) + "/reference/car_racing_v3/seed_" + std::to_string(seed);
+  return (il::test::data_dir() / "car_racing_v3" / ("seed_" + std::to_string(seed))).string();
 }
 
 inline nlohmann::json load_json(const std::string& path) {

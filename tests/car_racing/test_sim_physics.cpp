@@ -1,4 +1,4 @@
-// Car physics against the Gymnasium recordings (spec §5-§7, §10, §11.3).
+// Car physics against the Gymnasium recordings (docs/car_racing.md §7-§10, §13.1).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -154,7 +154,7 @@ TEST(SimPhysics, TrajectoriesMatchReference) {
   }
 }
 
-TEST(SimPhysics, MassDataLikePybox2d) {
+TEST(SimPhysics, MassDataMatchesPybox2d) {
   CarRacingSim sim;
   sim.reset(0);
   const b2Body* h = sim.hull_b2();

@@ -1,4 +1,4 @@
-// RNG (spec §3.2) and track generation (spec §4) against numpy / the Gymnasium recordings.
+// RNG (docs/car_racing.md §5) and track generation (§6) against numpy / the Gymnasium recordings.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -29,7 +29,7 @@ Track make_track(NumpyRng& rng) {
 
 }  // namespace
 
-TEST(SimRng, SeedSequenceAndPcg64Seed0) {
+TEST(SimRng, Seed0GivesNumpysSeedSequenceStateAndRawOutputs) {
   const auto words = NumpyRng::seed_words(0);
   ASSERT_EQ(words, std::vector<uint32_t>{0});
   EXPECT_EQ(NumpyRng::seed_pool(words), (std::array<uint32_t, 4>{0xfe40eb07, 0x4f363a36, 0x4eb2009d, 0xc89a7aa7}));
@@ -43,51 +43,58 @@ TEST(SimRng, SeedSequenceAndPcg64Seed0) {
   for (uint64_t r : raw) EXPECT_EQ(rng.next64(), r);
 }
 
-TEST(SimRng, DoublesAndUniforms) {
-  {
-    NumpyRng rng(0);
-    const double d[5] = {0.6369616873214543, 0.2697867137638703, 0.04097352393619469, 0.016527635528529094,
-                         0.8132702392002724};
-    for (double v : d) EXPECT_EQ(rng.random(), v);
-  }
-  {
-    NumpyRng rng(0);
-    const double d[5] = {0.20010741575072397, 0.08475599579967073, 0.012872212178963479, 0.005192309835763666,
-                         0.25549638088547894};
-    for (double v : d) EXPECT_EQ(rng.uniform(0, 2 * M_PI / 20), v);
-  }
-  {
-    NumpyRng rng(0);
-    EXPECT_EQ(rng.uniform(0, 2 * M_PI * 1 / 12), 0x1.55844394e8d94p-2);
-    EXPECT_EQ(rng.uniform(50, 150), 0x1.33ea28d44c745p+6);
-    EXPECT_EQ(rng.uniform(0, 2 * M_PI * 1 / 12), 0x1.5f7f48f9277c8p-6);
-    EXPECT_EQ(rng.uniform(50, 150), 0x1.9d38dc18fc313p+5);
-    EXPECT_EQ(rng.uniform(0, 2 * M_PI * 1 / 12), 0.4258273014757982);
-    EXPECT_EQ(rng.uniform(50, 150), 141.27555772777217);
-  }
-  {
-    NumpyRng rng(42);
-    NumpyRng raw(42);
-    EXPECT_EQ(raw.next64(), 0xc621fbcd16d92688ULL);
-    EXPECT_EQ(raw.next64(), 0x705a5661a791ffc1ULL);
-    EXPECT_EQ(rng.uniform(0, 2 * M_PI * 1 / 12), 0x1.9ef7dfc089fb5p-2);
-    EXPECT_EQ(rng.uniform(50, 150), 0x1.778d26f895d41p+6);
-    EXPECT_EQ(rng.uniform(0, 2 * M_PI * 1 / 12), 0x1.cc59abe6ecf6bp-2);
-    EXPECT_EQ(rng.uniform(50, 150), 0x1.def27c760260dp+6);
-  }
+TEST(SimRng, RandomGivesNumpysDoublesForSeed0) {
+  NumpyRng rng(0);
+  const double d[5] = {0.6369616873214543, 0.2697867137638703, 0.04097352393619469, 0.016527635528529094,
+                       0.8132702392002724};
+  for (double v : d) EXPECT_EQ(rng.random(), v);
 }
 
-TEST(SimRng, DomainRandomizationDrawsSeed0) {
+TEST(SimRng, UniformGivesNumpysValuesForSeed0) {
+  NumpyRng rng(0);
+  const double d[5] = {0.20010741575072397, 0.08475599579967073, 0.012872212178963479, 0.005192309835763666,
+                       0.25549638088547894};
+  for (double v : d) EXPECT_EQ(rng.uniform(0, 2 * M_PI / 20), v);
+}
+
+TEST(SimRng, AlternatingUniformRangesGiveNumpysValuesForSeed0) {
+  NumpyRng rng(0);
+  EXPECT_EQ(rng.uniform(0, 2 * M_PI * 1 / 12), 0x1.55844394e8d94p-2);
+  EXPECT_EQ(rng.uniform(50, 150), 0x1.33ea28d44c745p+6);
+  EXPECT_EQ(rng.uniform(0, 2 * M_PI * 1 / 12), 0x1.5f7f48f9277c8p-6);
+  EXPECT_EQ(rng.uniform(50, 150), 0x1.9d38dc18fc313p+5);
+  EXPECT_EQ(rng.uniform(0, 2 * M_PI * 1 / 12), 0.4258273014757982);
+  EXPECT_EQ(rng.uniform(50, 150), 141.27555772777217);
+}
+
+TEST(SimRng, RawOutputsAndUniformsGiveNumpysValuesForSeed42) {
+  NumpyRng rng(42);
+  NumpyRng raw(42);
+  EXPECT_EQ(raw.next64(), 0xc621fbcd16d92688ULL);
+  EXPECT_EQ(raw.next64(), 0x705a5661a791ffc1ULL);
+  EXPECT_EQ(rng.uniform(0, 2 * M_PI * 1 / 12), 0x1.9ef7dfc089fb5p-2);
+  EXPECT_EQ(rng.uniform(50, 150), 0x1.778d26f895d41p+6);
+  EXPECT_EQ(rng.uniform(0, 2 * M_PI * 1 / 12), 0x1.cc59abe6ecf6bp-2);
+  EXPECT_EQ(rng.uniform(50, 150), 0x1.def27c760260dp+6);
+}
+
+TEST(SimRng, DomainRandomizationDrawsGiveNumpysValuesForSeed0) {
   NumpyRng rng(0);
   const double road[3] = {133.76195433750541, 56.65520989041276, 8.604440026600885};
   const double bg[3] = {3.47080346099111, 170.78675023205722, 191.67867122832155};
   for (double v : road) EXPECT_EQ(rng.uniform(0, 210), v);
   for (double v : bg) EXPECT_EQ(rng.uniform(0, 210), v);
   EXPECT_EQ(rng.integers(3), 1);
+}
+
+TEST(SimRng, IntegersKeepsTheUpperHalfWordBuffered) {
+  NumpyRng rng(0);
+  for (int k = 0; k < 6; ++k) rng.uniform(0, 210);  // the domain randomisation colour draws
+  rng.integers(3);
   EXPECT_TRUE(rng.has_uint32());  // the upper half stays buffered for the next integers()
 }
 
-TEST(SimRng, MultiWordSeeds) {
+TEST(SimRng, SeedAbove32BitsActsAsItsLittleEndianWords) {
   EXPECT_EQ(NumpyRng::seed_words((1ULL << 40) + 7), (std::vector<uint32_t>{7, 256}));
   NumpyRng a((1ULL << 40) + 7);
   const uint32_t w[2] = {7, 256};
@@ -95,7 +102,7 @@ TEST(SimRng, MultiWordSeeds) {
   EXPECT_TRUE(a.state() == b.state());
 }
 
-TEST(SimTrack, ReferenceSeeds0To4BitExact) {
+TEST(SimTrack, TracksOfSeeds0To4MatchTheRecordingsBitForBit) {
   for (int seed = 0; seed < 5; ++seed) {
     SCOPED_TRACE(seed);
     const auto ref = test::load_json(test::ref_dir(seed) + "/track.json");
@@ -133,7 +140,7 @@ TEST(SimTrack, ReferenceSeeds0To4BitExact) {
   }
 }
 
-TEST(SimTrack, SpecCheckValues) {
+TEST(SimTrack, CheckSeedsGiveTheSpecsFirstPointTileCountAttemptsAndKerbs) {
   struct Case {
     uint64_t seed;
     size_t n;
@@ -160,6 +167,9 @@ TEST(SimTrack, SpecCheckValues) {
     EXPECT_EQ(t.points[0].x, c.x);
     EXPECT_EQ(t.points[0].y, c.y);
   }
+}
+
+TEST(SimTrack, RetrySeeds36And242NeedTwoAttemptsAndGiveTheSpecsTileCounts) {
   for (auto [seed, n] : {std::pair<uint64_t, size_t>{36, 290}, {242, 238}}) {
     NumpyRng rng(seed);
     const Track t = make_track(rng);
@@ -168,8 +178,8 @@ TEST(SimTrack, SpecCheckValues) {
   }
 }
 
-TEST(SimTrack, RetrySeedsOfTheFirst300) {
-  // Spec §4.4: in seeds 0..299 exactly these need a second attempt (all for the glue check).
+TEST(SimTrack, OnlyTheListedSeedsOfTheFirst300NeedASecondAttemptAndNoneAThird) {
+  // docs/car_racing.md §6.4: in seeds 0..299 exactly these need a second attempt (all for the glue check).
   const std::vector<int> retry = {36, 100, 105, 118, 128, 133, 136, 152, 166, 172, 176, 221, 225, 231, 242, 265};
   Track t;
   std::vector<TrackPoint> scratch;

@@ -1,4 +1,4 @@
-// Gymnasium semantics the port must keep (spec §2, §6, §7, §11.5).
+// Gymnasium semantics the port must keep (docs/car_racing.md §4, §8, §9, §14).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -58,6 +58,17 @@ std::vector<Snapshot> drive(CarRacingSim& sim, uint64_t seed, int steps) {
   return out;
 }
 
+// Seed 0's domain randomisation colours: the road's, then the background's.
+const std::array<double, 3> kDrRoadSeed0{133.76195433750541, 56.65520989041276, 8.604440026600885};
+const std::array<double, 3> kDrBgSeed0{3.47080346099111, 170.78675023205722, 191.67867122832155};
+
+// Seed 0, 60 steps of full gas, then 40 of full brake.
+void lock_the_wheels(CarRacingSim& sim) {
+  sim.reset(0);
+  for (int k = 0; k < 60; ++k) sim.step(0, 1, 0);
+  for (int k = 0; k < 40; ++k) sim.step(0, 0, 1);
+}
+
 }  // namespace
 
 TEST(SimSemantics, ResetPerformsOnePhysicsStep) {
@@ -65,7 +76,7 @@ TEST(SimSemantics, ResetPerformsOnePhysicsStep) {
   sim.reset(0);
   EXPECT_EQ(sim.t(), 0.02);
   EXPECT_EQ(sim.elapsed_steps(), 0);
-  // The un-rotated wheel offsets are pulled together by the reset step (spec §5).
+  // The un-rotated wheel offsets are pulled together by the reset step (docs/car_racing.md §7).
   EXPECT_NEAR(sim.hull().angle, -0.08471342921257019, 1e-7);
   EXPECT_NE(static_cast<double>(sim.hull().angle), sim.track().points[0].beta);
   EXPECT_TRUE(sim.tile_visited(0));
@@ -150,7 +161,7 @@ TEST(SimSemantics, NewLapNeedsTileZeroAfterLapCompletePercent) {
   EXPECT_TRUE(r.lap_finished);
 }
 
-TEST(SimSemantics, TruncationAt1000Steps) {
+TEST(SimSemantics, TruncatesAtStep1000AndResetRestartsTheCount) {
   CarRacingSim sim;
   sim.reset(4);
   for (int k = 1; k < 1000; ++k) ASSERT_FALSE(sim.step_discrete(0).truncated) << k;
@@ -160,7 +171,9 @@ TEST(SimSemantics, TruncationAt1000Steps) {
   EXPECT_EQ(sim.elapsed_steps(), 1000);
   sim.reset(4);
   EXPECT_EQ(sim.elapsed_steps(), 0);
+}
 
+TEST(SimSemantics, WithoutTheTimeLimitStep1000DoesNotTruncate) {
   SimOptions opts;
   opts.time_limit = false;
   CarRacingSim untimed(opts);
@@ -168,7 +181,7 @@ TEST(SimSemantics, TruncationAt1000Steps) {
   for (int k = 0; k < 1000; ++k) ASSERT_FALSE(untimed.step_discrete(0).truncated);
 }
 
-TEST(SimSemantics, DiscreteMapping) {
+TEST(SimSemantics, DiscreteActionsSetTheirSteerGasAndBrake) {
   CarRacingSim sim;
   sim.reset(0);
   struct Want {
@@ -187,7 +200,11 @@ TEST(SimSemantics, DiscreteMapping) {
     EXPECT_EQ(sim.wheel_gas(0), 0.0) << a;
     for (int w = 0; w < 4; ++w) EXPECT_EQ(sim.wheel_brake(w), want[a].brake) << a;
   }
-  // Continuous: steer is negated, gas clipped and ramped by 0.1 per step, brake not clipped.
+}
+
+// Continuous: steer is negated, gas clipped and ramped by 0.1 per step, brake not clipped.
+TEST(SimSemantics, ContinuousActionNegatesSteerClipsAndRampsGasAndKeepsBrake) {
+  CarRacingSim sim;
   sim.reset(0);
   sim.step(0.3f, 1.0f, 0.0f);
   EXPECT_EQ(sim.wheel_steer(0), -0.30000001192092896);
@@ -199,15 +216,25 @@ TEST(SimSemantics, DiscreteMapping) {
   EXPECT_EQ(sim.wheel_gas(2), 0.0);
 }
 
-TEST(SimSemantics, InvalidActionsThrow) {
+TEST(SimSemantics, StepOrFillSceneBeforeResetThrows) {
   CarRacingSim sim;
   EXPECT_THROW(sim.step(0, 0, 0), std::logic_error);  // before reset
   Scene scene;
   EXPECT_THROW(sim.fill_scene(scene), std::logic_error);
+}
+
+TEST(SimSemantics, NonFiniteContinuousActionsThrowWithoutStepping) {
+  CarRacingSim sim;
   sim.reset(0);
   EXPECT_THROW(sim.step(NAN, 0, 0), std::invalid_argument);
   EXPECT_THROW(sim.step(0, INFINITY, 0), std::invalid_argument);
   EXPECT_THROW(sim.step(0, 0, -INFINITY), std::invalid_argument);
+  EXPECT_EQ(sim.elapsed_steps(), 0);  // rejected actions do not step
+}
+
+TEST(SimSemantics, OutOfRangeDiscreteActionsThrowNamingTheValidOnesWithoutStepping) {
+  CarRacingSim sim;
+  sim.reset(0);
   EXPECT_THROW(sim.step_discrete(-1), std::invalid_argument);
   EXPECT_THROW(sim.step_discrete(5), std::invalid_argument);
   try {
@@ -225,14 +252,19 @@ TEST(SimSemantics, TouchedTilesLoseTheirShade) {
   EXPECT_EQ(sim.tile_color(1)[0], 102.0);
   EXPECT_EQ(sim.tile_color(2)[0], 102 + 0.01 * 2 * 255);
   EXPECT_EQ(sim.tile_color(5)[0], 102 + 0.01 * 2 * 255);
-  Scene scene;
-  sim.fill_scene(scene);
-  ASSERT_EQ(scene.road, &sim.road());
-  EXPECT_EQ((*scene.road)[0].color, &sim.tile_color(0));  // the render list shares the colour
   for (int k = 0; k < 60 && !sim.tile_visited(5); ++k) sim.step(0, 1, 0);
   ASSERT_TRUE(sim.tile_visited(5));
   EXPECT_EQ(sim.tile_color(5)[0], 102.0);
   EXPECT_EQ(sim.tile_color(8)[0], 102 + 0.01 * 2 * 255);
+}
+
+TEST(SimSemantics, SceneRoadSharesTheTileColours) {
+  CarRacingSim sim;
+  sim.reset(0);
+  Scene scene;
+  sim.fill_scene(scene);
+  ASSERT_EQ(scene.road, &sim.road());
+  EXPECT_EQ((*scene.road)[0].color, &sim.tile_color(0));  // the render list shares the colour
 }
 
 TEST(SimSemantics, DomainRandomizationDrawsPrecedeTrack) {
@@ -240,8 +272,8 @@ TEST(SimSemantics, DomainRandomizationDrawsPrecedeTrack) {
   opts.domain_randomize = true;
   CarRacingSim sim(opts);
   sim.reset(0);
-  const std::array<double, 3> road{133.76195433750541, 56.65520989041276, 8.604440026600885};
-  const std::array<double, 3> bg{3.47080346099111, 170.78675023205722, 191.67867122832155};
+  const std::array<double, 3>& road = kDrRoadSeed0;
+  const std::array<double, 3>& bg = kDrBgSeed0;
   EXPECT_EQ(sim.road_color(), road);
   EXPECT_EQ(sim.bg_color(), bg);
   EXPECT_EQ(sim.grass_color(), (std::array<double, 3>{bg[0], bg[1] + 20, bg[2]}));  // idx 1
@@ -251,10 +283,16 @@ TEST(SimSemantics, DomainRandomizationDrawsPrecedeTrack) {
   EXPECT_TRUE(same_points(sim.track(), track_from(rng)));
   EXPECT_EQ(sim.tile_color(2), (std::array<double, 3>{road[0] + 5.1, road[1] + 5.1, road[2] + 5.1}));
   EXPECT_EQ(sim.tile_color(1), road);  // touched during reset: plain road colour
+}
 
-  // options={"randomize": False}: no draws, colours kept, same track as without DR.
+// options={"randomize": False}: no draws, colours kept, same track as without DR.
+TEST(SimSemantics, ResetWithoutRandomizeKeepsTheColoursAndDrawsNone) {
+  SimOptions opts;
+  opts.domain_randomize = true;
+  CarRacingSim sim(opts);
+  sim.reset(0);
   sim.reset(0, false);
-  EXPECT_EQ(sim.road_color(), road);
+  EXPECT_EQ(sim.road_color(), kDrRoadSeed0);
   NumpyRng plain(0);
   EXPECT_TRUE(same_points(sim.track(), track_from(plain)));
 }
@@ -268,24 +306,35 @@ TEST(SimSemantics, UnseededResetContinuesTheStream) {
   const Track second = track_from(rng);
   EXPECT_TRUE(same_points(sim.track(), second));
   EXPECT_TRUE(sim.rng()->state() == rng.state());
-  // Big seeds as words.
+}
+
+// Big seeds as words.
+TEST(SimSemantics, ResetWithSeedWordsGivesTheBigSeedsTrack) {
+  CarRacingSim sim;
+  sim.reset(0);
+  sim.reset();  // after other resets: the words alone decide the track
   const uint32_t words[2] = {7, 256};
   sim.reset_words(words);
   EXPECT_EQ(sim.track().points[0].x, 133.00745404034342);
 }
 
-TEST(SimSemantics, DeterministicAndReusable) {
-  CarRacingSim a, b, reused;
+TEST(SimSemantics, SameSeedAndActionsGiveTheSameDrive) {
+  CarRacingSim a, b;
   const auto ta = drive(a, 1, 400);
   const auto tb = drive(b, 1, 400);
   EXPECT_TRUE(ta == tb);
+}
+
+TEST(SimSemantics, ReusedSimDrivesLikeAFreshOne) {
+  CarRacingSim a, reused;
+  const auto ta = drive(a, 1, 400);
   drive(reused, 3, 250);
   drive(reused, 0, 50);
   const auto tr = drive(reused, 1, 400);
   EXPECT_TRUE(ta == tr);
 }
 
-TEST(SimSemantics, SceneCarFixturesInCreationOrder) {
+TEST(SimSemantics, SceneHasTheCarFixturesInCreationOrderAndTheHullPose) {
   CarRacingSim sim;
   sim.reset(0);
   Scene scene;
@@ -303,10 +352,13 @@ TEST(SimSemantics, SceneCarFixturesInCreationOrder) {
   EXPECT_FLOAT_EQ(scene.car.hull.s, std::sin(sim.hull().angle));
 }
 
-TEST(SimSemantics, StateVector) {
+TEST(SimSemantics, StateNamesNameEveryComponent) {
   ASSERT_EQ(state_names().size(), static_cast<size_t>(STATE_DIM));
   EXPECT_EQ(state_names()[8], "lateral_offset");
   EXPECT_EQ(state_names()[STATE_DIM - 1], "on_grass_rr");
+}
+
+TEST(SimSemantics, StateAfterResetIsOnTheCentreLineWithTheTrackAhead) {
   CarRacingSim sim;
   sim.reset(0);
   std::array<float, STATE_DIM> s{};
@@ -319,13 +371,24 @@ TEST(SimSemantics, StateVector) {
   }
   EXPECT_FLOAT_EQ(s[30], 2.0f / sim.num_tiles());
   for (int k = 0; k < 4; ++k) EXPECT_EQ(s[31 + k], 0.0f);
+}
+
+TEST(SimSemantics, StateWhileDrivingShowsTheForwardSpeedAndTheNearestTile) {
+  CarRacingSim sim;
+  sim.reset(0);
+  std::array<float, STATE_DIM> s{};
   for (int k = 0; k < 50; ++k) sim.step(0, 1, 0);
   sim.state(s);
   EXPECT_GT(s[0], 10.0f);  // driving forward
   EXPECT_LT(std::abs(s[1]), 1.0f);
   EXPECT_GT(sim.nearest_tile(), 4);
-  // Off the road to the right: positive lateral offset, wheels on grass.
+}
+
+// Off the road to the right: positive lateral offset, wheels on grass.
+TEST(SimSemantics, StateOffTheRoadShowsTheLateralOffsetAndTheWheelsOnGrass) {
+  CarRacingSim sim;
   sim.reset(0);
+  std::array<float, STATE_DIM> s{};
   const TrackPoint& q = sim.track().points[0];
   sim.debug_translate_car(20 * std::cos(q.beta), 20 * std::sin(q.beta));
   sim.step(0, 0, 0);
@@ -334,11 +397,9 @@ TEST(SimSemantics, StateVector) {
   for (int k = 0; k < 4; ++k) EXPECT_EQ(s[31 + k], 1.0f);
 }
 
-TEST(SimSemantics, SkidParticlesWhenLockingTheWheels) {
+TEST(SimSemantics, LockingTheWheelsLeavesSkidParticles) {
   CarRacingSim sim;
-  sim.reset(0);
-  for (int k = 0; k < 60; ++k) sim.step(0, 1, 0);
-  for (int k = 0; k < 40; ++k) sim.step(0, 0, 1);
+  lock_the_wheels(sim);
   ASSERT_GT(sim.num_particles(), 0);
   EXPECT_LE(sim.num_particles(), MAX_PARTICLES);
   const SkidParticle& p = sim.particle(0);
@@ -346,6 +407,12 @@ TEST(SimSemantics, SkidParticlesWhenLockingTheWheels) {
   // A new particle starts with two coincident points (pybox2d's live position reference).
   EXPECT_EQ(p.poly[0], p.poly[1]);
   EXPECT_EQ(p.color, p.grass ? (std::array<double, 3>{102, 102, 0}) : (std::array<double, 3>{0, 0, 0}));
+}
+
+TEST(SimSemantics, ResetClearsTheSkidParticles) {
+  CarRacingSim sim;
+  lock_the_wheels(sim);
+  ASSERT_GT(sim.num_particles(), 0);
   sim.reset(0);
   EXPECT_EQ(sim.num_particles(), 0);
 }

@@ -8,6 +8,7 @@
 #include "il/error.h"
 #include "il/policy.h"
 #include "il/registry.h"
+#include "il_test/support.h"
 #include "pilot.h"
 #include "sim/car_racing_sim.h"
 
@@ -61,7 +62,7 @@ TEST(CarRacingPilot, DrivesTrainingTracksToLapCompletion) {
   }
 }
 
-TEST(CarRacingPilot, Deterministic) {
+TEST(CarRacingPilot, SameSeedGivesTheSameEpisode) {
   const Episode a = drive(1), b = drive(1);
   EXPECT_EQ(a.reward, b.reward);
   EXPECT_EQ(a.steps, b.steps);
@@ -113,17 +114,21 @@ il::ComponentSpec pilot_spec(il::PluginRegistry& reg) {
   return spec;
 }
 
-TEST(CarRacingPilot, PluginActsOnEveryBatchRowLikeTheControlLaw) {
-  il::PluginRegistry reg({IL_TEST_PLUGIN_DIR});
+// the schema defaults are the tuned PilotParams
+TEST(CarRacingPilot, PluginIsAPolicyWhoseDefaultsAreTheTunedParameters) {
+  il::PluginRegistry reg({il::test::plugin_dir()});
   const auto& plugin = reg.get("car_racing_pilot");
   EXPECT_EQ(plugin.kind(), il::PluginKind::Policy);
-  // the schema defaults are the tuned PilotParams
   const PilotParams defaults;
   for (const auto& info : car_racing_pilot::PILOT_PARAMS) {
     const auto* d = plugin.schema.find(info.name);
     ASSERT_NE(d, nullptr) << info.name;
     EXPECT_EQ(std::get<double>(d->default_value), defaults.*(info.member)) << info.name;
   }
+}
+
+TEST(CarRacingPilot, PluginActsOnEveryBatchRowLikeTheControlLaw) {
+  il::PluginRegistry reg({il::test::plugin_dir()});
   const il::ObservationSpace space = state_space(car_racing::STATE_DIM);
   const il::ActionSpace actions_space = action_space();
   auto policy = reg.create_as<il::Policy>(pilot_spec(reg), {&space, &actions_space});
@@ -155,7 +160,7 @@ TEST(CarRacingPilot, PluginActsOnEveryBatchRowLikeTheControlLaw) {
 }
 
 TEST(CarRacingPilot, PluginRejectsAnotherObservation) {
-  il::PluginRegistry reg({IL_TEST_PLUGIN_DIR});
+  il::PluginRegistry reg({il::test::plugin_dir()});
   const il::ObservationSpace space = state_space(6);
   EXPECT_THROW(reg.create_as<il::Policy>(pilot_spec(reg), {&space, nullptr}), il::Error);
 }

@@ -1,4 +1,5 @@
-# Framework tests: specs, validation errors, overrides, plugin loading, metrics, runs, stats.
+# Framework tests: specs, validation errors, overrides, plugin loading, env action checks, metrics,
+# atomic files, runs, stats, the thread pool, the vector env, datasets.
 # Broken plugins for the loader tests are built into their own folder, outside the search path.
 set(BAD_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/bad_plugins)
 foreach(bad bad_abi no_entry wrong_name)
@@ -7,19 +8,19 @@ foreach(bad bad_abi no_entry wrong_name)
   target_link_libraries(${bad} PRIVATE il::core)
 endforeach()
 
-add_executable(framework_tests test_spec.cpp test_registry.cpp test_metrics.cpp test_run.cpp test_stats.cpp test_vec_env.cpp test_dataset.cpp)
+add_executable(framework_tests test_spec.cpp test_registry.cpp test_env.cpp test_metrics.cpp test_files.cpp test_run.cpp
+               test_stats.cpp test_threadpool.cpp test_vec_env.cpp test_dataset.cpp)
 find_package(HDF5 REQUIRED COMPONENTS C)
-target_link_libraries(framework_tests PRIVATE il_core hdf5::hdf5 GTest::gtest_main)
-target_compile_options(framework_tests PRIVATE ${IL_WARNINGS})
+target_link_libraries(framework_tests PRIVATE il_core il_test_support hdf5::hdf5 GTest::gtest_main)
+target_link_libraries(framework_tests PRIVATE il::warnings)
 add_dependencies(framework_tests runner bad_abi no_entry wrong_name point_mass reach_controller linear cem evaluator)
-target_compile_definitions(framework_tests PRIVATE
-  IL_TEST_PLUGIN_DIR="${IL_PLUGIN_BUILD_DIR}" IL_TEST_BAD_PLUGIN_DIR="${BAD_PLUGIN_DIR}"
-  IL_TEST_RUNNER="$<TARGET_FILE:runner>" IL_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(framework_tests PRIVATE IL_TEST_BAD_PLUGIN_DIR="${BAD_PLUGIN_DIR}")
 gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60)
 
 # Out-of-tree plugin: install the framework into a temporary prefix, build the example plugin
 # against it with find_package(ILFramework), and load it with the installed runner.
 add_test(NAME out_of_tree_plugin
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${CMAKE_BINARY_DIR}
-          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/out_of_tree -P ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree.cmake)
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/out_of_tree "-DEXPECT_TORCH_PLUGINS=$<IF:$<TARGET_EXISTS:il_nn>,ppo;mlp;cnn;bc;dagger,>"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree.cmake)
 set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 300)

@@ -10,6 +10,14 @@ function(run)
   set(LAST_OUT "${out}" PARENT_SCOPE)
 endfunction()
 run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX} --component Unspecified)
+# The installed runner loads every installed plugin (torch plugins need the installed il_nn):
+# `runner plugins` exits non-zero with a warning for any library that does not load.
+run(${PREFIX}/bin/runner plugins)
+foreach(p point_mass car_racing evaluator ${EXPECT_TORCH_PLUGINS})
+  if(NOT LAST_OUT MATCHES "${p}")
+    message(FATAL_ERROR "installed runner does not list plugin ${p}:\n${LAST_OUT}")
+  endif()
+endforeach()
 file(MAKE_DIRECTORY ${WORK_DIR}/src)
 file(WRITE ${WORK_DIR}/src/CMakeLists.txt
 "cmake_minimum_required(VERSION 3.25)

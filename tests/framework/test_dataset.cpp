@@ -7,7 +7,10 @@
 #include <cmath>
 
 #include "il/dataset.h"
-#include "test_util.h"
+#include "il_test/support.h"
+
+namespace fs = std::filesystem;
+using namespace il::test;
 
 namespace {
 
@@ -66,7 +69,7 @@ std::string load_error(const fs::path& p) {
 
 }  // namespace
 
-TEST(Dataset, RoundTrip) {
+TEST(Dataset, RoundTripKeepsEpisodesMetadataBoundsAndTransitions) {
   TempDir d;
   write_sample(d.path / "demo.h5");
   auto ds = il::Dataset::load(d.path / "demo.h5");
@@ -90,14 +93,28 @@ TEST(Dataset, RoundTrip) {
   EXPECT_FLOAT_EQ(t.actions()[3 * 2], 0.2f);
   EXPECT_FLOAT_EQ(t.actions()[3 * (3 + 4) + 1], 1.0f);
   EXPECT_EQ(ds.episode_rows()[1], (std::pair<int64_t, int64_t>{3, 8}));
-  // Only some parts.
+}
+
+TEST(Dataset, LoadingSomePartsLoadsOnlyThose) {
+  TempDir d;
+  write_sample(d.path / "demo.h5");
   auto st = il::Dataset::load(d.path / "demo.h5", {"state"});
   EXPECT_EQ(st.transitions().parts(), std::vector<std::string>{"state"});
+}
+
+TEST(Dataset, LoadingAnUnknownPartIsAnError) {
+  TempDir d;
+  write_sample(d.path / "demo.h5");
   EXPECT_THROW(il::Dataset::load(d.path / "demo.h5", {"depth"}), il::Error);
-  // Gather a batch.
+}
+
+TEST(Dataset, GatherCopiesTheRowsAndTheirLabelsInOrder) {
+  TempDir d;
+  write_sample(d.path / "demo.h5");
+  auto ds = il::Dataset::load(d.path / "demo.h5");
   il::ObservationBatch batch;
   std::vector<float> labels;
-  t.gather({7, 0}, batch, &labels);
+  ds.transitions().gather({7, 0}, batch, &labels);
   EXPECT_EQ(batch.size(), 2);
   EXPECT_EQ(batch.part<float>("state")[1], 4.0f);
   EXPECT_FLOAT_EQ(labels[3 + 0], 0.0f);
@@ -113,7 +130,7 @@ TEST(Dataset, UncommittedWriterLeavesNothing) {
   EXPECT_TRUE(fs::is_empty(d.path));
 }
 
-TEST(Dataset, TruncatedForeignAndNonHdf5FilesAreClearErrors) {
+TEST(Dataset, TruncatedFileIsAnErrorNamingIt) {
   TempDir d;
   write_sample(d.path / "demo.h5");
   auto size = fs::file_size(d.path / "demo.h5");
@@ -121,13 +138,25 @@ TEST(Dataset, TruncatedForeignAndNonHdf5FilesAreClearErrors) {
   fs::resize_file(d.path / "cut.h5", size / 2);
   std::string e = load_error(d.path / "cut.h5");
   EXPECT_NE(e.find("cut.h5"), std::string::npos) << e;
+}
+
+TEST(Dataset, NonHdf5FileIsAClearError) {
+  TempDir d;
   write_text(d.path / "text.h5", "hello");
-  e = load_error(d.path / "text.h5");
+  std::string e = load_error(d.path / "text.h5");
   EXPECT_NE(e.find("not an HDF5 file"), std::string::npos) << e;
+}
+
+TEST(Dataset, ForeignHdf5FileIsAClearError) {
+  TempDir d;
   hid_t f = H5Fcreate((d.path / "foreign.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   H5Fclose(f);
-  e = load_error(d.path / "foreign.h5");
+  std::string e = load_error(d.path / "foreign.h5");
   EXPECT_NE(e.find("not a dataset of this framework"), std::string::npos) << e;
-  e = load_error(d.path / "missing.h5");
+}
+
+TEST(Dataset, MissingFileIsAClearError) {
+  TempDir d;
+  std::string e = load_error(d.path / "missing.h5");
   EXPECT_NE(e.find("does not exist"), std::string::npos) << e;
 }

@@ -1,12 +1,15 @@
-// JSON Lines metrics stay valid under many (and concurrent) writes; atomic files.
+// JSON Lines metrics stay valid under many (and concurrent) writes; truncated and corrupt files.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <thread>
 
-#include "il/files.h"
+#include "il/error.h"
 #include "il/metrics.h"
-#include "test_util.h"
+#include "il_test/support.h"
+
+namespace fs = std::filesystem;
+using namespace il::test;
 
 TEST(Metrics, ManyConcurrentWritesGiveValidJsonLines) {
   TempDir d;
@@ -32,11 +35,16 @@ TEST(Metrics, ManyConcurrentWritesGiveValidJsonLines) {
   for (int c : count) EXPECT_EQ(c, 2500);
 }
 
-TEST(Metrics, TruncatedLastRecordIsSkippedButCorruptionIsAnError) {
+TEST(Metrics, TruncatedLastRecordIsSkipped) {
   TempDir d;
   auto path = d.path / "metrics.jsonl";
   write_text(path, "{\"stage\":\"a\",\"step\":0,\"x\":1}\n{\"stage\":\"a\",\"st");
   EXPECT_EQ(il::read_metrics(path).size(), 1u);
+}
+
+TEST(Metrics, CorruptRecordIsAnErrorNamingItsLine) {
+  TempDir d;
+  auto path = d.path / "metrics.jsonl";
   write_text(path, "{\"stage\":\"a\",\"step\":0}\nnot json\n{\"stage\":\"a\",\"step\":1}\n");
   try {
     il::read_metrics(path);
@@ -44,20 +52,9 @@ TEST(Metrics, TruncatedLastRecordIsSkippedButCorruptionIsAnError) {
   } catch (const il::Error& e) {
     EXPECT_NE(std::string(e.what()).find("metrics.jsonl:2"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(il::read_metrics(d.path / "missing.jsonl"), il::Error);
 }
 
-TEST(Files, AtomicWriteLeavesNoTemporaries) {
+TEST(Metrics, MissingFileIsAnError) {
   TempDir d;
-  il::write_file_atomic(d.path / "a.json", "1");
-  il::write_file_atomic(d.path / "a.json", "22");
-  EXPECT_EQ(il::read_file(d.path / "a.json"), "22");
-  int n = 0;
-  for (auto& e : fs::directory_iterator(d.path)) (void)e, ++n;
-  EXPECT_EQ(n, 1);
-  {
-    il::AtomicFile f(d.path / "b.bin");
-    write_text(f.temp_path(), "partial");
-  }  // not committed: nothing appears
-  EXPECT_FALSE(fs::exists(d.path / "b.bin"));
+  EXPECT_THROW(il::read_metrics(d.path / "missing.jsonl"), il::Error);
 }

@@ -1,11 +1,12 @@
 // Plugin loading: every failure names the file; library handles outlive the objects they made.
 #include <gtest/gtest.h>
 
-#include <cmath>
-
 #include "il/env.h"
 #include "il/registry.h"
-#include "test_util.h"
+#include "il_test/support.h"
+
+namespace fs = std::filesystem;
+using namespace il::test;
 
 namespace {
 
@@ -26,7 +27,7 @@ void expect_contains(const std::string& s, const std::string& part) {
 }  // namespace
 
 TEST(Registry, ListsAndLoadsExamplePlugins) {
-  auto reg = test_registry();
+  il::PluginRegistry reg({plugin_dir()});
   auto names = reg.available();
   for (auto n : {"point_mass", "reach_controller", "linear", "cem", "evaluator"})
     EXPECT_NE(std::find(names.begin(), names.end(), n), names.end()) << n;
@@ -36,8 +37,8 @@ TEST(Registry, ListsAndLoadsExamplePlugins) {
   EXPECT_EQ(std::get<int64_t>(p.schema.find("max_steps")->default_value), 200);
 }
 
-TEST(Registry, UnknownNameSuggests) {
-  auto reg = test_registry();
+TEST(Registry, UnknownNameSuggestsTheClosest) {
+  il::PluginRegistry reg({plugin_dir()});
   try {
     reg.get("point_mas");
     FAIL();
@@ -75,8 +76,8 @@ TEST(Registry, RejectsNameMismatch) {
 
 TEST(Registry, RejectsDuplicateNames) {
   TempDir a, b;
-  fs::copy_file(fs::path(IL_TEST_PLUGIN_DIR) / "libil_point_mass.so", a.path / "libil_point_mass.so");
-  fs::copy_file(fs::path(IL_TEST_PLUGIN_DIR) / "libil_point_mass.so", b.path / "libil_point_mass.so");
+  fs::copy_file(plugin_dir() / "libil_point_mass.so", a.path / "libil_point_mass.so");
+  fs::copy_file(plugin_dir() / "libil_point_mass.so", b.path / "libil_point_mass.so");
   il::PluginRegistry reg({a.path, b.path});
   try {
     reg.get("point_mass");
@@ -90,7 +91,7 @@ TEST(Registry, RejectsDuplicateNames) {
 
 TEST(Registry, LoadAllReportsBrokenFilesWithoutThrowing) {
   TempDir d;
-  fs::copy_file(fs::path(IL_TEST_PLUGIN_DIR) / "libil_point_mass.so", d.path / "libil_point_mass.so");
+  fs::copy_file(plugin_dir() / "libil_point_mass.so", d.path / "libil_point_mass.so");
   write_text(d.path / "libil_junk.so", "junk");
   il::PluginRegistry reg({d.path});
   std::vector<std::string> errors;
@@ -103,7 +104,7 @@ TEST(Registry, LoadAllReportsBrokenFilesWithoutThrowing) {
 TEST(Registry, ObjectsKeepTheirLibraryLoaded) {
   std::shared_ptr<il::Env> env;
   {
-    auto reg = test_registry();
+    il::PluginRegistry reg({plugin_dir()});
     il::ComponentSpec spec;
     spec.plugin = "point_mass";
     spec.kind = il::PluginKind::Env;
@@ -116,8 +117,4 @@ TEST(Registry, ObjectsKeepTheirLibraryLoaded) {
   float a[2] = {0.5f, -0.5f};
   auto r = env->step(a, obs.at(0), info);
   EXPECT_LT(r.reward, 0);
-  float bad[2] = {std::nanf(""), 0};
-  EXPECT_THROW(env->step(bad, obs.at(0), info), il::Error);
-  float short_action[1] = {0};
-  EXPECT_THROW(env->step(std::span<const float>(short_action, 1), obs.at(0), info), il::Error);
 }

@@ -1,11 +1,15 @@
-// The runner end to end: run directories, malformed specs, resume, plugin listing, determinism.
+// The runner end to end: run directories, malformed specs, resume, plugin listing, help, determinism,
+// the stage cache.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
 #include "il/files.h"
 #include "il/metrics.h"
-#include "test_util.h"
+#include "il_test/support.h"
+
+namespace fs = std::filesystem;
+using namespace il::test;
 
 using nlohmann::json;
 
@@ -20,6 +24,22 @@ trained: {plugin: evaluator, checkpoint: "@train/policy", seeds: "100:110"}
 )";
 
 json read_json(const fs::path& p) { return json::parse(il::read_file(p)); }
+
+// kSpec with a value of the wrong type on line 5, written to bad.yaml in `d`.
+fs::path write_invalid_spec(const TempDir& d) {
+  std::string bad = kSpec;
+  bad.replace(bad.find("iterations: 3"), 13, "iterations: x");
+  write_text(d.path / "bad.yaml", bad);
+  return d.path / "bad.yaml";
+}
+
+// The runner command for kSpec with its train stage cached (the spec and the results in `d`).
+std::string cached_run_command(const TempDir& d) {
+  std::string spec = kSpec;
+  spec.replace(spec.find("train: {plugin: cem,"), 20, "train: {plugin: cem, cache: true,");
+  write_text(d.path / "spec.yaml", spec);
+  return runner() + " " + (d.path / "spec.yaml").string() + " results_dir=" + (d.path / "results").string();
+}
 
 }  // namespace
 
@@ -47,29 +67,38 @@ TEST(Runner, RunWritesTheRunDirectory) {
   EXPECT_NE(il::read_file(run / "spec.yaml").find("elite_frac"), std::string::npos);
 }
 
-TEST(Runner, MalformedSpecExitsNonZeroAndWritesNothing) {
+TEST(Runner, InvalidSpecExitsWithStatus2NamingThePositionAndWritesNothing) {
   TempDir d;
-  std::string bad = kSpec;
-  bad.replace(bad.find("iterations: 3"), 13, "iterations: x");
-  write_text(d.path / "bad.yaml", bad);
-  auto r =
-      run_command(runner() + " " + (d.path / "bad.yaml").string() + " results_dir=" + (d.path / "results").string());
+  const fs::path bad = write_invalid_spec(d);
+  auto r = run_command(runner() + " " + bad.string() + " results_dir=" + (d.path / "results").string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("bad.yaml:5:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("train.iterations"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d.path / "results"));
+}
+
+TEST(Runner, MalformedYamlExitsWithStatus2) {
+  TempDir d;
   write_text(d.path / "broken.yaml", "experiment: [unclosed\n");
-  r = run_command(runner() + " " + (d.path / "broken.yaml").string());
+  auto r = run_command(runner() + " " + (d.path / "broken.yaml").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("malformed YAML"), std::string::npos) << r.output;
-  r = run_command(runner() + " " + (d.path / "missing.yaml").string());
+}
+
+TEST(Runner, MissingSpecFileExitsWithStatus2NamingIt) {
+  TempDir d;
+  auto r = run_command(runner() + " " + (d.path / "missing.yaml").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.output.find("missing.yaml"), std::string::npos) << r.output;
-  r = run_command(runner() + " validate " + (d.path / "bad.yaml").string());
+}
+
+TEST(Runner, ValidateOfAnInvalidSpecExitsWithStatus2) {
+  TempDir d;
+  auto r = run_command(runner() + " validate " + write_invalid_spec(d).string());
   EXPECT_EQ(r.status, 2);
 }
 
-TEST(Runner, ResumeSkipsCompletedStagesAndFromRerunsThem) {
+TEST(Runner, ResumeSkipsDoneStagesRerunsFromOrOnlyStagesAndResumesAFailedRun) {
   TempDir d;
   write_text(d.path / "spec.yaml", kSpec);
   fs::path run = d.path / "run";
@@ -111,7 +140,7 @@ TEST(Runner, ResumeSkipsCompletedStagesAndFromRerunsThem) {
   EXPECT_NE(r.output.find("stage train (cem): started"), std::string::npos) << r.output;
 }
 
-TEST(Runner, SameSeedSameNumbers) {
+TEST(Runner, SameSeedGivesTheSameNumbersAndAnotherSeedDifferentOnes) {
   TempDir d;
   write_text(d.path / "spec.yaml", kSpec);
   for (auto name : {"a", "b"})
@@ -127,27 +156,33 @@ TEST(Runner, SameSeedSameNumbers) {
   EXPECT_NE(il::read_file(d.path / "a/train/policy/linear.json"), il::read_file(d.path / "c/train/policy/linear.json"));
 }
 
-TEST(Runner, PluginsCommandDocumentsParameters) {
+TEST(Runner, PluginsCommandListsEveryPluginWithItsParameters) {
   auto r = run_command(runner() + " plugins");
   ASSERT_EQ(r.status, 0) << r.output;
   for (auto n : {"point_mass", "reach_controller", "linear", "cem", "evaluator", "max_steps", "environments:"})
     EXPECT_NE(r.output.find(n), std::string::npos) << n;
-  r = run_command(runner() + " plugins point_mass");
+}
+
+TEST(Runner, PluginsCommandWithANameDocumentsThatPlugin) {
+  auto r = run_command(runner() + " plugins point_mass");
   ASSERT_EQ(r.status, 0);
   EXPECT_NE(r.output.find("goal_radius"), std::string::npos);
   EXPECT_NE(r.output.find("Observation 'state'"), std::string::npos);
-  r = run_command(runner() + " plugins nope");
+}
+
+TEST(Runner, PluginsCommandWithAnUnknownNameFails) {
+  auto r = run_command(runner() + " plugins nope");
   EXPECT_NE(r.status, 0);
+}
+
+TEST(Runner, HelpOfEveryCommandExitsZero) {
   for (auto cmd : {" --help", " run --help", " validate --help", " plugins --help", " resume --help"})
     EXPECT_EQ(run_command(runner() + cmd).status, 0) << cmd;
 }
 
-TEST(Runner, CachedStageIsReusedByAnIdenticalRun) {
+TEST(Runner, CachedStageIsReusedByAnIdenticalRunButNotWithAnotherParameterValue) {
   TempDir d;
-  std::string spec = kSpec;
-  spec.replace(spec.find("train: {plugin: cem,"), 20, "train: {plugin: cem, cache: true,");
-  write_text(d.path / "spec.yaml", spec);
-  std::string base = runner() + " " + (d.path / "spec.yaml").string() + " results_dir=" + (d.path / "results").string();
+  const std::string base = cached_run_command(d);
   auto r1 = run_command(base + " --run-dir " + (d.path / "a").string());
   ASSERT_EQ(r1.status, 0) << r1.output;
   EXPECT_NE(r1.output.find("outputs cached in"), std::string::npos) << r1.output;
@@ -161,8 +196,11 @@ TEST(Runner, CachedStageIsReusedByAnIdenticalRun) {
   auto r3 = run_command(base + " train.iterations=2 --run-dir " + (d.path / "c").string());
   ASSERT_EQ(r3.status, 0) << r3.output;
   EXPECT_EQ(r3.output.find("reused the cached outputs"), std::string::npos);
-  // A cached stage may not depend on this run's artifacts.
-  auto r4 = run_command(base + " trained.cache=true --run-dir " + (d.path / "e").string());
+}
+
+TEST(Runner, CachedStageCannotTakeTheRunsArtifacts) {
+  TempDir d;
+  auto r4 = run_command(cached_run_command(d) + " trained.cache=true --run-dir " + (d.path / "e").string());
   EXPECT_EQ(r4.status, 2) << r4.output;
   EXPECT_NE(r4.output.find("cannot take artifacts"), std::string::npos) << r4.output;
 }

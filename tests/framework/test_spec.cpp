@@ -1,9 +1,12 @@
-// Spec parsing and every class of validation error: each message must name the file, the line
-// and column, and the key path.
+// Spec parsing and every class of validation error (each message must name the file, the line
+// and column, and the key path), command line overrides and seed lists.
 #include <gtest/gtest.h>
 
 #include "il/spec.h"
-#include "test_util.h"
+#include "il_test/support.h"
+
+namespace fs = std::filesystem;
+using namespace il::test;
 
 using il::parse_spec;
 using il::SpecErrors;
@@ -27,7 +30,7 @@ evaluate:
 
 // Parses text expected to fail and returns the errors.
 std::vector<il::SpecError> errors_of(const std::string& yaml, std::vector<std::string> overrides = {}) {
-  auto reg = test_registry();
+  il::PluginRegistry reg({plugin_dir()});
   try {
     parse_spec(yaml, "spec.yaml", overrides, reg);
   } catch (const SpecErrors& e) {
@@ -46,7 +49,7 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 }  // namespace
 
 TEST(Spec, ValidSpecResolvesDefaultsAndInheritsEnv) {
-  auto reg = test_registry();
+  il::PluginRegistry reg({plugin_dir()});
   auto spec = parse_spec(kGood, "spec.yaml", {}, reg);
   EXPECT_EQ(spec.experiment, "demo");
   EXPECT_EQ(spec.seed, 3);
@@ -60,7 +63,12 @@ TEST(Spec, ValidSpecResolvesDefaultsAndInheritsEnv) {
   EXPECT_EQ(train.params.get_component("policy").plugin, "linear");  // default component
   EXPECT_EQ(spec.stages[1].component.params.get_seeds("seeds"), (std::vector<int64_t>{10, 11, 12, 13, 14}));
   EXPECT_EQ(spec.stages[0].outputs, std::vector<std::string>{"policy"});
-  // The resolved spec is itself a valid spec that resolves to the same text.
+}
+
+// The resolved spec is itself a valid spec that resolves to the same text.
+TEST(Spec, ResolvedYamlParsesBackToTheSameText) {
+  il::PluginRegistry reg({plugin_dir()});
+  auto spec = parse_spec(kGood, "spec.yaml", {}, reg);
   auto again = parse_spec(spec.resolved_yaml, "resolved.yaml", {}, reg);
   EXPECT_EQ(again.resolved_yaml, spec.resolved_yaml);
 }
@@ -76,20 +84,23 @@ TEST(Spec, UnknownParameterSuggestsTheClosest) {
   EXPECT_NE(std::string(errs[0].what()).find("spec.yaml:9:3"), std::string::npos) << errs[0].what();
 }
 
-TEST(Spec, WrongType) {
+TEST(Spec, WrongTypeIsAnErrorNamingTheKeyTheExpectedTypeAndTheValue) {
   auto errs = errors_of(replace(kGood, "iterations: 2", "iterations: lots"));
   ASSERT_EQ(errs.size(), 1u);
   EXPECT_EQ(errs[0].key(), "train.iterations");
   EXPECT_EQ(errs[0].loc().line, 9);
   EXPECT_NE(errs[0].message().find("expected an integer"), std::string::npos) << errs[0].what();
   EXPECT_NE(errs[0].message().find("'lots'"), std::string::npos);
-  // A float where an int is expected is a type error too, not a silent truncation.
-  auto errs2 = errors_of(replace(kGood, "iterations: 2", "iterations: 2.5"));
-  ASSERT_EQ(errs2.size(), 1u);
-  EXPECT_NE(errs2[0].message().find("expected an integer"), std::string::npos);
 }
 
-TEST(Spec, OutOfRange) {
+// A float where an int is expected is a type error too, not a silent truncation.
+TEST(Spec, FloatForAnIntegerParameterIsATypeError) {
+  auto errs = errors_of(replace(kGood, "iterations: 2", "iterations: 2.5"));
+  ASSERT_EQ(errs.size(), 1u);
+  EXPECT_NE(errs[0].message().find("expected an integer"), std::string::npos);
+}
+
+TEST(Spec, OutOfRangeValueIsAnErrorNamingTheAllowedRange) {
   auto errs = errors_of(replace(kGood, "max_steps: 50", "max_steps: 0"));
   ASSERT_EQ(errs.size(), 1u);
   EXPECT_EQ(errs[0].key(), "env.max_steps");
@@ -97,16 +108,19 @@ TEST(Spec, OutOfRange) {
   EXPECT_NE(errs[0].message().find("in [1, 100000]"), std::string::npos) << errs[0].what();
 }
 
-TEST(Spec, MissingRequiredValue) {
+TEST(Spec, MissingRequiredValueIsAnErrorNamingTheKey) {
   auto errs = errors_of(replace(kGood, "experiment: demo\n", ""));
   ASSERT_EQ(errs.size(), 1u);
   EXPECT_EQ(errs[0].key(), "experiment");
-  // A plugin's cross-parameter rule: the evaluator needs a policy or a checkpoint.
-  auto errs2 = errors_of(replace(kGood, "  checkpoint: \"@train/policy\"\n", ""));
-  ASSERT_EQ(errs2.size(), 1u);
-  EXPECT_EQ(errs2[0].key(), "evaluate");
-  EXPECT_EQ(errs2[0].loc().line, 11);
-  EXPECT_NE(errs2[0].message().find("exactly one of 'policy'"), std::string::npos) << errs2[0].what();
+}
+
+// A plugin's cross-parameter rule: the evaluator needs a policy or a checkpoint.
+TEST(Spec, EvaluatorWithoutPolicyOrCheckpointIsAnErrorAtItsSection) {
+  auto errs = errors_of(replace(kGood, "  checkpoint: \"@train/policy\"\n", ""));
+  ASSERT_EQ(errs.size(), 1u);
+  EXPECT_EQ(errs[0].key(), "evaluate");
+  EXPECT_EQ(errs[0].loc().line, 11);
+  EXPECT_NE(errs[0].message().find("exactly one of 'policy'"), std::string::npos) << errs[0].what();
 }
 
 TEST(Spec, UnknownPluginSuggestsTheClosest) {
@@ -117,7 +131,7 @@ TEST(Spec, UnknownPluginSuggestsTheClosest) {
   EXPECT_NE(errs[0].message().find("did you mean 'cem'"), std::string::npos) << errs[0].what();
 }
 
-TEST(Spec, WrongPluginKind) {
+TEST(Spec, PluginOfTheWrongKindIsAnErrorNamingBothKinds) {
   auto errs = errors_of(replace(kGood, "plugin: point_mass", "plugin: reach_controller"));
   ASSERT_FALSE(errs.empty());
   EXPECT_EQ(errs[0].key(), "env.plugin");
@@ -131,27 +145,36 @@ TEST(Spec, MalformedYamlNamesThePosition) {
   EXPECT_GT(errs[0].loc().line, 0);
 }
 
-TEST(Spec, UnknownTopLevelKeyAndMissingSection) {
+TEST(Spec, UnknownTopLevelKeySuggestsTheClosest) {
   auto errs = errors_of(std::string(kGood) + "evalute: {plugin: evaluator}\n");
   ASSERT_EQ(errs.size(), 1u);
   EXPECT_EQ(errs[0].key(), "evalute");
   EXPECT_NE(errs[0].message().find("did you mean 'evaluate'"), std::string::npos) << errs[0].what();
-  auto errs2 = errors_of(replace(kGood, "stages: [train, evaluate]", "stages: [train, evaluate, report]"));
-  ASSERT_EQ(errs2.size(), 1u);
-  EXPECT_NE(errs2[0].message().find("has no section"), std::string::npos);
 }
 
-TEST(Spec, ArtifactReferences) {
+TEST(Spec, StageWithoutASectionIsAnError) {
+  auto errs = errors_of(replace(kGood, "stages: [train, evaluate]", "stages: [train, evaluate, report]"));
+  ASSERT_EQ(errs.size(), 1u);
+  EXPECT_NE(errs[0].message().find("has no section"), std::string::npos);
+}
+
+TEST(Spec, MisspelledArtifactReferenceSuggestsTheClosestOutput) {
   auto errs = errors_of(replace(kGood, "@train/policy", "@train/polcy"));
   ASSERT_EQ(errs.size(), 1u);
   EXPECT_EQ(errs[0].key(), "evaluate.checkpoint");
   EXPECT_NE(errs[0].message().find("did you mean 'policy'"), std::string::npos) << errs[0].what();
-  auto later = errors_of(replace(kGood, "stages: [train, evaluate]", "stages: [evaluate, train]"));
-  ASSERT_EQ(later.size(), 1u);
-  EXPECT_NE(later[0].message().find("runs later"), std::string::npos) << later[0].what();
-  auto missing = errors_of(replace(kGood, "@train/policy", "/no/such/checkpoint"));
-  ASSERT_EQ(missing.size(), 1u);
-  EXPECT_NE(missing[0].message().find("does not exist"), std::string::npos);
+}
+
+TEST(Spec, ArtifactOfAStageThatRunsLaterIsAnError) {
+  auto errs = errors_of(replace(kGood, "stages: [train, evaluate]", "stages: [evaluate, train]"));
+  ASSERT_EQ(errs.size(), 1u);
+  EXPECT_NE(errs[0].message().find("runs later"), std::string::npos) << errs[0].what();
+}
+
+TEST(Spec, CheckpointPathThatDoesNotExistIsAnError) {
+  auto errs = errors_of(replace(kGood, "@train/policy", "/no/such/checkpoint"));
+  ASSERT_EQ(errs.size(), 1u);
+  EXPECT_NE(errs[0].message().find("does not exist"), std::string::npos);
 }
 
 TEST(Spec, SeveralErrorsAreReportedTogether) {
@@ -160,47 +183,70 @@ TEST(Spec, SeveralErrorsAreReportedTogether) {
   EXPECT_EQ(errs.size(), 2u);
 }
 
-TEST(Spec, OverridesUseDottedKeys) {
-  auto reg = test_registry();
-  auto spec =
-      parse_spec(kGood, "spec.yaml", {"train.iterations=7", "seed=11", "env.max_steps=20", "~train.iterations"}, reg);
+TEST(Spec, DottedOverridesSetTopLevelAndNestedValues) {
+  il::PluginRegistry reg({plugin_dir()});
+  auto spec = parse_spec(kGood, "spec.yaml", {"seed=11", "env.max_steps=20"}, reg);
   EXPECT_EQ(spec.seed, 11);
-  EXPECT_EQ(spec.stages[0].component.params.get_int("iterations"), 20);  // deleted -> default
   EXPECT_EQ(spec.env->params.get_int("max_steps"), 20);
-  auto spec2 = parse_spec(kGood, "spec.yaml", {"train.policy.plugin=linear", "evaluate.seeds=[1,2,3]"}, reg);
-  EXPECT_EQ(spec2.stages[1].component.params.get_seeds("seeds"), (std::vector<int64_t>{1, 2, 3}));
 }
 
-TEST(Spec, BadOverrideNamesTheOverride) {
+TEST(Spec, RemovalOverrideRestoresTheDefault) {
+  il::PluginRegistry reg({plugin_dir()});
+  auto spec = parse_spec(kGood, "spec.yaml", {"train.iterations=7", "~train.iterations"}, reg);
+  EXPECT_EQ(spec.stages[0].component.params.get_int("iterations"), 20);  // deleted -> default
+}
+
+TEST(Spec, OverridesSetANestedComponentAndAListValue) {
+  il::PluginRegistry reg({plugin_dir()});
+  auto spec = parse_spec(kGood, "spec.yaml", {"train.policy.plugin=linear", "evaluate.seeds=[1,2,3]"}, reg);
+  EXPECT_EQ(spec.stages[1].component.params.get_seeds("seeds"), (std::vector<int64_t>{1, 2, 3}));
+}
+
+TEST(Spec, OverrideWithABadValueIsAnErrorNamingTheOverride) {
   auto errs = errors_of(kGood, {"train.iterations=many"});
   ASSERT_EQ(errs.size(), 1u);
   EXPECT_EQ(errs[0].key(), "train.iterations");
   EXPECT_NE(std::string(errs[0].what()).find("command line override 'train.iterations=many'"), std::string::npos)
       << errs[0].what();
-  auto errs2 = errors_of(kGood, {"train.iteratons=3"});
-  ASSERT_EQ(errs2.size(), 1u);
-  EXPECT_NE(errs2[0].message().find("did you mean 'iterations'"), std::string::npos);
 }
 
-TEST(Override, Parsing) {
+TEST(Spec, OverrideOfAnUnknownKeySuggestsTheClosest) {
+  auto errs = errors_of(kGood, {"train.iteratons=3"});
+  ASSERT_EQ(errs.size(), 1u);
+  EXPECT_NE(errs[0].message().find("did you mean 'iterations'"), std::string::npos);
+}
+
+TEST(Override, KeyValueSplitsIntoTheDottedPathAndTheValue) {
   auto o = il::parse_override("bc.epochs=5");
   EXPECT_EQ(o.path, (std::vector<std::string>{"bc", "epochs"}));
   EXPECT_EQ(o.value, "5");
   EXPECT_FALSE(o.remove);
+  EXPECT_EQ(il::parse_override("seed=3").path, std::vector<std::string>{"seed"});
+}
+
+TEST(Override, TildePrefixRemovesTheKey) {
   auto r = il::parse_override("~bc.early_stopping");
   EXPECT_TRUE(r.remove);
   EXPECT_EQ(r.path, (std::vector<std::string>{"bc", "early_stopping"}));
+}
+
+TEST(Override, PlusPrefixIsNotPartOfThePath) {
   EXPECT_EQ(il::parse_override("+x.y=[1, 2]").path, (std::vector<std::string>{"x", "y"}));
-  EXPECT_EQ(il::parse_override("seed=3").path, std::vector<std::string>{"seed"});
-  EXPECT_EQ(il::parse_override("a.b=c=d").value, "c=d");
+}
+
+TEST(Override, ValueKeepsEqualsSignsAfterTheFirst) { EXPECT_EQ(il::parse_override("a.b=c=d").value, "c=d"); }
+
+TEST(Override, MissingEqualsEmptyKeyOrEmptyPathPartIsAnError) {
   EXPECT_THROW(il::parse_override("noequals"), il::Error);
   EXPECT_THROW(il::parse_override("=5"), il::Error);
   EXPECT_THROW(il::parse_override("a..b=5"), il::Error);
 }
 
-TEST(Seeds, Ranges) {
-  EXPECT_EQ(il::parse_seeds("3:6"), (std::vector<int64_t>{3, 4, 5}));
-  EXPECT_EQ(il::parse_seeds("7"), std::vector<int64_t>{7});
+TEST(Seeds, RangeIsHalfOpen) { EXPECT_EQ(il::parse_seeds("3:6"), (std::vector<int64_t>{3, 4, 5})); }
+
+TEST(Seeds, SingleNumberIsOneSeed) { EXPECT_EQ(il::parse_seeds("7"), std::vector<int64_t>{7}); }
+
+TEST(Seeds, EmptyNonNumericOrNegativeRangeIsAnError) {
   EXPECT_THROW(il::parse_seeds("6:3"), il::Error);
   EXPECT_THROW(il::parse_seeds("a:b"), il::Error);
   EXPECT_THROW(il::parse_seeds("-1:3"), il::Error);

@@ -3,7 +3,10 @@
 
 #include "il/registry.h"
 #include "il/vec_env.h"
-#include "test_util.h"
+#include "il_test/support.h"
+
+namespace fs = std::filesystem;
+using namespace il::test;
 
 namespace {
 
@@ -18,8 +21,8 @@ il::ComponentSpec point_mass(il::PluginRegistry& reg, int64_t max_steps) {
 
 }  // namespace
 
-TEST(VecEnv, NextStepAutoresetAtTruncation) {
-  auto reg = test_registry();
+TEST(VecEnv, TruncatedCopiesResetOnTheNextStepWithZeroReward) {
+  il::PluginRegistry reg({plugin_dir()});
   il::EnvFactory f(reg, point_mass(reg, 5));
   il::VecEnv v(f, 3, 2);
   v.reset(7);
@@ -45,7 +48,7 @@ TEST(VecEnv, NextStepAutoresetAtTruncation) {
 }
 
 TEST(VecEnv, AutoresetAtTerminationCountsTheEpisode) {
-  auto reg = test_registry();
+  il::PluginRegistry reg({plugin_dir()});
   il::ComponentSpec spec = point_mass(reg, 200);
   spec.params.set("goal_radius", 2.0);  // reached at once: terminates on the first step
   il::EnvFactory f(reg, spec);
@@ -63,7 +66,7 @@ TEST(VecEnv, AutoresetAtTerminationCountsTheEpisode) {
 }
 
 TEST(VecEnv, SameResultsForOneAndTwoThreads) {
-  auto reg = test_registry();
+  il::PluginRegistry reg({plugin_dir()});
   il::EnvFactory f(reg, point_mass(reg, 30));
   auto run = [&](int threads) {
     il::VecEnv v(f, 5, threads);

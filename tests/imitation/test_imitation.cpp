@@ -21,6 +21,7 @@
 #include "il/metrics.h"
 #include "il/registry.h"
 #include "il/spec.h"
+#include "il_test/support.h"
 #include "imitation.h"
 
 namespace fs = std::filesystem;
@@ -29,30 +30,9 @@ using nlohmann::json;
 
 namespace {
 
-il::PluginRegistry registry() { return il::PluginRegistry({IL_TEST_PLUGIN_DIR}); }
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "il_imitation_XXXXXX").string();
-    path = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
-std::pair<int, std::string> run_command(const std::string& cmd) {
-  std::string out;
-  FILE* f = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!f) return {-1, ""};
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out.append(buf, n);
-  int st = ::pclose(f);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using il::test::registry;
+using il::test::run_command;
+using il::test::TempDir;
 
 json read_json(const fs::path& p) { return json::parse(il::read_file(p)); }
 
@@ -82,17 +62,73 @@ il::ActionSpace box_actions(int64_t n) {
   return a;
 }
 
+const im::EpisodeRows kFiveEpisodes = {{0, 3}, {3, 5}, {5, 9}, {9, 10}, {10, 14}};
+
+// A tiny dataset: 12 "episodes" of 40 states, labels a clipped linear controller; a quarter of the
+// episodes held out. Seeds torch's global generator with 0 (the states come from their own).
+struct BcData {
+  il::ObservationSpace obs_space = state_space(6);
+  il::ActionSpace act_space = box_actions(2);
+  il::Transitions t{obs_space, {"state"}, 2};
+  im::EpisodeRows eps;
+  im::Split split;
+  torch::Tensor obs, labels;  // views of t
+
+  BcData() {
+    torch::manual_seed(0);
+    il::ObservationBatch b(obs_space, 1);
+    auto gen = at::make_generator<at::CPUGeneratorImpl>(7);
+    for (int e = 0; e < 12; ++e) {
+      int64_t begin = t.size();
+      for (int k = 0; k < 40; ++k) {
+        auto x = torch::randn({6}, gen);
+        std::memcpy(b.part<float>("state"), x.data_ptr<float>(), 6 * sizeof(float));
+        float a[2] = {std::clamp(0.8f * x[0].item<float>() - 0.5f * x[2].item<float>(), -1.0f, 1.0f),
+                      std::clamp(0.6f * x[1].item<float>() - 0.4f * x[3].item<float>(), -1.0f, 1.0f)};
+        t.add(b.at(0), a);
+      }
+      eps.emplace_back(begin, t.size());
+    }
+    split = im::split_by_episode(eps, 0.25);
+    obs = im::obs_tensor(t, "state");
+    labels = im::label_tensor(t);
+  }
+  BcData(const BcData&) = delete;  // obs and labels view t
+  BcData& operator=(const BcData&) = delete;
+};
+
+// A point_mass env factory with an untrained mlp learner and the reach_controller expert
+// (constructed after configure_torch).
+struct Mixture {
+  il::EnvFactory envs{registry(), il::component_from_yaml("{plugin: point_mass, max_steps: 20}", il::PluginKind::Env,
+                                                          "test", registry())};
+  std::shared_ptr<il::Policy> learner =
+      make(registry(), "{plugin: mlp, layers: [4]}", envs.observation_space(), envs.action_space());
+  std::shared_ptr<il::Policy> expert =
+      make(registry(), "{plugin: reach_controller}", envs.observation_space(), envs.action_space());
+};
+
 }  // namespace
 
-TEST(Imitation, BetaSchedules) {
-  using S = im::BetaSchedule;
-  EXPECT_EQ(im::parse_beta_schedule("linear"), S::Linear);
+TEST(Imitation, BetaScheduleParsesKnownNamesAndRejectsOthers) {
+  EXPECT_EQ(im::parse_beta_schedule("linear"), im::BetaSchedule::Linear);
   EXPECT_THROW(im::parse_beta_schedule("cosine"), il::Error);
+}
+
+TEST(Imitation, ConstantBetaIsTheStartValueInEveryRound) {
   for (int i = 1; i <= 5; ++i) {
-    EXPECT_DOUBLE_EQ(im::beta_for_round(S::Constant, i, 5, 0.0, 0.5), 0.0);
-    EXPECT_DOUBLE_EQ(im::beta_for_round(S::Constant, i, 5, 0.3, 0.5), 0.3);
-    EXPECT_DOUBLE_EQ(im::beta_for_round(S::Exponential, i, 5, 0.0, 0.5), std::pow(0.5, i));
+    EXPECT_DOUBLE_EQ(im::beta_for_round(im::BetaSchedule::Constant, i, 5, 0.0, 0.5), 0.0);
+    EXPECT_DOUBLE_EQ(im::beta_for_round(im::BetaSchedule::Constant, i, 5, 0.3, 0.5), 0.3);
   }
+}
+
+TEST(Imitation, ExponentialBetaIsPToThePowerOfTheRound) {
+  for (int i = 1; i <= 5; ++i)
+    EXPECT_DOUBLE_EQ(im::beta_for_round(im::BetaSchedule::Exponential, i, 5, 0.0, 0.5), std::pow(0.5, i));
+}
+
+TEST(Imitation, LinearBetaDecaysFromTheStartValueToZeroAfterTheLastRound) {
+  using S = im::BetaSchedule;
   EXPECT_DOUBLE_EQ(im::beta_for_round(S::Linear, 1, 5, 1.0, 0.5), 1.0);
   EXPECT_DOUBLE_EQ(im::beta_for_round(S::Linear, 2, 5, 1.0, 0.5), 0.8);
   EXPECT_DOUBLE_EQ(im::beta_for_round(S::Linear, 5, 5, 1.0, 0.5), 0.2);
@@ -100,51 +136,46 @@ TEST(Imitation, BetaSchedules) {
   EXPECT_DOUBLE_EQ(im::beta_for_round(S::Linear, 3, 4, 0.5, 0.5), 0.25);
 }
 
-TEST(Imitation, SplitIsByEpisode) {
-  im::EpisodeRows eps = {{0, 3}, {3, 5}, {5, 9}, {9, 10}, {10, 14}};
-  auto s = im::split_by_episode(eps, 0.3);  // ceil(1.5) = 2 episodes held out: the last two
+TEST(Imitation, SplitHoldsOutTheLastEpisodes) {
+  auto s = im::split_by_episode(kFiveEpisodes, 0.3);  // ceil(1.5) = 2 episodes held out: the last two
   EXPECT_EQ(s.val_episodes, 2);
   EXPECT_EQ(s.train_episodes, 3);
   EXPECT_EQ(s.train, (std::vector<int64_t>{0, 1, 2, 3, 4, 5, 6, 7, 8}));
   EXPECT_EQ(s.val, (std::vector<int64_t>{9, 10, 11, 12, 13}));
-  EXPECT_TRUE(im::split_by_episode(eps, 0.0).val.empty());
+}
+
+TEST(Imitation, SplitWithAZeroFractionHoldsOutNothing) {
+  EXPECT_TRUE(im::split_by_episode(kFiveEpisodes, 0.0).val.empty());
+}
+
+TEST(Imitation, SplitOfOneEpisodeHoldsOutNothing) {
   auto one = im::split_by_episode({{0, 7}}, 0.5);  // one episode: nothing can be held out
   EXPECT_EQ(one.train.size(), 7u);
   EXPECT_TRUE(one.val.empty());
-  EXPECT_EQ(im::split_by_episode(eps, 0.9).train_episodes, 1);  // at least one training episode
-  EXPECT_EQ(im::first_episodes(eps, 2).size(), 2u);
-  EXPECT_EQ(im::rows_of(im::first_episodes(eps, 2)).size(), 5u);
 }
 
-TEST(Imitation, BcReducesItsLoss) {
+TEST(Imitation, SplitKeepsAtLeastOneTrainingEpisode) {
+  EXPECT_EQ(im::split_by_episode(kFiveEpisodes, 0.9).train_episodes, 1);
+}
+
+TEST(Imitation, FirstEpisodesTakesThoseEpisodesAndTheirRows) {
+  EXPECT_EQ(im::first_episodes(kFiveEpisodes, 2).size(), 2u);
+  EXPECT_EQ(im::rows_of(im::first_episodes(kFiveEpisodes, 2)).size(), 5u);
+}
+
+TEST(Imitation, BcReducesItsLossAndKeepsTheBestEpochsWeights) {
   il::nn::configure_torch(1);
-  auto reg = registry();
+  il::PluginRegistry reg({il::test::plugin_dir()});
   auto obs_space = state_space(6);
   auto act_space = box_actions(2);
   auto policy = make(reg, "{plugin: mlp, layers: [32, 32]}", obs_space, act_space);
   auto* net = dynamic_cast<il::nn::ActionRegressor*>(policy.get());
   ASSERT_NE(net, nullptr);
-  // A tiny dataset: 12 "episodes" of 40 states, labels a clipped linear controller.
-  torch::manual_seed(0);
-  il::Transitions t(obs_space, {"state"}, 2);
-  il::ObservationBatch b(obs_space, 1);
-  im::EpisodeRows eps;
-  auto gen = at::make_generator<at::CPUGeneratorImpl>(7);
-  for (int e = 0; e < 12; ++e) {
-    int64_t begin = t.size();
-    for (int k = 0; k < 40; ++k) {
-      auto x = torch::randn({6}, gen);
-      std::memcpy(b.part<float>("state"), x.data_ptr<float>(), 6 * sizeof(float));
-      float a[2] = {std::clamp(0.8f * x[0].item<float>() - 0.5f * x[2].item<float>(), -1.0f, 1.0f),
-                    std::clamp(0.6f * x[1].item<float>() - 0.4f * x[3].item<float>(), -1.0f, 1.0f)};
-      t.add(b.at(0), a);
-    }
-    eps.emplace_back(begin, t.size());
-  }
-  auto split = im::split_by_episode(eps, 0.25);
+  const BcData data;  // after the policy: its initial weights do not depend on the data's seed
+  const auto& split = data.split;
+  const torch::Tensor& obs = data.obs;
+  const torch::Tensor& labels = data.labels;
   ASSERT_EQ(split.val.size(), 3u * 40u);
-  auto obs = im::obs_tensor(t, "state");
-  auto labels = im::label_tensor(t);
   const double before_train = im::regression_loss(*net, obs, labels, split.train);
   const double before_val = im::regression_loss(*net, obs, labels, split.val);
   im::TrainOptions o;
@@ -166,20 +197,33 @@ TEST(Imitation, BcReducesItsLoss) {
   EXPECT_NEAR(im::regression_loss(*net, obs, labels, split.val), r.best_val_loss, 1e-6);
   // The env-space imitation loss equals the network-space loss for mlp (identity to_network) up to clipping.
   EXPECT_LE(im::action_mse(*net, obs, labels, split.val), r.best_val_loss + 1e-6);
+}
 
-  // Early stopping: with patience 1 and a huge learning rate the val loss stops improving soon.
-  auto p2 = make(reg, "{plugin: mlp, layers: [32, 32]}", obs_space, act_space);
+// Early stopping: with patience 1 and a huge learning rate the val loss stops improving soon.
+TEST(Imitation, BcStopsEarlyWhenTheValidationLossStopsImproving) {
+  il::nn::configure_torch(1);
+  il::PluginRegistry reg({il::test::plugin_dir()});
+  const BcData data;
+  auto p2 = make(reg, "{plugin: mlp, layers: [32, 32]}", data.obs_space, data.act_space);
+  im::TrainOptions o;
+  o.batch_size = 32;
+  o.seed = 1;
   o.lr = 5.0;
   o.patience = 1;
   o.epochs = 50;
-  auto r2 =
-      im::train_regressor(*dynamic_cast<il::nn::ActionRegressor*>(p2.get()), obs, labels, split.train, split.val, o);
+  auto r2 = im::train_regressor(*dynamic_cast<il::nn::ActionRegressor*>(p2.get()), data.obs, data.labels,
+                                data.split.train, data.split.val, o);
   EXPECT_TRUE(r2.stopped_early);
   EXPECT_LT(r2.epochs.size(), 50u);
+}
 
-  // Same seed, same data: the same result (seeded shuffling).
-  auto a1 = make(reg, "{plugin: mlp, layers: [8]}", obs_space, act_space);
-  auto a2 = make(reg, "{plugin: mlp, layers: [8]}", obs_space, act_space);
+// Same seed, same data: the same result (seeded shuffling).
+TEST(Imitation, BcWithTheSameSeedAndDataGivesTheSameLoss) {
+  il::nn::configure_torch(1);
+  il::PluginRegistry reg({il::test::plugin_dir()});
+  const BcData data;
+  auto a1 = make(reg, "{plugin: mlp, layers: [8]}", data.obs_space, data.act_space);
+  auto a2 = make(reg, "{plugin: mlp, layers: [8]}", data.obs_space, data.act_space);
   auto* n1 = dynamic_cast<il::nn::ActionRegressor*>(a1.get());
   auto* n2 = dynamic_cast<il::nn::ActionRegressor*>(a2.get());
   {
@@ -187,10 +231,10 @@ TEST(Imitation, BcReducesItsLoss) {
     auto p1 = n1->module().parameters(), q = n2->module().parameters();
     for (std::size_t i = 0; i < p1.size(); ++i) q[i].copy_(p1[i]);
   }
-  o = im::TrainOptions{};
+  im::TrainOptions o;
   o.epochs = 2, o.batch_size = 16, o.seed = 5;
-  auto ra = im::train_regressor(*n1, obs, labels, split.train, {}, o);
-  auto rb = im::train_regressor(*n2, obs, labels, split.train, {}, o);
+  auto ra = im::train_regressor(*n1, data.obs, data.labels, data.split.train, {}, o);
+  auto rb = im::train_regressor(*n2, data.obs, data.labels, data.split.train, {}, o);
   EXPECT_DOUBLE_EQ(ra.epochs.back().train_loss, rb.epochs.back().train_loss);
 }
 
@@ -225,11 +269,11 @@ dagger:
   reserve_episode_steps: 25
 )";
   { std::ofstream(d.path / "spec.yaml") << spec; }
-  auto [rc, out] = run_command(std::string(IL_TEST_RUNNER) + " " + (d.path / "spec.yaml").string() +
+  auto [rc, out] = run_command(il::test::runner() + " " + (d.path / "spec.yaml").string() +
                                " results_dir=" + (d.path / "results").string());
   ASSERT_EQ(rc, 0) << out;
   fs::path run = run_dir_of(d.path / "results", "dagger_pm");
-  auto reg = registry();
+  il::PluginRegistry reg({il::test::plugin_dir()});
   il::Dataset demos = il::Dataset::load(run / "demos" / "dataset.h5");
   il::Dataset agg = il::Dataset::load(run / "dagger" / "dagger_dataset.h5");
   EXPECT_EQ(agg.episodes().size(), 6u);  // 2 rounds x 3 episodes
@@ -296,38 +340,41 @@ dagger:
 // beta = 1: the expert drives every step, so the executed actions are the labels.
 TEST(Imitation, MixtureWithBetaOneIsTheExpert) {
   il::nn::configure_torch(1);
-  auto reg = registry();
-  auto env_spec = il::component_from_yaml("{plugin: point_mass, max_steps: 20}", il::PluginKind::Env, "test", reg);
-  il::EnvFactory envs(reg, env_spec);
-  auto learner = make(reg, "{plugin: mlp, layers: [4]}", envs.observation_space(), envs.action_space());
-  auto expert = make(reg, "{plugin: reach_controller}", envs.observation_space(), envs.action_space());
+  Mixture mx;
   im::MixtureOptions o;
   o.beta = 1.0;
   o.parallel_envs = 2;
-  auto roll = im::rollout_labelled(*learner, *expert, envs, {1, 2, 3}, o);
+  auto roll = im::rollout_labelled(*mx.learner, *mx.expert, mx.envs, {1, 2, 3}, o);
   EXPECT_EQ(roll.expert_steps, roll.steps);
   EXPECT_EQ(roll.data.size(), roll.steps);
   ASSERT_EQ(roll.episode_rows.size(), 3u);
   // Same episodes as the expert alone: rewards equal an expert rollout.
   o.beta = 0.0;
-  auto alone = im::rollout_labelled(*expert, *expert, envs, {1, 2, 3}, o);
+  auto alone = im::rollout_labelled(*mx.expert, *mx.expert, mx.envs, {1, 2, 3}, o);
   for (std::size_t i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(roll.episodes[i].reward, alone.episodes[i].reward);
+}
+
+TEST(Imitation, MixtureWithBetaZeroTakesNoExpertStep) {
+  il::nn::configure_torch(1);
+  Mixture mx;
+  im::MixtureOptions o;
+  o.parallel_envs = 2;
   o.beta = 0.0;
-  auto learner_only = im::rollout_labelled(*learner, *expert, envs, {1, 2, 3}, o);
+  auto learner_only = im::rollout_labelled(*mx.learner, *mx.expert, mx.envs, {1, 2, 3}, o);
   EXPECT_EQ(learner_only.expert_steps, 0);
 }
 
 // The end-to-end mini study: every stage's outputs exist and parse.
-TEST(Imitation, MiniStudyEndToEnd) {
+TEST(Imitation, MiniStudyEndToEndFinishesEveryStageWithItsOutputs) {
   TempDir d;
   auto t0 = std::chrono::steady_clock::now();
-  auto [rc, out] = run_command(std::string(IL_TEST_RUNNER) + " " + IL_TEST_SOURCE_DIR +
+  auto [rc, out] = run_command(il::test::runner() + " " + il::test::source_dir().string() +
                                "/configs/dagger_mini.yaml results_dir=" + (d.path / "results").string());
   ASSERT_EQ(rc, 0) << out;
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("mini study: %.1f s\n", wall);
   fs::path run = run_dir_of(d.path / "results", "dagger_mini");
-  auto reg = registry();
+  il::PluginRegistry reg({il::test::plugin_dir()});
   json summary = read_json(run / "summary.json");
   for (const char* st : {"eval_expert", "demos", "bc", "eval_bc", "shift_bc", "dagger", "eval_dagger"})
     EXPECT_EQ(summary["stages"][st]["status"], "done") << st;

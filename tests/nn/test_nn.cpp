@@ -1,6 +1,7 @@
 // il_nn and the torch plugins: PPO maths against hand-computed values, the Gaussian against its
 // closed form, the normaliser's statistics, checkpoint and TorchScript round trips, the BC
-// network's parameter count, and a short PPO run on point_mass that must beat the untrained policy.
+// network's parameter count and action mappings, a short PPO run on point_mass that must beat the
+// untrained policy, and a killed PPO training that resumes from its checkpoint.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -11,6 +12,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 
 #include "il/checkpoint.h"
 #include "il/files.h"
@@ -20,28 +22,15 @@
 #include "il/progress.h"
 #include "il/registry.h"
 #include "il/spec.h"
+#include "il_test/support.h"
 
 namespace fs = std::filesystem;
 using torch::Tensor;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "il_nn_test_XXXXXX").string();
-    path = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
-il::PluginRegistry& registry() {
-  static il::PluginRegistry r({IL_TEST_PLUGIN_DIR});
-  return r;
-}
+using il::test::registry;
+using il::test::TempDir;
 
 struct Spaces {
   il::ObservationSpace obs;
@@ -83,9 +72,61 @@ std::vector<float> act(il::Policy& p, const il::ObservationBatch& b, int64_t act
   return a;
 }
 
+// The policy loss and d loss / d log-prob of one sample with advantage `adv` and log ratio
+// `log_ratio` (no advantage normalisation, no value loss).
+std::pair<double, double> pg_loss_and_grad(double adv, double log_ratio) {
+  il::nn::PpoLossOptions o;
+  o.normalize_advantage = false;
+  o.vf_coef = 0;
+  Tensor logp = torch::full({1}, log_ratio, torch::requires_grad());
+  Tensor z = torch::zeros({1});
+  auto l = il::nn::ppo_loss(logp, z, torch::full({1}, adv), z, z, z, z, o);
+  l.loss.backward();
+  return std::pair{l.pg_loss.item<double>(), logp.grad().item<double>()};
+}
+
+// Mean (0.5, -1), standard deviations (2, 1).
+il::nn::DiagGaussian test_gaussian() {
+  return {torch::tensor({0.5f, -1.f}).view({1, 2}), torch::tensor({std::log(2.f), 0.f})};
+}
+
+// The policies whose checkpoints are round-tripped, with their spaces.
+std::vector<std::pair<std::string, Spaces>> round_trip_policies() {
+  return {{"{plugin: mlp_actor_critic, normalize_observations: true}", state_spaces()},
+          {"plugin: cnn", pixel_spaces()},
+          {"plugin: cnn_actor_critic", pixel_spaces()}};
+}
+
+// A policy with perturbed weights, its deterministic actions on a random batch, and the policy
+// loaded back from its checkpoint (saved under `dir`).
+struct RoundTrip {
+  std::shared_ptr<il::Policy> policy, loaded;
+  il::ObservationBatch batch;
+  int64_t dim = 0;
+  std::vector<float> actions;
+
+  RoundTrip(const std::string& yaml, const Spaces& spaces, const fs::path& dir) : policy(make_policy(yaml, spaces)) {
+    auto* tp = dynamic_cast<il::nn::TorchPolicy*>(policy.get());
+    EXPECT_NE(tp, nullptr) << yaml;
+    if (!tp) throw std::runtime_error(yaml + " is not a TorchPolicy");
+    {  // perturb the weights (and normaliser) so that a load of fresh defaults would show
+      torch::NoGradGuard ng;
+      for (auto& t : tp->module().parameters()) t.add_(torch::randn(t.sizes()) * 0.05);
+      if (auto* ac = dynamic_cast<il::nn::ActorCritic*>(policy.get()); ac && ac->obs_normalizer())
+        ac->obs_normalizer()->update(torch::randn({10, 6}) * 3 + 2);
+    }
+    batch = random_batch(spaces.obs, 5, 7);
+    dim = spaces.act.dim();
+    actions = act(*policy, batch, dim);
+    fs::path checkpoint = dir / policy->component().plugin;
+    il::save_policy(*policy, checkpoint, spaces.obs, spaces.act);
+    loaded = il::load_policy(checkpoint, registry());
+  }
+};
+
 }  // namespace
 
-TEST(Gae, HandComputedWithTruncationTerminationAndReset) {
+TEST(Gae, MatchesHandComputedValuesWithTruncationTerminationAndReset) {
   // Copy 0: step 1 ends by truncation (its reward already holds the gamma * V(final obs)
   // bootstrap), step 2 is the reset transition, step 3 terminates. Copy 1 never ends.
   const double g = 0.5, l = 0.5;
@@ -107,36 +148,39 @@ TEST(Gae, HandComputedWithTruncationTerminationAndReset) {
   }
 }
 
-TEST(PpoLoss, ClippedSurrogateAndGradientDirection) {
-  il::nn::PpoLossOptions o;
-  o.normalize_advantage = false;
-  o.vf_coef = 0;
-  auto grad_of = [&](double adv, double log_ratio) {
-    Tensor logp = torch::full({1}, log_ratio, torch::requires_grad());
-    Tensor z = torch::zeros({1});
-    auto l = il::nn::ppo_loss(logp, z, torch::full({1}, adv), z, z, z, z, o);
-    l.loss.backward();
-    return std::pair{l.pg_loss.item<double>(), logp.grad().item<double>()};
-  };
-  // Positive advantage, ratio 1: loss -A, gradient pushes log-prob up (negative gradient).
-  auto [loss, grad] = grad_of(2.0, 0.0);
+// Positive advantage, ratio 1: loss -A, gradient pushes log-prob up (negative gradient).
+TEST(PpoLoss, PositiveAdvantageAtRatioOneRaisesTheLogProb) {
+  auto [loss, grad] = pg_loss_and_grad(2.0, 0.0);
   EXPECT_NEAR(loss, -2.0, 1e-6);
   EXPECT_NEAR(grad, -2.0, 1e-6);
-  // Ratio 1.5 > 1 + clip with A > 0: clipped, loss -1.2 A, no gradient.
-  std::tie(loss, grad) = grad_of(2.0, std::log(1.5));
+}
+
+// Ratio 1.5 > 1 + clip with A > 0: clipped, loss -1.2 A, no gradient.
+TEST(PpoLoss, RatioAboveTheClipWithPositiveAdvantageIsClippedWithoutGradient) {
+  auto [loss, grad] = pg_loss_and_grad(2.0, std::log(1.5));
   EXPECT_NEAR(loss, -2.4, 1e-6);
   EXPECT_EQ(grad, 0.0);
-  // Negative advantage: gradient pushes log-prob down; clipped below 1 - clip.
-  std::tie(loss, grad) = grad_of(-1.0, 0.0);
-  EXPECT_NEAR(grad, 1.0, 1e-6);
-  std::tie(loss, grad) = grad_of(-1.0, std::log(0.5));
+}
+
+// Negative advantage: gradient pushes log-prob down.
+TEST(PpoLoss, NegativeAdvantageAtRatioOneLowersTheLogProb) {
+  EXPECT_NEAR(pg_loss_and_grad(-1.0, 0.0).second, 1.0, 1e-6);
+}
+
+// Negative advantage, clipped below 1 - clip: no gradient.
+TEST(PpoLoss, RatioBelowTheClipWithNegativeAdvantageIsClippedWithoutGradient) {
+  auto [loss, grad] = pg_loss_and_grad(-1.0, std::log(0.5));
   EXPECT_NEAR(loss, 0.8, 1e-6);
   EXPECT_EQ(grad, 0.0);
-  // Ratio 0.5 with A > 0 is not clipped (pessimistic bound): gradient still flows.
-  std::tie(loss, grad) = grad_of(1.0, std::log(0.5));
-  EXPECT_NEAR(grad, -0.5, 1e-6);
+}
 
-  // Clip fraction, approx KL, value clipping.
+// Ratio 0.5 with A > 0 is not clipped (pessimistic bound): gradient still flows.
+TEST(PpoLoss, RatioBelowTheClipWithPositiveAdvantageKeepsItsGradient) {
+  EXPECT_NEAR(pg_loss_and_grad(1.0, std::log(0.5)).second, -0.5, 1e-6);
+}
+
+// Clip fraction, approx KL, value clipping.
+TEST(PpoLoss, ReportsTheClipFractionTheApproxKlAndTheClippedValueLoss) {
   Tensor logp = torch::tensor({0.0f, std::log(1.5f)}), z = torch::zeros({2});
   il::nn::PpoLossOptions o2;
   o2.clip_range_vf = 0.5;
@@ -148,13 +192,17 @@ TEST(PpoLoss, ClippedSurrogateAndGradientDirection) {
 }
 
 TEST(Gaussian, LogProbAndEntropyMatchTheClosedForm) {
-  il::nn::DiagGaussian d{torch::tensor({0.5f, -1.f}).view({1, 2}), torch::tensor({std::log(2.f), 0.f})};
+  il::nn::DiagGaussian d = test_gaussian();
   Tensor x = torch::tensor({1.f, 0.f}).view({1, 2});
   const double c = 0.5 * std::log(2 * M_PI);
   double want = (-0.5 * 0.25 * 0.25 - std::log(2.0) - c) + (-0.5 - c);
   EXPECT_NEAR(d.log_prob(x).item<double>(), want, 1e-5);
   EXPECT_NEAR(d.entropy().item<double>(), 2 * (0.5 + c) + std::log(2.0), 1e-5);
-  // Samples have the right moments.
+}
+
+// Samples have the right moments.
+TEST(Gaussian, SamplesHaveTheDistributionsMeanAndStd) {
+  il::nn::DiagGaussian d = test_gaussian();
   il::nn::DiagGaussian big{torch::zeros({20000, 2}) + torch::tensor({0.5f, -1.f}), d.log_std};
   at::Generator gen = at::detail::createCPUGenerator(1);
   Tensor s = big.sample(gen);
@@ -173,6 +221,13 @@ TEST(RunningMeanStd, MatchesTheStatisticsOfAllBatches) {
   EXPECT_TRUE(torch::allclose(rms->mean, all.mean(0), 1e-4, 1e-4));
   EXPECT_TRUE(torch::allclose(rms->var, all.var(0, false), 1e-3, 1e-4));
   EXPECT_NEAR(rms->count.item<double>(), 20.0001, 1e-9);
+}
+
+TEST(RunningMeanStd, NormalizeClipsAtTen) {
+  il::nn::RunningMeanStd rms(std::vector<int64_t>{2});
+  torch::manual_seed(3);
+  rms->update(torch::randn({7, 2}) * 3 + 1);
+  rms->update(torch::randn({13, 2}) - 2);
   Tensor n = rms->normalize(torch::tensor({1e6f, -1e6f}).view({1, 2}));
   EXPECT_FLOAT_EQ(n[0][0].item<float>(), 10.f);  // clip 10
   EXPECT_FLOAT_EQ(n[0][1].item<float>(), -10.f);
@@ -186,7 +241,12 @@ TEST(Policies, CnnHasTheTutorialParameterCount) {
   for (const auto& t : tp->module().parameters()) n += t.numel();
   EXPECT_EQ(n, 1125539);
   EXPECT_EQ(p->observation_part(), "pixels");
-  // Actions are in the bounds; clip mapping: gas/brake = max(tanh, 0).
+  EXPECT_NE(dynamic_cast<il::nn::ActionRegressor*>(p.get()), nullptr);
+}
+
+// Actions are in the bounds; clip mapping: gas/brake = max(tanh, 0).
+TEST(Policies, CnnClipMappingKeepsActionsInTheBox) {
+  auto p = make_policy("plugin: cnn", pixel_spaces());
   auto b = random_batch(pixel_spaces().obs, 4, 1);
   auto a = act(*p, b, 3);
   for (int i = 0; i < 4; ++i) {
@@ -194,10 +254,12 @@ TEST(Policies, CnnHasTheTutorialParameterCount) {
     EXPECT_GE(a[i * 3 + 2], 0.f);
     EXPECT_LE(std::fabs(a[i * 3]), 1.f);
   }
-  auto* reg = dynamic_cast<il::nn::ActionRegressor*>(p.get());
-  ASSERT_NE(reg, nullptr);
+}
+
+TEST(Policies, CnnAffineMappingMapsTheNetworkRangeOntoTheActionBoxAndBack) {
   auto affine_policy = make_policy("{plugin: cnn, action_mapping: affine}", pixel_spaces());
   auto* affine = dynamic_cast<il::nn::ActionRegressor*>(affine_policy.get());
+  ASSERT_NE(affine, nullptr);
   Tensor y = torch::tensor({-1.f, -1.f, 0.f}).view({1, 3});
   EXPECT_TRUE(torch::allclose(affine->to_env(y), torch::tensor({-1.f, 0.f, 0.5f}).view({1, 3})));
   EXPECT_TRUE(torch::allclose(affine->to_network(affine->to_env(y)), y));
@@ -205,39 +267,28 @@ TEST(Policies, CnnHasTheTutorialParameterCount) {
 
 TEST(Policies, CheckpointRoundTripGivesTheSameActions) {
   TempDir d;
-  for (auto [yaml, spaces] :
-       {std::pair{std::string("{plugin: mlp_actor_critic, normalize_observations: true}"), state_spaces()},
-        std::pair{std::string("plugin: cnn"), pixel_spaces()},
-        std::pair{std::string("plugin: cnn_actor_critic"), pixel_spaces()}}) {
-    auto p = make_policy(yaml, spaces);
-    auto* tp = dynamic_cast<il::nn::TorchPolicy*>(p.get());
-    ASSERT_NE(tp, nullptr);
-    {  // perturb the weights (and normaliser) so that a load of fresh defaults would show
-      torch::NoGradGuard ng;
-      for (auto& t : tp->module().parameters()) t.add_(torch::randn(t.sizes()) * 0.05);
-      if (auto* ac = dynamic_cast<il::nn::ActorCritic*>(p.get()); ac && ac->obs_normalizer())
-        ac->obs_normalizer()->update(torch::randn({10, 6}) * 3 + 2);
-    }
-    auto b = random_batch(spaces.obs, 5, 7);
-    const int64_t dim = spaces.act.dim();
-    auto a1 = act(*p, b, dim);
-    fs::path dir = d.path / p->component().plugin;
-    il::save_policy(*p, dir, spaces.obs, spaces.act);
-    auto q = il::load_policy(dir, registry());
-    auto a2 = act(*q, b, dim);
-    ASSERT_EQ(a1.size(), a2.size());
-    for (std::size_t i = 0; i < a1.size(); ++i) EXPECT_FLOAT_EQ(a1[i], a2[i]) << yaml << " " << i;
+  for (const auto& [yaml, spaces] : round_trip_policies()) {
+    RoundTrip rt(yaml, spaces, d.path);
+    auto a2 = act(*rt.loaded, rt.batch, rt.dim);
+    ASSERT_EQ(rt.actions.size(), a2.size());
+    for (std::size_t i = 0; i < rt.actions.size(); ++i) EXPECT_FLOAT_EQ(rt.actions[i], a2[i]) << yaml << " " << i;
     auto fresh = make_policy(yaml, spaces);
-    EXPECT_NE(act(*fresh, b, dim), a1) << yaml;
+    EXPECT_NE(act(*fresh, rt.batch, rt.dim), rt.actions) << yaml;
+  }
+}
 
-    // TorchScript export reproduces the deterministic actions.
-    fs::path pt = d.path / (p->component().plugin + ".pt");
-    il::nn::export_torchscript(*dynamic_cast<il::nn::TorchPolicy*>(q.get()), pt);
+// TorchScript export reproduces the deterministic actions.
+TEST(Policies, TorchScriptExportOfALoadedCheckpointGivesTheSameActions) {
+  TempDir d;
+  for (const auto& [yaml, spaces] : round_trip_policies()) {
+    RoundTrip rt(yaml, spaces, d.path);
+    fs::path pt = d.path / (rt.policy->component().plugin + ".pt");
+    il::nn::export_torchscript(*dynamic_cast<il::nn::TorchPolicy*>(rt.loaded.get()), pt);
     auto m = torch::jit::load(pt.string());
-    Tensor y = m.forward({il::nn::part_tensor(b, 0)}).toTensor();
-    ASSERT_EQ(y.numel(), static_cast<int64_t>(a1.size()));
-    for (std::size_t i = 0; i < a1.size(); ++i)
-      EXPECT_NEAR(y.flatten()[static_cast<int64_t>(i)].item<float>(), a1[i], 1e-5) << yaml;
+    Tensor y = m.forward({il::nn::part_tensor(rt.batch, 0)}).toTensor();
+    ASSERT_EQ(y.numel(), static_cast<int64_t>(rt.actions.size()));
+    for (std::size_t i = 0; i < rt.actions.size(); ++i)
+      EXPECT_NEAR(y.flatten()[static_cast<int64_t>(i)].item<float>(), rt.actions[i], 1e-5) << yaml;
   }
 }
 
@@ -257,8 +308,8 @@ trained: {plugin: evaluator, checkpoint: "@train/policy", seeds: "100:130"}
     fs::path run_dir;
   } ro{d.path / "run"};
   il::write_file_atomic(d.path / "spec.yaml", spec);
-  std::string cmd = std::string(IL_TEST_RUNNER) + " run " + (d.path / "spec.yaml").string() + " --run-dir " +
-                    ro.run_dir.string() + " --plugin-path " + IL_TEST_PLUGIN_DIR + " > " +
+  std::string cmd = il::test::runner() + " run " + (d.path / "spec.yaml").string() + " --run-dir " +
+                    ro.run_dir.string() + " --plugin-path " + il::test::plugin_dir().string() + " > " +
                     (d.path / "out.txt").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << il::read_file(d.path / "out.txt");
   auto summary = nlohmann::json::parse(il::read_file(ro.run_dir / "summary.json"));
@@ -287,13 +338,14 @@ TEST(Ppo, KilledTrainingResumesFromItsLastCheckpoint) {
                             ", n_envs: 4, n_steps: 128, batch_size: 256, checkpoint_every: 1}\n");
   const fs::path run = d.path / "run", state = run / "train" / "checkpoint" / "state.json";
   const std::string spec = (d.path / "spec.yaml").string(), rd = run.string(), out = (d.path / "out1.txt").string();
+  const std::string runner_bin = il::test::runner(), plugin_dir = il::test::plugin_dir().string();
   pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     FILE* f = std::freopen(out.c_str(), "w", stderr);
     (void)f;
-    execl(IL_TEST_RUNNER, IL_TEST_RUNNER, "run", spec.c_str(), "--run-dir", rd.c_str(), "--plugin-path",
-          IL_TEST_PLUGIN_DIR, static_cast<char*>(nullptr));
+    execl(runner_bin.c_str(), runner_bin.c_str(), "run", spec.c_str(), "--run-dir", rd.c_str(), "--plugin-path",
+          plugin_dir.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   // Kill once two checkpoints exist (the second one replaced the first atomically).
@@ -312,7 +364,7 @@ TEST(Ppo, KilledTrainingResumesFromItsLastCheckpoint) {
   ASSERT_FALSE(fs::exists(run / "train" / "policy")) << "killed before the end: no final policy yet";
   const int64_t checkpoint_at = nlohmann::json::parse(il::read_file(state)).at("num_timesteps").get<int64_t>();
 
-  std::string cmd = std::string(IL_TEST_RUNNER) + " resume " + rd + " --plugin-path " + IL_TEST_PLUGIN_DIR + " > " +
+  std::string cmd = il::test::runner() + " resume " + rd + " --plugin-path " + il::test::plugin_dir().string() + " > " +
                     (d.path / "out2.txt").string() + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << il::read_file(d.path / "out2.txt");
   const std::string log = il::read_file(d.path / "out2.txt");

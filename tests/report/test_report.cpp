@@ -15,6 +15,7 @@
 #include "il/files.h"
 #include "il/registry.h"
 #include "il/report.h"
+#include "il_test/support.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -25,15 +26,6 @@ const fs::path kFixtures = IL_REPORT_FIXTURES;
 
 class Report : public ::testing::Test {
  protected:
-  void SetUp() override {
-    tmp_ = fs::temp_directory_path() / ("il_report_test_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(tmp_);
-    fs::create_directories(tmp_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(tmp_);
-  }
   // A writable copy of a fixture run.
   fs::path copy(const std::string& run) {
     fs::path d = tmp_ / run;
@@ -46,7 +38,8 @@ class Report : public ::testing::Test {
     o.quiet = true;
     return o;
   }
-  fs::path tmp_;
+  il::test::TempDir tmp_dir_{"il_report_test"};
+  const fs::path tmp_ = tmp_dir_.path;
 };
 
 std::pair<uint32_t, uint32_t> png_size(const fs::path& p) {
@@ -76,13 +69,31 @@ std::string error_of(const std::function<void()>& f) {
   return "";
 }
 
-// Runs a command, returns exit code; stderr into *err.
+// Exit status of `cmd`; its output (both streams) in *err.
 int run(const std::string& cmd, std::string* err) {
-  std::string f = (fs::temp_directory_path() / ("il_report_cmd_" + std::to_string(::getpid()))).string();
-  int rc = std::system((cmd + " >/dev/null 2>" + f).c_str());
-  if (err) *err = il::read_file(f);
-  fs::remove(f);
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  auto r = il::test::run_command(cmd);
+  if (err) *err = r.output;
+  return r.status;
+}
+
+// The per-episode rewards of a run's evaluation stage (its eval.json).
+std::vector<double> eval_rewards(const fs::path& run_dir, const char* stage) {
+  std::vector<double> v;
+  const json j = json::parse(il::read_file(run_dir / stage / "eval.json"));
+  for (const auto& e : j["per_episode"]) v.push_back(e["reward"]);
+  return v;
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+std::string fmt1(double v, const char* f) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return std::string(buf);
 }
 
 const char* kPlots[] = {"ppo_metrics", "bc_loss", "rewards_boxplot", "dagger_curve", "shift"};
@@ -237,27 +248,11 @@ TEST_F(Report, AbsentDataIsListedNotFatal) {
 // The answer section: DAgger - BC paired by evaluation seed (one run) or by run (several), from
 // the fixture's eval.json files.
 TEST_F(Report, AnswerStatesTheVerdictWithTheFixtureNumbers) {
-  fs::path a = copy("run_a"), b = copy("run_b");
-  auto rewards = [](const fs::path& run, const char* stage) {
-    std::vector<double> v;
-    const json j = json::parse(il::read_file(run / stage / "eval.json"));
-    for (const auto& e : j["per_episode"]) v.push_back(e["reward"]);
-    return v;
-  };
-  auto mean = [](const std::vector<double>& v) {
-    double s = 0;
-    for (double x : v) s += x;
-    return s / static_cast<double>(v.size());
-  };
-  auto fmt1 = [](double v, const char* f) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, f, v);
-    return std::string(buf);
-  };
+  fs::path a = copy("run_a");
   il::write_report(a, quiet());
   std::string md = il::read_file(a / "report.md");
-  const double e = mean(rewards(a, "eval_expert")), bc = mean(rewards(a, "eval_bc")),
-               dg = mean(rewards(a, "eval_dagger"));
+  const double e = mean(eval_rewards(a, "eval_expert")), bc = mean(eval_rewards(a, "eval_bc")),
+               dg = mean(eval_rewards(a, "eval_dagger"));
   EXPECT_NE(md.find("## Did DAgger fix BC's distribution shift?"), std::string::npos);
   EXPECT_NE(md.find("- **Yes: DAgger beats BC.** DAgger - BC reward " + fmt1(dg - bc, "%+.1f") + " (95 % CI ["),
             std::string::npos)
@@ -267,20 +262,29 @@ TEST_F(Report, AnswerStatesTheVerdictWithTheFixtureNumbers) {
             std::string::npos)
       << md;
   EXPECT_NE(md.find("**Distribution shift:** BC's imitation loss"), std::string::npos);
+}
+
+TEST_F(Report, AnswerOfSeveralRunsPairsTheDifferenceByRun) {
+  fs::path a = copy("run_a"), b = copy("run_b");
+  const double bc = mean(eval_rewards(a, "eval_bc")), dg = mean(eval_rewards(a, "eval_dagger"));
   auto o = quiet();
   o.out = tmp_ / "agg";
   il::write_multi_report({a, b}, o);
-  md = il::read_file(tmp_ / "agg" / "report.md");
-  const double d2 = mean(rewards(b, "eval_dagger")) - mean(rewards(b, "eval_bc"));
+  std::string md = il::read_file(tmp_ / "agg" / "report.md");
+  const double d2 = mean(eval_rewards(b, "eval_dagger")) - mean(eval_rewards(b, "eval_bc"));
   EXPECT_NE(md.find("DAgger - BC reward " + fmt1(((dg - bc) + d2) / 2, "%+.1f") + " (95 % CI ["), std::string::npos)
       << md;
   EXPECT_NE(md.find("over 2 runs, paired by run"), std::string::npos);
 }
 
+TEST_F(Report, DefaultAggregateDirIsANumberedReportDirBesideTheRuns) {
+  fs::path a = copy("run_a"), b = copy("run_b");
+  EXPECT_EQ(il::default_aggregate_dir({a, b}), tmp_ / "report-1");
+}
+
 TEST_F(Report, SeveralRunsAggregateWithCIs) {
   fs::path a = copy("run_a"), b = copy("run_b");
   auto o = quiet();
-  EXPECT_EQ(il::default_aggregate_dir({a, b}), tmp_ / "report-1");
   o.out = tmp_ / "agg";
   auto r = il::write_multi_report({a, b}, o);
   EXPECT_EQ(r.dir, tmp_ / "agg");
@@ -315,36 +319,51 @@ TEST_F(Report, SeveralRunsAggregateWithCIs) {
   EXPECT_EQ(r.plots.size(), 6u);
 }
 
-TEST_F(Report, MissingOrMalformedInputsAreErrorsNamingTheFile) {
+TEST_F(Report, MissingMetricsIsAnErrorNamingTheFileAndWritesNoReport) {
   fs::path d = copy("run_a");
   fs::remove(d / "metrics.jsonl");
   std::string e = error_of([&] { il::write_report(d, quiet()); });
   EXPECT_NE(e.find("metrics.jsonl"), std::string::npos) << e;
   EXPECT_NE(e.find("missing"), std::string::npos) << e;
   EXPECT_FALSE(fs::exists(d / "report.md"));
+}
 
-  d = copy("run_b");
+TEST_F(Report, MalformedMetricsLineIsAnErrorNamingTheLine) {
+  fs::path d = copy("run_b");
   std::string m = il::read_file(d / "metrics.jsonl");
   il::write_file_atomic(d / "metrics.jsonl", "{\"stage\":\"expert\",\"step\":1}\nnot json at all\n" + m);
-  e = error_of([&] { il::write_report(d, quiet()); });
+  std::string e = error_of([&] { il::write_report(d, quiet()); });
   EXPECT_NE(e.find("metrics.jsonl:2"), std::string::npos) << e;
+}
+
+TEST_F(Report, GarbageMetricsIsAnErrorNamingTheFile) {
+  fs::path d = copy("run_b");
   il::write_file_atomic(d / "metrics.jsonl", "garbage");
-  e = error_of([&] { il::write_report(d, quiet()); });
+  std::string e = error_of([&] { il::write_report(d, quiet()); });
   EXPECT_NE(e.find("metrics.jsonl"), std::string::npos) << e;
-  il::write_file_atomic(d / "metrics.jsonl", m);
+}
+
+TEST_F(Report, MalformedSummaryIsAnErrorNamingTheFile) {
+  fs::path d = copy("run_b");
   il::write_file_atomic(d / "summary.json", "{\"stages\": {");
-  e = error_of([&] { il::write_report(d, quiet()); });
+  std::string e = error_of([&] { il::write_report(d, quiet()); });
   EXPECT_NE(e.find("summary.json"), std::string::npos) << e;
   EXPECT_NE(e.find("malformed"), std::string::npos) << e;
+}
+
+TEST_F(Report, MissingSummaryIsAnErrorNamingTheFileAndWritesNoReport) {
+  fs::path d = copy("run_b");
   fs::remove(d / "summary.json");
-  e = error_of([&] { il::write_report(d, quiet()); });
+  std::string e = error_of([&] { il::write_report(d, quiet()); });
   EXPECT_NE(e.find("summary.json: missing"), std::string::npos) << e;
   EXPECT_FALSE(fs::exists(d / "report.md"));
-  // A corrupt eval.json is named too.
-  d = tmp_ / "c";
-  fs::copy(kFixtures / "run_a", d, fs::copy_options::recursive);
+}
+
+// A corrupt eval.json is named too.
+TEST_F(Report, CorruptEvalJsonIsAnErrorNamingTheFile) {
+  fs::path d = copy("run_a");
   il::write_file_atomic(d / "eval_bc" / "eval.json", "[1, 2");
-  e = error_of([&] { il::write_report(d, quiet()); });
+  std::string e = error_of([&] { il::write_report(d, quiet()); });
   EXPECT_NE(e.find("eval_bc/eval.json"), std::string::npos) << e;
 }
 
@@ -357,25 +376,38 @@ TEST_F(Report, MissingGnuplotIsAClearError) {
   EXPECT_NE(e.find("gnuplot-nox"), std::string::npos) << e;
 }
 
-TEST_F(Report, CommandLine) {
+TEST_F(Report, CommandLineReportOfARunWritesItsReport) {
   fs::path d = copy("run_a");
   std::string err;
-  EXPECT_EQ(run(std::string(IL_RUNNER) + " report --no-video " + d.string(), &err), 0) << err;
+  EXPECT_EQ(run(il::test::runner() + " report --no-video " + d.string(), &err), 0) << err;
   EXPECT_TRUE(fs::is_regular_file(d / "report.html"));
-  fs::path b = copy("run_b");
-  EXPECT_EQ(run(std::string(IL_RUNNER) + " report --no-video --out " + (tmp_ / "agg").string() + " " + d.string() +
-                    " " + b.string(),
+}
+
+TEST_F(Report, CommandLineReportOfSeveralRunsWritesTheAggregateToOut) {
+  fs::path d = copy("run_a"), b = copy("run_b");
+  std::string err;
+  EXPECT_EQ(run(il::test::runner() + " report --no-video --out " + (tmp_ / "agg").string() + " " + d.string() + " " +
+                    b.string(),
                 &err),
             0)
       << err;
   EXPECT_TRUE(fs::is_regular_file(tmp_ / "agg" / "report.md"));
+}
+
+TEST_F(Report, CommandLineReportOfARunWithoutSummaryFailsNamingTheFile) {
+  fs::path b = copy("run_b");
   fs::remove(b / "summary.json");
-  EXPECT_NE(run(std::string(IL_RUNNER) + " report --no-video " + b.string(), &err), 0);
+  std::string err;
+  EXPECT_NE(run(il::test::runner() + " report --no-video " + b.string(), &err), 0);
   EXPECT_NE(err.find((b / "summary.json").string()), std::string::npos) << err;
-  // A sweep directory goes to the sweep report (or says clearly that there is none).
+}
+
+// A sweep directory goes to the sweep report (or says clearly that there is none).
+TEST_F(Report, CommandLineReportOfASweepDirectoryIsNotTreatedAsARun) {
   fs::create_directories(tmp_ / "sweep");
   il::write_file_atomic(tmp_ / "sweep" / "sweep.json", "{}");
-  int rc = run(std::string(IL_RUNNER) + " report " + (tmp_ / "sweep").string(), &err);
+  std::string err;
+  int rc = run(il::test::runner() + " report " + (tmp_ / "sweep").string(), &err);
   EXPECT_EQ(err.find("summary.json"), std::string::npos) << "not treated as a sweep directory: " << err;
   if (rc != 0) {
     EXPECT_FALSE(err.empty());
@@ -384,8 +416,8 @@ TEST_F(Report, CommandLine) {
 
 // The video needs rendering envs and policies: CarRacing with the scripted pilot as all three
 // "policies" of a synthetic run (skipped when those plugins are not built).
-TEST_F(Report, VideoSideBySide) {
-  fs::path plugins = IL_PLUGIN_DIR;
+TEST_F(Report, VideoShowsTheThreePoliciesSideBySide) {
+  fs::path plugins = il::test::plugin_dir();
   if (!fs::exists(plugins / "libil_car_racing.so") || !fs::exists(plugins / "libil_car_racing_pilot.so"))
     GTEST_SKIP() << "car_racing / car_racing_pilot plugins not built in " << plugins;
   fs::path d = copy("run_b");
@@ -415,8 +447,8 @@ TEST_F(Report, VideoSideBySide) {
 }
 
 // A study ending with the `report` stage (example env: no rgb_array view, so no video).
-TEST_F(Report, ReportStageEndsAStudy) {
-  fs::path plugins = IL_PLUGIN_DIR;
+TEST_F(Report, ReportStageAtTheEndOfAStudyWritesItsReport) {
+  fs::path plugins = il::test::plugin_dir();
   for (const char* p : {"point_mass", "reach_controller", "cem", "linear", "evaluator", "report"})
     ASSERT_TRUE(fs::exists(plugins / (std::string("libil_") + p + ".so"))) << p;
   il::write_file_atomic(tmp_ / "study.yaml", R"(experiment: report_stage
@@ -429,8 +461,8 @@ eval_trained: {plugin: evaluator, checkpoint: "@train/policy", seeds: "1000:1010
 report: {plugin: report}
 )");
   std::string err;
-  ASSERT_EQ(run(std::string(IL_RUNNER) + " " + (tmp_ / "study.yaml").string() + " --run-dir " +
-                    (tmp_ / "run").string() + " --plugin-path " + plugins.string(),
+  ASSERT_EQ(run(il::test::runner() + " " + (tmp_ / "study.yaml").string() + " --run-dir " + (tmp_ / "run").string() +
+                    " --plugin-path " + plugins.string(),
                 &err),
             0)
       << err;

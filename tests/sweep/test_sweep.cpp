@@ -17,43 +17,18 @@
 #include "il/files.h"
 #include "il/registry.h"
 #include "il/sweep.h"
+#include "il_test/support.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
 
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "il_sweep_XXXXXX").string();
-    path = ::mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
+using il::test::run_command;
+using il::test::TempDir;
 
-struct CommandResult {
-  int status = -1;
-  std::string output;
-};
-
-CommandResult run_command(const std::string& cmd) {
-  CommandResult r;
-  FILE* f = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!f) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) r.output.append(buf, n);
-  int st = ::pclose(f);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-const std::string kBase = std::string(IL_TEST_SOURCE_DIR) + "/configs/point_mass.yaml";
-const std::string kRunner = IL_TEST_RUNNER;
+const std::string kBase = (il::test::source_dir() / "configs/point_mass.yaml").string();
+const std::string kRunner = il::test::runner();
 // Small trials: 10 evaluation episodes, few CEM iterations.
 const std::string kFast =
     "overrides: [eval_expert.seeds=\"1000:1004\", eval_trained.seeds=\"1000:1004\", train.population=8, "
@@ -77,6 +52,53 @@ std::string write_spec(const fs::path& dir, const std::string& name, const std::
   fs::path p = dir / name;
   std::ofstream(p) << "base: " << kBase << "\n" << body;
   return p.string();
+}
+
+// Seeds as a range string, scalar sweep values and a fixed override.
+constexpr const char* kSeedRangeAndScalars =
+    "overrides: [train.episodes=2]\nsweep:\n  train.population: 16\n  eval_trained.seeds: \"1000:1010\"\nseeds: "
+    "\"3:6\"\n";
+
+// samples: seeded draws that are fixed for the sweep (same seed -> same values); after a random_seed.
+constexpr const char* kRangeSamples = "sweep:\n  x: {range: [0.1, 1.0], samples: 4}\n";
+
+// A random-mode sweep with the given random_seed.
+il::SweepSpec random_mode(int random_seed) {
+  return parse("random_seed: " + std::to_string(random_seed) +
+               "\nmode: random\nsamples: 5\nsweep:\n  lr: {loguniform: [0.0001, 0.1]}\n  n: {randint: [1, 4]}\n"
+               "  act: [relu, tanh]\nseeds: [0, 1]\n");
+}
+
+// The message of the error that parsing `yaml` throws, or "(no error)".
+std::string error_of(const std::string& yaml) {
+  try {
+    parse(yaml);
+  } catch (const il::Error& e) {
+    return std::string(e.what());
+  }
+  return std::string("(no error)");
+}
+
+// A Hydra-style command line sweep of an experiment spec (no sweep file).
+il::SweepSpec multirun() {
+  return il::parse_sweep_spec(
+      "experiment: x\n", "configs/dagger.yaml", fs::current_path(),
+      {"bc.epochs=5,10,20", "seed=0,1,2", "train.iterations=3", "a.b=range(1,4)", "c=choice(x,'y,z')", "d=[1,2]"});
+}
+
+// A sweep with every Slurm launcher option set.
+constexpr const char* kFullSlurmLauncher =
+    "sweep:\n  train.iterations: [2, 3]\nseeds: [0, 1]\nthreads: 2\n"
+    "launcher: {name: slurm, cpus: 4, mem: 2G, time: \"00:30:00\", partition: debug, account: lab, max_parallel: 3,"
+    " setup: [\"module load gcc\"], sbatch_args: [\"--exclusive\"]}\n";
+
+// Options for a Slurm script of a sweep in `sweep_dir`, run by an installed runner.
+il::SweepOptions slurm_options(const fs::path& sweep_dir) {
+  il::SweepOptions opt;
+  opt.runner = "/opt/il/bin/runner";
+  opt.sweep_dir = sweep_dir;
+  opt.plugin_dirs = {"/opt/il/plugins"};
+  return opt;
 }
 
 json manifest(const fs::path& dir) { return il::read_manifest(dir); }
@@ -105,20 +127,25 @@ TEST(SweepExpand, GridIsTheCrossProductWithSeedsInnermost) {
   EXPECT_EQ(s.swept_keys(), (std::vector<std::string>{"train.iterations", "train.init_std", "seed"}));
 }
 
-TEST(SweepExpand, SeedRangesScalarsAndFixedOverrides) {
-  auto s = parse(
-      "overrides: [train.episodes=2]\nsweep:\n  train.population: 16\n  eval_trained.seeds: \"1000:1010\"\nseeds: "
-      "\"3:6\"\n");
+TEST(SweepExpand, SeedRangeGivesOneTrialPerSeed) {
+  auto s = parse(kSeedRangeAndScalars);
   ASSERT_EQ(s.trials.size(), 3u);
   EXPECT_EQ(all_overrides(s), (std::vector<std::string>{"seed=3", "seed=4", "seed=5"}));
+}
+
+TEST(SweepExpand, ScalarSweepValuesJoinTheFixedOverrides) {
+  auto s = parse(kSeedRangeAndScalars);
   EXPECT_EQ(s.fixed,
             (std::vector<std::string>{"train.episodes=2", "train.population=16", "eval_trained.seeds=\"1000:1010\""}));
+}
+
+TEST(SweepExpand, NoDimensionGivesOneTrialOfTheBaseSpec) {
   auto none = parse("objective: stages.train.best_return\n");
-  ASSERT_EQ(none.trials.size(), 1u);  // no dimension: one trial of the base spec
+  ASSERT_EQ(none.trials.size(), 1u);
   EXPECT_TRUE(none.trials[0].overrides.empty());
 }
 
-TEST(SweepExpand, Ranges) {
+TEST(SweepExpand, NumStepAndLogRangesIncludeBothEnds) {
   auto s = parse(
       "sweep:\n  a.lin: {range: [0.0, 1.0], num: 3}\n  a.int: {range: [1, 9], step: 4}\n"
       "  a.log: {range: [0.001, 0.1], num: 3, log: true}\n");
@@ -127,28 +154,35 @@ TEST(SweepExpand, Ranges) {
   ASSERT_EQ(s.dims[2].values.size(), 3u);
   EXPECT_NEAR(std::stod(s.dims[2].values[1]), 0.01, 1e-12);
   EXPECT_EQ(s.trials.size(), 27u);
-  // samples: seeded draws that are fixed for the sweep (same seed -> same values)
-  auto a = parse("random_seed: 7\nsweep:\n  x: {range: [0.1, 1.0], samples: 4}\n");
-  auto b = parse("random_seed: 7\nsweep:\n  x: {range: [0.1, 1.0], samples: 4}\n  y: [1, 2]\n");
+}
+
+TEST(SweepExpand, RangeSamplesAreDrawnWithinTheRange) {
+  auto a = parse(std::string("random_seed: 7\n") + kRangeSamples);
   ASSERT_EQ(a.dims[0].values.size(), 4u);
-  EXPECT_EQ(a.dims[0].values, b.dims[0].values);  // another dimension does not change them
   for (const auto& v : a.dims[0].values) {
     EXPECT_GE(std::stod(v), 0.1);
     EXPECT_LE(std::stod(v), 1.0);
   }
-  auto c = parse("random_seed: 8\nsweep:\n  x: {range: [0.1, 1.0], samples: 4}\n");
+}
+
+TEST(SweepExpand, RangeSamplesDependOnTheRandomSeedNotOnOtherDimensions) {
+  auto a = parse(std::string("random_seed: 7\n") + kRangeSamples);
+  auto b = parse(std::string("random_seed: 7\n") + kRangeSamples + "  y: [1, 2]\n");
+  ASSERT_EQ(a.dims[0].values.size(), 4u);
+  EXPECT_EQ(a.dims[0].values, b.dims[0].values);  // another dimension does not change them
+  auto c = parse(std::string("random_seed: 8\n") + kRangeSamples);
   EXPECT_NE(a.dims[0].values, c.dims[0].values);
 }
 
 TEST(SweepExpand, RandomDrawsAreSeeded) {
-  std::string y =
-      "mode: random\nsamples: 5\nsweep:\n  lr: {loguniform: [0.0001, 0.1]}\n  n: {randint: [1, 4]}\n  act: [relu, "
-      "tanh]\nseeds: [0, 1]\n";
-  auto a = parse("random_seed: 1\n" + y), b = parse("random_seed: 1\n" + y), c = parse("random_seed: 2\n" + y);
-  ASSERT_EQ(a.trials.size(), 10u);  // 5 draws x 2 seeds
+  auto a = random_mode(1), b = random_mode(1), c = random_mode(2);
   EXPECT_EQ(all_overrides(a), all_overrides(b));
   EXPECT_NE(all_overrides(a), all_overrides(c));
-  std::set<std::string> lrs;
+}
+
+TEST(SweepExpand, RandomDrawsStayWithinTheirDistributions) {
+  auto a = random_mode(1);
+  ASSERT_EQ(a.trials.size(), 10u);  // 5 draws x 2 seeds
   for (const auto& t : a.trials) {
     double lr = std::stod(t.params.at("lr"));
     EXPECT_GE(lr, 0.0001);
@@ -157,73 +191,102 @@ TEST(SweepExpand, RandomDrawsAreSeeded) {
     EXPECT_GE(n, 1);
     EXPECT_LE(n, 4);
     EXPECT_TRUE(t.params.at("act") == "relu" || t.params.at("act") == "tanh");
-    lrs.insert(t.params.at("lr"));
   }
+}
+
+TEST(SweepExpand, RandomModeRunsEachDrawWithEverySeed) {
+  auto a = random_mode(1);
+  ASSERT_EQ(a.trials.size(), 10u);  // 5 draws x 2 seeds
+  std::set<std::string> lrs;
+  for (const auto& t : a.trials) lrs.insert(t.params.at("lr"));
   EXPECT_EQ(lrs.size(), 5u);
   EXPECT_EQ(a.trials[0].params.at("lr"), a.trials[1].params.at("lr"));  // one draw, both seeds
   EXPECT_EQ(a.trials[0].params.at("seed"), "0");
   EXPECT_EQ(a.trials[1].params.at("seed"), "1");
 }
 
-TEST(SweepExpand, CommandLineMultirunSyntax) {
-  auto s = il::parse_sweep_spec(
-      "experiment: x\n", "configs/dagger.yaml", fs::current_path(),
-      {"bc.epochs=5,10,20", "seed=0,1,2", "train.iterations=3", "a.b=range(1,4)", "c=choice(x,'y,z')", "d=[1,2]"});
-  EXPECT_EQ(s.base, fs::absolute("configs/dagger.yaml").lexically_normal());
+TEST(SweepExpand, CommandLineSweepOfAnExperimentSpecUsesItAsTheBase) {
+  EXPECT_EQ(multirun().base, fs::absolute("configs/dagger.yaml").lexically_normal());
+}
+
+TEST(SweepExpand, CommandLineValueListsRangesAndChoicesAreDimensions) {
+  auto s = multirun();
   ASSERT_EQ(s.dims.size(), 3u);
   EXPECT_EQ(s.dims[0].values, (std::vector<std::string>{"5", "10", "20"}));
   EXPECT_EQ(s.dims[1].values, (std::vector<std::string>{"1", "2", "3"}));  // Hydra's range: stop excluded
   EXPECT_EQ(s.dims[2].values, (std::vector<std::string>{"x", "'y,z'"}));
-  EXPECT_EQ(s.seeds, (std::vector<int64_t>{0, 1, 2}));
-  EXPECT_EQ(s.fixed, (std::vector<std::string>{"train.iterations=3", "d=[1,2]"}));
-  EXPECT_EQ(s.trials.size(), 3u * 3 * 2 * 3);
-  // the command line replaces a dimension of the file
+}
+
+TEST(SweepExpand, CommandLineSeedListGivesTheSeeds) { EXPECT_EQ(multirun().seeds, (std::vector<int64_t>{0, 1, 2})); }
+
+TEST(SweepExpand, CommandLineSingleValuesAndListLiteralsAreFixedOverrides) {
+  EXPECT_EQ(multirun().fixed, (std::vector<std::string>{"train.iterations=3", "d=[1,2]"}));
+}
+
+TEST(SweepExpand, CommandLineTrialsAreTheCrossProductOfDimensionsAndSeeds) {
+  EXPECT_EQ(multirun().trials.size(), 3u * 3 * 2 * 3);
+}
+
+// the command line replaces a dimension of the file
+TEST(SweepExpand, CommandLineReplacesADimensionOfTheFile) {
   auto t = parse("sweep:\n  train.iterations: [1, 2, 3]\n", {"train.iterations=7,8"});
   EXPECT_EQ(t.trials.size(), 2u);
   auto u = parse("sweep:\n  train.iterations: [1, 2, 3]\n", {"train.iterations=7"});
   EXPECT_EQ(u.trials.size(), 1u);
+}
+
+TEST(SweepExpand, SplitSweepValuesKeepsBracketsBracesAndQuotesTogether) {
   EXPECT_EQ(il::split_sweep_values("1,[2,3],\"a,b\",{x: 1, y: 2}"),
             (std::vector<std::string>{"1", "[2,3]", "\"a,b\"", "{x: 1, y: 2}"}));
 }
 
-TEST(SweepExpand, Errors) {
-  auto msg = [](auto fn) {
-    try {
-      fn();
-    } catch (const il::Error& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
-  };
-  EXPECT_NE(msg([] { parse("sweep:\n  x: {range: [0, 1]}\n"); }).find("mode: random"), std::string::npos);
-  EXPECT_NE(msg([] { parse("seds: [0, 1]\n"); }).find("did you mean 'seeds'"), std::string::npos);
-  EXPECT_NE(msg([] { parse("sweep:\n  x: {range: [1, 0], num: 2}\n"); }).find("empty range"), std::string::npos);
-  EXPECT_NE(msg([] { parse("sweep:\n  x: {rang: [1, 2]}\n"); }).find("unknown key 'rang'"), std::string::npos);
-  EXPECT_NE(msg([] { parse("mode: random\n"); }).find("samples"), std::string::npos);
-  EXPECT_NE(msg([] { parse("seeds: [a]\n"); }).find("seed"), std::string::npos);
-  EXPECT_NE(msg([] { parse("direction: up\n"); }).find("direction"), std::string::npos);
+TEST(SweepExpand, RangeWithoutACountIsAnErrorPointingToRandomMode) {
+  EXPECT_NE(error_of("sweep:\n  x: {range: [0, 1]}\n").find("mode: random"), std::string::npos);
+}
+
+TEST(SweepExpand, MisspelledTopLevelKeySuggestsTheClosest) {
+  EXPECT_NE(error_of("seds: [0, 1]\n").find("did you mean 'seeds'"), std::string::npos);
+}
+
+TEST(SweepExpand, EmptyRangeIsAnError) {
+  EXPECT_NE(error_of("sweep:\n  x: {range: [1, 0], num: 2}\n").find("empty range"), std::string::npos);
+}
+
+TEST(SweepExpand, UnknownKeyOfADimensionIsAnError) {
+  EXPECT_NE(error_of("sweep:\n  x: {rang: [1, 2]}\n").find("unknown key 'rang'"), std::string::npos);
+}
+
+TEST(SweepExpand, RandomModeWithoutSamplesIsAnError) {
+  EXPECT_NE(error_of("mode: random\n").find("samples"), std::string::npos);
+}
+
+TEST(SweepExpand, NonNumericSeedIsAnError) { EXPECT_NE(error_of("seeds: [a]\n").find("seed"), std::string::npos); }
+
+TEST(SweepExpand, UnknownDirectionIsAnError) {
+  EXPECT_NE(error_of("direction: up\n").find("direction"), std::string::npos);
+}
+
+TEST(SweepExpand, ExampleSweepSpecsExpandToTrialsOfAnExistingBase) {
+  for (const char* f : {"point_mass_sweep.yaml", "dagger_seeds.yaml", "point_mass_random.yaml"}) {
+    fs::path p = il::test::source_dir() / "experiments" / f;
+    auto s = il::load_sweep_spec(p, {});
+    EXPECT_FALSE(s.trials.empty()) << f;
+    EXPECT_TRUE(fs::exists(s.base)) << f << ": " << s.base;
+  }
 }
 
 // --- the Slurm script ---------------------------------------------------------------------------
 
-TEST(SweepSlurm, ArrayRanges) {
+TEST(SweepSlurm, ArrayRangesSortTheIndicesAndJoinConsecutiveOnes) {
   EXPECT_EQ(il::slurm_array_ranges({0, 1, 2, 3}), "0-3");
   EXPECT_EQ(il::slurm_array_ranges({5, 0, 1, 3, 9, 10}), "0-1,3,5,9-10");
   EXPECT_EQ(il::slurm_array_ranges({4}), "4");
 }
 
-TEST(SweepSlurm, ScriptContent) {
+TEST(SweepSlurm, ScriptCarriesEveryLauncherOption) {
   TempDir tmp;
-  auto spec = parse(
-      "sweep:\n  train.iterations: [2, 3]\nseeds: [0, 1]\nthreads: 2\n"
-      "launcher: {name: slurm, cpus: 4, mem: 2G, time: \"00:30:00\", partition: debug, account: lab, max_parallel: 3,"
-      " setup: [\"module load gcc\"], sbatch_args: [\"--exclusive\"]}\n");
-  il::PluginRegistry reg({IL_TEST_PLUGIN_DIR});
-  il::SweepOptions opt;
-  opt.runner = "/opt/il/bin/runner";
-  opt.sweep_dir = tmp.path / "sw";
-  opt.plugin_dirs = {"/opt/il/plugins"};
-  il::Sweep sw = il::prepare_sweep(spec, reg, opt);
+  il::SweepOptions opt = slurm_options(tmp.path / "sw");
+  il::Sweep sw = il::prepare_sweep(parse(kFullSlurmLauncher), il::test::registry(), opt);
   std::string s = il::slurm_script(sw, {0, 1, 3}, opt);
   EXPECT_EQ(s.rfind("#!/bin/bash\n", 0), 0u) << s;
   for (const std::string line : {"#SBATCH --array=0-1,3%3\n", "#SBATCH --cpus-per-task=4\n", "#SBATCH --mem=2G\n",
@@ -235,13 +298,23 @@ TEST(SweepSlurm, ScriptContent) {
                    " --trial \"$SLURM_ARRAY_TASK_ID\" --plugin-path /opt/il/plugins\n"),
             std::string::npos)
       << s;
-  // every #SBATCH line comes before the first command
+}
+
+TEST(SweepSlurm, ScriptPutsEverySbatchLineBeforeTheFirstCommand) {
+  TempDir tmp;
+  il::SweepOptions opt = slurm_options(tmp.path / "sw");
+  il::Sweep sw = il::prepare_sweep(parse(kFullSlurmLauncher), il::test::registry(), opt);
+  std::string s = il::slurm_script(sw, {0, 1, 3}, opt);
   EXPECT_LT(s.rfind("#SBATCH"), s.find("set -euo pipefail"));
-  // resources default to the trial threads; the throttle from --parallel
+}
+
+// resources default to the trial threads; the throttle from --parallel
+TEST(SweepSlurm, ScriptDefaultsCpusToTheTrialThreadsAndThrottlesByParallel) {
+  TempDir tmp;
   auto plain = parse("sweep:\n  train.iterations: [2, 3]\nthreads: 2\nlauncher: slurm\n");
-  opt.sweep_dir = tmp.path / "sw2";
+  il::SweepOptions opt = slurm_options(tmp.path / "sw2");
   opt.parallel = 1;
-  il::Sweep sw2 = il::prepare_sweep(plain, reg, opt);
+  il::Sweep sw2 = il::prepare_sweep(plain, il::test::registry(), opt);
   std::string s2 = il::slurm_script(sw2, {0, 1}, opt);
   EXPECT_NE(s2.find("#SBATCH --cpus-per-task=2\n"), std::string::npos) << s2;
   EXPECT_NE(s2.find("#SBATCH --array=0-1%1\n"), std::string::npos) << s2;
@@ -262,13 +335,14 @@ TEST(SweepSlurm, DryRunPrintsTheScriptAndSubmitsNothing) {
   EXPECT_NE(r.output.find(" sweep " + dir.string() + " --trial \"$SLURM_ARRAY_TASK_ID\""), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "sweep.sbatch"));
-  // --launcher on the command line picks the launcher; local --dry-run lists the commands
+}
+
+// --launcher on the command line picks the launcher
+TEST(SweepSlurm, LauncherOptionOnTheCommandLineSelectsSlurm) {
+  TempDir tmp;
   std::string local = write_spec(tmp.path, "l.yaml", kFast + "sweep:\n  train.iterations: [2, 3]\n");
-  r = run_command(kRunner + " sweep " + local + " --dry-run --sweep-dir " + dir.string());
-  ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find(" run " + kBase), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("train.iterations=3 --run-dir " + (dir / "trial_1").string()), std::string::npos) << r.output;
-  r = run_command(kRunner + " sweep " + local + " --launcher slurm --dry-run --sweep-dir " + dir.string());
+  fs::path dir = tmp.path / "sweep";
+  auto r = run_command(kRunner + " sweep " + local + " --launcher slurm --dry-run --sweep-dir " + dir.string());
   EXPECT_NE(r.output.find("#SBATCH --array=0-1\n"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir / "trial_0"));
 }
@@ -286,7 +360,19 @@ TEST(SweepSlurm, MissingSbatchIsAClearError) {
 
 // --- real local sweeps --------------------------------------------------------------------------
 
-TEST(SweepLocal, RealSweepOnPointMass) {
+// local --dry-run lists the commands
+TEST(SweepLocal, DryRunListsTheTrialCommandsAndRunsNothing) {
+  TempDir tmp;
+  std::string local = write_spec(tmp.path, "l.yaml", kFast + "sweep:\n  train.iterations: [2, 3]\n");
+  fs::path dir = tmp.path / "sweep";
+  auto r = run_command(kRunner + " sweep " + local + " --dry-run --sweep-dir " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find(" run " + kBase), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("train.iterations=3 --run-dir " + (dir / "trial_1").string()), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "trial_0"));
+}
+
+TEST(SweepLocal, RealSweepOnPointMassRunsEveryTrialWritesTheReportAndRerunsNothing) {
   TempDir tmp;
   std::string spec = write_spec(tmp.path, "pm.yaml",
                                 kFast + "sweep:\n  train.iterations: [1, 3]\nseeds: [0, 1]\nthreads: 1\nparallel: 2\n");
@@ -347,7 +433,7 @@ TEST(SweepLocal, RealSweepOnPointMass) {
   EXPECT_TRUE(fs::exists(dir / "report" / "report.md"));
 }
 
-TEST(SweepLocal, CommandLineSweepOfAnExperimentSpecAndTheDefaultDirectory) {
+TEST(SweepLocal, CommandLineSweepOfAnExperimentSpecRunsInAndResumesTheDefaultDirectory) {
   TempDir tmp;
   // results_dir points into the temp dir so the default sweep directory lands there
   auto r =
@@ -473,7 +559,7 @@ TEST(SweepLocal, KilledSweepResumesWithoutRerunningCompletedTrials) {
   EXPECT_TRUE(fs::exists(dir / ".attempts" / ("trial_" + std::to_string(killed_trial) + ".1")));
 }
 
-TEST(SweepLocal, TrialByIndex) {
+TEST(SweepLocal, TrialOptionRunsOnlyThatTrialOnceAndRejectsAMissingIndex) {
   TempDir tmp;
   std::string spec = write_spec(tmp.path, "t.yaml", kFast + "sweep:\n  train.iterations: [1, 2]\nthreads: 1\n");
   fs::path dir = tmp.path / "sweep";
@@ -499,18 +585,9 @@ TEST(SweepLocal, TrialByIndex) {
   EXPECT_NE(r.output.find("2 already done"), std::string::npos) << r.output;
 }
 
-TEST(SweepLocal, ExampleSpecsExpand) {
-  for (const char* f : {"point_mass_sweep.yaml", "dagger_seeds.yaml", "point_mass_random.yaml"}) {
-    fs::path p = fs::path(IL_TEST_SOURCE_DIR) / "experiments" / f;
-    auto s = il::load_sweep_spec(p, {});
-    EXPECT_FALSE(s.trials.empty()) << f;
-    EXPECT_TRUE(fs::exists(s.base)) << f << ": " << s.base;
-  }
-}
-
 // --- a real single-node Slurm cluster -----------------------------------------------------------
 
-TEST(SweepSlurm, RealSlurmCluster) {
+TEST(SweepSlurm, RealSlurmClusterRunsEveryTrialAndResubmitsNothingWhenDone) {
   if (std::system("command -v sbatch >/dev/null 2>&1 && command -v slurmctld >/dev/null 2>&1 && command -v munged "
                   ">/dev/null 2>&1") != 0)
     GTEST_SKIP() << "Slurm is not installed (sbatch, slurmctld, munged): the real-Slurm sweep test is skipped; "

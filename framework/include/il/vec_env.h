@@ -41,6 +41,9 @@ class VecEnv {
   const ActionSpace& action_space() const { return envs_[0]->action_space(); }
 
   void reset(uint64_t seed);
+  // Resets every copy: seeds[i] re-seeds copy i, nullopt continues its random stream (Python's
+  // reset(seed=[...]) / reset(seed=None)). seeds.size() must equal size().
+  void reset(const std::vector<std::optional<uint64_t>>& seeds);
   // actions: size() * action_dim floats.
   void step(std::span<const float> actions);
 

@@ -256,7 +256,7 @@ ShrinkAxis::ShrinkAxis(int ns, int nd) : n_src(ns), n_dst(nd) {
   }
 }
 
-// One axis of the SSE shrink on a strided byte sequence (spec §8.8, literally).
+// One axis of the SSE shrink on a strided byte sequence (docs/car_racing.md §11.11, literally).
 static void shrink_line(const uint8_t* src, int ns, int sstride, uint8_t* dst, int nd, int dstride) {
   const int one = 0x4000;
   const int space = (one * ns) / nd;

@@ -1,4 +1,4 @@
-// pygame / SDL_gfx rasterisers and smoothscale, copied rule for rule (spec §8.1, §8.6-8.8).
+// pygame / SDL_gfx rasterisers and smoothscale, copied rule for rule (docs/car_racing.md §11.3, §11.9-§11.11).
 // Every quirk here is deliberate: the observation must match the Python env pixel for pixel.
 #pragma once
 #include <algorithm>
@@ -14,7 +14,7 @@ inline constexpr uint32_t rgb(int r, int g, int b) {
 }
 
 // A w x h canvas. With `flipped`, row y is stored at h-1-y: drawing the scene in pre-flip
-// coordinates into a flipped canvas is exactly pygame's draw-then-flip (§8.3) without a copy.
+// coordinates into a flipped canvas is exactly pygame's draw-then-flip (docs/car_racing.md §11.5) without a copy.
 struct Canvas {
   int w = 0, h = 0;
   bool flipped = false;

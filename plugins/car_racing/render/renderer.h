@@ -1,4 +1,4 @@
-// CarRacing-v3 observation renderer (spec §8, §9). Not thread-safe: one Renderer per env.
+// CarRacing-v3 observation renderer (docs/car_racing.md §11, §12). Not thread-safe: one Renderer per env.
 //
 // Two implementations of the same pixels:
 // - the oracle draws the 1000x800 canvas literally with the pygame/SDL_gfx rasterisers of
@@ -21,7 +21,7 @@
 
 namespace car_racing {
 
-// The HUD score string of gymnasium after 1.3.0: f"{reward:04.0f}" (spec §8.9).
+// The HUD score string of gymnasium after 1.3.0: f"{reward:04.0f}" (docs/car_racing.md §11.8).
 std::string score_string(double reward);
 
 class Renderer {

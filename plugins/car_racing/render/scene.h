@@ -1,4 +1,4 @@
-// What the renderer needs to draw one CarRacing-v3 frame (spec §8). Plain data, no Box2D types,
+// What the renderer needs to draw one CarRacing-v3 frame (docs/car_racing.md §11). Plain data, no Box2D types,
 // so the renderer can be tested from recorded states and the simulation stays renderer-agnostic.
 #pragma once
 #include <array>
@@ -12,7 +12,7 @@ struct Transform2f {
   float px = 0, py = 0, s = 0, c = 1;
 };
 
-// One render-list entry (spec §4.6): a tile or kerb quad in doubles with a colour pointer that the
+// One render-list entry (docs/car_racing.md §6.6): a tile or kerb quad in doubles with a colour pointer that the
 // contact listener may overwrite in place (tiles lose their shade when touched).
 struct RoadQuad {
   std::array<std::array<double, 2>, 4> v;

@@ -265,7 +265,7 @@ void CarRacingSim::create_car(double angle, double x, double y) {
     const double wx = WHEELPOS[k][0], wy = WHEELPOS[k][1];
     b2BodyDef wd;
     wd.type = b2_dynamicBody;
-    // Quirk copied on purpose: the offset is not rotated by the start angle (spec §5).
+    // Quirk copied on purpose: the offset is not rotated by the start angle (docs/car_racing.md §7).
     wd.position = b2Vec2(static_cast<float>(x + wx * SIZE), static_cast<float>(y + wy * SIZE));
     wd.angle = static_cast<float>(angle);
     w.body = world_.CreateBody(&wd);

@@ -1,4 +1,4 @@
-// CarRacing-v3 simulation core (spec §2, §5-§7): one Box2D 2.4.1 world, the track tiles as static
+// CarRacing-v3 simulation core (docs/car_racing.md §4, §7-§9): one Box2D 2.4.1 world, the track tiles as static
 // sensors, Gymnasium's car with its Python-side wheel model, the contact listener, reward and
 // termination. No rendering and no framework dependency; `fill_scene` hands the renderer what it
 // needs (render/scene.h). Everything Gymnasium computes in double is computed in double here, in
@@ -6,7 +6,7 @@
 //
 // Deliberate deviations from a literal transcription, none observable in Gymnasium's outputs:
 // - hull and wheel mass data are computed the Box2D 2.3 way (pybox2d's core) and set with
-//   SetMassData: pose identical to the reference for the first ~10 steps instead of ~1 (spec §10);
+//   SetMassData: pose identical to the reference for the first ~10 steps instead of ~1 (docs/car_racing.md §10.2);
 // - all tile sensors are fixtures of one static body instead of one body each (see road_body_);
 // - a wheel's tile set is a contact count (every tile has road_friction 1.0).
 // Step k's trajectory then matches the reference rewards/tile counts exactly over the recorded 300
@@ -47,7 +47,7 @@ struct StepResult {
 };
 
 // Box2D body read-out (float, as Box2D stores it).
-// A skid mark (spec §9; drawn only in the human / rgb_array views, never in observations).
+// A skid mark (docs/car_racing.md §12; drawn only in the human / rgb_array views, never in observations).
 inline constexpr int MAX_PARTICLES = 30, MAX_PARTICLE_POINTS = 30;
 struct SkidParticle {
   std::array<std::array<double, 2>, MAX_PARTICLE_POINTS> poly{};  // world points, drawn as a 2-px polyline

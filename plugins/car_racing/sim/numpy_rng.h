@@ -1,5 +1,5 @@
 // numpy's default Generator: SeedSequence -> PCG64 (XSL-RR 128/64) -> random()/uniform()/integers()
-// (spec §3.2). Bit-exact with numpy 1.24: Gymnasium seeds with
+// (docs/car_racing.md §5). Bit-exact with numpy 1.24: Gymnasium seeds with
 // Generator(PCG64(SeedSequence(seed))) and the whole track depends on this stream.
 #pragma once
 #include <array>
@@ -20,7 +20,7 @@ class NumpyRng {
   static NumpyRng from_os_entropy();
 
   static std::vector<uint32_t> seed_words(uint64_t seed);
-  // SeedSequence internals, exposed for the check values of spec §3.2.
+  // SeedSequence internals, exposed for the check values of docs/car_racing.md §5.7.
   static std::array<uint32_t, 4> seed_pool(std::span<const uint32_t> entropy);
   static std::array<uint64_t, 4> generate_state(std::span<const uint32_t> entropy);
 

@@ -1,4 +1,4 @@
-// Track generation of CarRacing-v3 `_create_track` (spec §4), in double with Python's operation
+// Track generation of CarRacing-v3 `_create_track` (docs/car_racing.md §6), in double with Python's operation
 // order so that the points equal Gymnasium's bit for bit.
 #pragma once
 #include <array>

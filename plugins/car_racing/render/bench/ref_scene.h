@@ -1,4 +1,4 @@
-// Builds render Scenes from the Gymnasium recordings (shared/reference/car_racing_v3) for the
+// Builds render Scenes from the Gymnasium recordings (tests/data/car_racing_v3) for the
 // render tests and benchmark. Needs Box2D (stored fixture vertex order), nlohmann_json, OpenCV.
 #pragma once
 #include <box2d/box2d.h>
@@ -17,7 +17,7 @@
 namespace car_racing::test {
 
 inline std::string ref_dir(int seed) {
-  return std::string(IL_SHARED_DIR) + "/reference/car_racing_v3/seed_" + std::to_string(seed);
+  return std::string(IL_TEST_DATA_DIR) + "/car_racing_v3/seed_" + std::to_string(seed);
 }
 
 inline Transform2f make_xf(double x, double y, double angle) {

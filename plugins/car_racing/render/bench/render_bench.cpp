@@ -1,8 +1,9 @@
-// Frames/s of the reference oracle and the fast path on seed 0's recorded track; prints JSON.
-#include <algorithm>
-#include <chrono>
+// Micro-benchmarks of the renderer on seed 0's recorded track (Google Benchmark): the reference
+// oracle and the fast path, in the zoom-in ramp of the first second and at full zoom, and the
+// 600x400 rgb_array view.
+#include <benchmark/benchmark.h>
+
 #include <cmath>
-#include <cstdio>
 
 #include "render/bench/ref_scene.h"
 #include "render/renderer.h"
@@ -26,55 +27,33 @@ void place_on_track(test::RefScene& rs, size_t i) {
   for (int k = 0; k < 4; ++k) sc.car.wheel[k] = test::make_xf(x, y, a);
 }
 
-// Best of 5 batches: the machine is shared, the best batch is the least disturbed one.
-template <class F>
-double frames_per_s(int n, F&& f) {
-  double best = 0;
-  for (int rep = 0; rep < 5; ++rep) {
-    auto t0 = std::chrono::steady_clock::now();
-    for (int i = 0; i < n; ++i) f(i);
-    double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    best = std::max(best, n / s);
+enum class Zoom { Ramp, Full };
+enum class Path { Reference, Fast, RgbArray };
+
+void BM_Render(benchmark::State& st, Zoom zoom, Path path) {
+  auto rs = test::load_reset_scene(0);
+  Renderer r;
+  std::vector<uint8_t> out(path == Path::RgbArray ? 400 * 600 * 3 : 96 * 96 * 3);
+  int i = 0;
+  for (auto _ : st) {
+    rs->scene.t = zoom == Zoom::Ramp ? 0.02 * (1 + i % 49) : 1.0 + 0.02 * i;
+    place_on_track(*rs, size_t(i++));
+    if (path == Path::Reference)
+      r.render_state_pixels_reference(rs->scene, out.data());
+    else if (path == Path::Fast)
+      r.render_state_pixels(rs->scene, out.data());
+    else
+      r.render_rgb_array(rs->scene, out.data());
+    benchmark::DoNotOptimize(out.data());
   }
-  return best;
+  st.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
 }
+BENCHMARK_CAPTURE(BM_Render, reference_zoom_ramp, Zoom::Ramp, Path::Reference)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Render, reference_full_zoom, Zoom::Full, Path::Reference)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Render, fast_zoom_ramp, Zoom::Ramp, Path::Fast)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Render, fast_full_zoom, Zoom::Full, Path::Fast)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Render, rgb_array_full_zoom, Zoom::Full, Path::RgbArray)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
-int main() {
-  auto rs = test::load_reset_scene(0);
-  Renderer r;
-  std::vector<uint8_t> out(96 * 96 * 3), video(400 * 600 * 3);
-  auto ramp = [&](int i) {
-    rs->scene.t = 0.02 * (1 + i % 49);
-    place_on_track(*rs, size_t(i));
-  };
-  auto full = [&](int i) {
-    rs->scene.t = 1.0 + 0.02 * i;
-    place_on_track(*rs, size_t(i));
-  };
-  double ref_ramp = frames_per_s(10, [&](int i) {
-    ramp(i);
-    r.render_state_pixels_reference(rs->scene, out.data());
-  });
-  double ref_full = frames_per_s(10, [&](int i) {
-    full(i);
-    r.render_state_pixels_reference(rs->scene, out.data());
-  });
-  double fast_ramp = frames_per_s(500, [&](int i) {
-    ramp(i);
-    r.render_state_pixels(rs->scene, out.data());
-  });
-  double fast_full = frames_per_s(500, [&](int i) {
-    full(i);
-    r.render_state_pixels(rs->scene, out.data());
-  });
-  double video_full = frames_per_s(50, [&](int i) {
-    full(i);
-    r.render_rgb_array(rs->scene, video.data());
-  });
-  std::printf(
-      "{\"reference_zoom_ramp_fps\": %.1f, \"reference_full_zoom_fps\": %.1f, "
-      "\"fast_zoom_ramp_fps\": %.1f, \"fast_full_zoom_fps\": %.1f, \"rgb_array_full_zoom_fps\": %.1f}\n",
-      ref_ramp, ref_full, fast_ramp, fast_full, video_full);
-}
+BENCHMARK_MAIN();

@@ -1,12 +1,17 @@
-// State-only throughput of CarRacingSim (no rendering): prints one JSON line.
-// Counts operator-new calls inside the step loop to check "no heap allocation per step".
+// Micro-benchmarks of CarRacingSim without rendering (Google Benchmark; whole-env figures come
+// from `runner bench car_racing`). The step benchmark also counts operator-new calls in the step
+// loop: the simulation promises no heap allocation per step.
+#include <benchmark/benchmark.h>
+
 #include <atomic>
-#include <chrono>
-#include <cstdio>
 #include <cstdlib>
 #include <new>
 
 #include "sim/car_racing_sim.h"
+
+// GCC 12 pairs the inlined replacement operator new with free() and warns (a false positive for
+// replaced global operators that both use malloc/free).
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 
 static std::atomic<long> g_news{0};
 void* operator new(std::size_t n) {
@@ -17,46 +22,53 @@ void* operator new(std::size_t n) {
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
-int main(int argc, char** argv) {
-  using clock = std::chrono::steady_clock;
-  const int n_steps = argc > 1 ? std::atoi(argv[1]) : 200000;
-  const int n_resets = argc > 2 ? std::atoi(argv[2]) : 1000;
+namespace {
+
+car_racing::SimOptions no_time_limit() {
   car_racing::SimOptions opts;
   opts.time_limit = false;
-  car_racing::CarRacingSim sim(opts);
-  std::array<float, car_racing::STATE_DIM> state{};
-  double checksum = 0;
+  return opts;
+}
 
-  // Steps: episodes of 1000 steps with a varying open-loop action (gas, steering, braking).
+// Episodes of up to 1000 steps with a varying open-loop action (gas, steering, braking); the
+// resets between episodes are excluded from the timing.
+void BM_SimStepStateOnly(benchmark::State& st) {
+  car_racing::CarRacingSim sim(no_time_limit());
+  std::array<float, car_racing::STATE_DIM> state{};
   uint64_t seed = 0;
   sim.reset(seed++);
-  long news_in_steps = 0;
-  double step_time = 0;
-  int done = 0;
-  while (done < n_steps) {
-    const long news0 = g_news.load();
-    const auto t0 = clock::now();
-    for (int k = 0; k < 1000 && done < n_steps; ++k, ++done) {
-      const float steer = (k / 100) % 2 ? 0.4f : -0.3f;
-      const float gas = k % 300 < 200 ? 0.8f : 0.0f;
-      const float brake = k % 300 >= 250 ? 0.5f : 0.0f;
-      const auto r = sim.step(steer, gas, brake);
-      sim.state(state);
-      checksum += state[0] + r.reward;
-      if (r.terminated) break;
+  int k = 0;
+  long news = 0;
+  for (auto _ : st) {
+    const float steer = (k / 100) % 2 ? 0.4f : -0.3f;
+    const float gas = k % 300 < 200 ? 0.8f : 0.0f;
+    const float brake = k % 300 >= 250 ? 0.5f : 0.0f;
+    const long n0 = g_news.load(std::memory_order_relaxed);
+    const auto r = sim.step(steer, gas, brake);
+    sim.state(state);
+    news += g_news.load(std::memory_order_relaxed) - n0;
+    benchmark::DoNotOptimize(state.data());
+    if (r.terminated || ++k == 1000) {
+      st.PauseTiming();
+      sim.reset(seed++);
+      k = 0;
+      st.ResumeTiming();
     }
-    step_time += std::chrono::duration<double>(clock::now() - t0).count();
-    news_in_steps += g_news.load() - news0;
-    sim.reset(seed++);
   }
-
-  const auto t1 = clock::now();
-  for (int i = 0; i < n_resets; ++i) sim.reset(seed++);
-  const double reset_time = std::chrono::duration<double>(clock::now() - t1).count();
-
-  std::printf(
-      "{\"steps\": %d, \"steps_per_s\": %.0f, \"resets\": %d, \"resets_per_s\": %.0f, \"reset_ms\": %.4f, "
-      "\"heap_allocs_in_step_loops\": %ld, \"checksum\": %.6g}\n",
-      done, done / step_time, n_resets, n_resets / reset_time, 1000.0 * reset_time / n_resets, news_in_steps, checksum);
-  return 0;
+  st.counters["steps_per_s"] = benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+  st.counters["heap_allocs_per_step"] = static_cast<double>(news) / static_cast<double>(st.iterations());
 }
+BENCHMARK(BM_SimStepStateOnly)->MinTime(2.0);
+
+// reset(seed): track generation, Box2D bodies and fixtures, the first physics step.
+void BM_SimResetStateOnly(benchmark::State& st) {
+  car_racing::CarRacingSim sim(no_time_limit());
+  uint64_t seed = 0;
+  for (auto _ : st) sim.reset(seed++);
+  st.counters["resets_per_s"] = benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SimResetStateOnly)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();

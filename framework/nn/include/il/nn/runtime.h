@@ -12,7 +12,7 @@
 
 namespace il::nn {
 
-// The measured fast configuration on the project's 2-core machines (docs: shared/notes/libtorch.md):
+// The measured fast configuration on the project's 2-core machines (docs/libtorch.md):
 // oneDNN on (convolutions ~3x faster than without), an explicit intra-op thread count (libtorch
 // defaults to 1 here). threads <= 0: 1. Idempotent; later calls change the thread count.
 IL_NN_API void configure_torch(int threads);

@@ -1,1 +1,0 @@
-# command-line tools beside the runner (runner itself is in framework/)
