@@ -37,6 +37,11 @@ endif()
 
 add_subdirectory(framework)
 add_subdirectory(plugins)
+# The Python package `il` (docs/python.md); skipped with a message without pybind11/Python 3.11.
+option(IL_WITH_PYTHON "Build the Python package il (pybind11)" ON)
+if(IL_WITH_PYTHON)
+  add_subdirectory(python)
+endif()
 if(IL_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
