@@ -1,4 +1,4 @@
-# The study (issue 5): privileged expert -> demonstrations -> BC -> DAgger, every policy scored
+# The study: privileged expert -> demonstrations -> BC -> DAgger, every policy scored
 # by the same evaluator on the same 50 held-out seeds (1000000:1000050, disjoint from every demo,
 # DAgger and diagnostic seed). `runner configs/dagger.yaml`, ~15 min on the 2-core machine;
 # results/dagger/<run-id>/summary.json has per stage: mean_reward, std_reward, ci95_low/high,

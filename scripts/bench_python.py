@@ -9,7 +9,7 @@ Configurations (CarRacing-v3 = the car_racing plugin, random actions from the ac
   vector_pixels  il.make_vec(num_envs=N, num_threads=T)               vs  runner bench --envs N --threads T --obs pixels
   vector_state   the same with obs="state"
 Each figure is the best of --repeats runs, Python and runner interleaved (the machine may be shared).
-ratio = python / runner; overhead_pct = 100 * (1 - ratio). Goals (issue 12): overhead <= 10 % for the
+ratio = python / runner; overhead_pct = 100 * (1 - ratio). Goals: overhead <= 10 % for the
 vector env with pixels, <= 25 % for a single state-only env. Anchors: Gymnasium CarRacing-v3 155 steps/s
 on this machine type; EnvPool-class C++ envs ~1,600 with frames.
 """

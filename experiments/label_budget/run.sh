@@ -10,7 +10,7 @@ here=$(dirname "$0")
 budgets=${1:-1,2,5,10,20}
 seeds=${2:-0,1,2}
 n_eval=${3:-20}
-runner=${RUNNER:-build-il/bin/runner}
+runner=${RUNNER:-build/bin/runner}
 results=${RESULTS:-results}
 python3 "$here/make_spec.py" "$budgets" "$n_eval" > "$here/spec.yaml"
 max=$(echo "$budgets" | tr ',' '\n' | sort -n | tail -1)
@@ -22,5 +22,5 @@ for s in $(echo "$seeds" | tr ',' ' '); do
   echo "== seed $s: $runner $here/spec.yaml $over"
   $runner run --run-dir "$results/label_budget/seed$s" "$here/spec.yaml" $over
 done
-python3 "$here/summarize.py" "$results/label_budget" "$here"
+PYTHONPATH="${PYTHONPATH:+$PYTHONPATH:}$(dirname "$runner")/../python" /usr/bin/python3 "$here/summarize.py" "$results/label_budget" "$here"
 (cd "$here" && gnuplot plot.gp)   # label_budget.png from results.csv

@@ -9,12 +9,11 @@ number of labelled transitions used. Writes OUT_DIR/results.md and OUT_DIR/resul
 """
 import glob
 import json
-import math
 import os
 import re
 import sys
 
-T95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262}
+import il  # the framework's statistics (PYTHONPATH=build/python): the same intervals as its reports
 
 res_dir, out_dir = sys.argv[1], sys.argv[2]
 rows = {}
@@ -35,12 +34,10 @@ for path in sorted(p for d in res_dir.split(",") for p in glob.glob(os.path.join
                  n=s["episodes"], labels=labels))
 
 def ci(xs):
-    n = len(xs)
-    m = sum(xs) / n
-    if n < 2:
-        return m, None
-    sd = math.sqrt(sum((x - m) ** 2 for x in xs) / (n - 1))
-    return m, T95.get(n - 1, 1.96) * sd / math.sqrt(n)
+    s = il.summarize(xs)
+    if s["n"] < 2:
+        return s["mean"], None
+    return s["mean"], (s["ci95_high"] - s["ci95_low"]) / 2
 
 lines = ["| method | label budget (episodes) | seeds | labelled transitions (mean) | mean reward over seeds | 95 % CI (over seed means) | per-seed means | lap rate | tiles |",
          "|---|---|---|---|---|---|---|---|---|"]

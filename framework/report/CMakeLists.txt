@@ -13,7 +13,7 @@ target_link_libraries(il_report PRIVATE il::warnings)
 install(TARGETS il_report LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES include/il/report.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/il)
 
-# `runner report`: its command file lives with the runner's; linked here so the runner's own
-# CMake lines stay untouched.
+# `runner report`: its command file lives with the runner's, but is added to the runner here, where
+# il_report (and with it OpenCV) is defined.
 target_sources(runner PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../runner/cmd_report.cpp)
 target_link_libraries(runner PRIVATE il_report)

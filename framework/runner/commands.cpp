@@ -19,7 +19,7 @@ CLI::App* g_sweep = nullptr;
 CLI::App* g_report = nullptr;
 }  // namespace
 
-// evaluate is added by later work.
+// evaluate is registered and dispatched in main.cpp (add_evaluate_command), not here.
 void register_tool_commands(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs) {
   g_trace = add_trace_command(app, plugin_dirs);
   g_bench = add_bench_command(app, plugin_dirs);

@@ -230,7 +230,7 @@ int main(int argc, char** argv) {
   } catch (const SpecErrors& e) {
     return report_spec_errors(e);
   } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
+    std::cerr << "error: " << il::error_message(e) << "\n";
     return 1;
   }
 }

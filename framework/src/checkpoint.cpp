@@ -14,7 +14,7 @@ using nlohmann::json;
 static const char* kFormat = "il-policy-checkpoint-1";
 
 // JSON has no infinities: non-finite bounds are written as the strings "inf", "-inf", "nan"
-// (Python: float("inf")); a null (files written before this) reads as -inf in low, +inf in high.
+// (Python: float("inf")); a null (how older files store an infinite bound) reads as -inf in low, +inf in high.
 static json bounds_json(const std::vector<float>& v) {
   json a = json::array();
   for (float x : v) {

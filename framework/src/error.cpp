@@ -1,8 +1,41 @@
 #include "il/error.h"
 
 #include <algorithm>
+#include <cstdio>
 
 namespace il {
+
+std::string printable(const std::string& s) {
+  std::string out;
+  for (unsigned char c : s) {
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c < 0x20 || c == 0x7f) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\x%02x", c);
+      out += b;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
+std::string error_message(const std::exception& e) {
+  std::string m = e.what();
+  // libtorch: "<message>\nException raised from <function> at <file>:<line> (most recent call first):\n<frames>"
+  for (const char* marker : {"\nException raised from ", "Exception raised from "}) {
+    auto p = m.find(marker);
+    if (p != std::string::npos) {
+      m.erase(p);
+      break;
+    }
+  }
+  while (!m.empty() && (m.back() == '\n' || m.back() == ' ')) m.pop_back();
+  return m;
+}
 
 std::string SourceLoc::str() const {
   std::string s = file.empty() ? "<input>" : file;

@@ -1,6 +1,7 @@
 #include "il/registry.h"
 
 #include <dlfcn.h>
+#include <elf.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -44,20 +45,50 @@ std::vector<std::string> LoadedPlugin::outputs() const {
   return out;
 }
 
+// dlopen maps the file and trusts its headers: a truncated library can crash the process with
+// SIGBUS when a mapped page lies past the end of the file, and a foreign one gives a cryptic
+// message. So the ELF headers are checked against the file first: a 64-bit little-endian shared
+// object for this machine, whose program headers and loadable segments all lie inside the file.
+static void check_elf(const fs::path& file) {
+  const std::string f = file.string();
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(f + ": cannot open the plugin file");
+  const auto size = static_cast<uint64_t>(fs::file_size(file));
+  Elf64_Ehdr eh{};
+  in.read(reinterpret_cast<char*>(&eh), sizeof eh);
+  if (in.gcount() < 4 || std::memcmp(eh.e_ident, ELFMAG, SELFMAG) != 0)
+    throw Error(f + ": not a shared library (no ELF header)");
+  if (static_cast<std::size_t>(in.gcount()) < sizeof eh) throw Error(f + ": truncated shared library (ELF header)");
+  if (eh.e_ident[EI_CLASS] != ELFCLASS64 || eh.e_ident[EI_DATA] != ELFDATA2LSB)
+    throw Error(f + ": not a 64-bit little-endian library (built for another machine?)");
+  if (eh.e_type != ET_DYN) throw Error(f + ": not a shared library (ELF type " + std::to_string(eh.e_type) + ")");
+#if defined(__x86_64__)
+  if (eh.e_machine != EM_X86_64)
+    throw Error(f + ": built for another processor (ELF machine " + std::to_string(eh.e_machine) + ")");
+#elif defined(__aarch64__)
+  if (eh.e_machine != EM_AARCH64)
+    throw Error(f + ": built for another processor (ELF machine " + std::to_string(eh.e_machine) + ")");
+#endif
+  if (eh.e_phentsize != sizeof(Elf64_Phdr) || eh.e_phnum == 0 || eh.e_phnum > 4096 || eh.e_phoff > size ||
+      eh.e_phnum * sizeof(Elf64_Phdr) > size - eh.e_phoff)
+    throw Error(f + ": truncated or corrupt shared library (program headers)");
+  if (eh.e_shnum != 0 && (eh.e_shoff > size || uint64_t(eh.e_shnum) * eh.e_shentsize > size - eh.e_shoff))
+    throw Error(f + ": truncated shared library (" + std::to_string(size) + " bytes; its section headers end at " +
+                std::to_string(eh.e_shoff + uint64_t(eh.e_shnum) * eh.e_shentsize) + ")");
+  std::vector<Elf64_Phdr> ph(eh.e_phnum);
+  in.seekg(static_cast<std::streamoff>(eh.e_phoff));
+  in.read(reinterpret_cast<char*>(ph.data()), static_cast<std::streamsize>(ph.size() * sizeof(Elf64_Phdr)));
+  if (!in) throw Error(f + ": truncated or corrupt shared library (program headers)");
+  for (const auto& p : ph)
+    if ((p.p_type == PT_LOAD || p.p_type == PT_DYNAMIC) && (p.p_offset > size || p.p_filesz > size - p.p_offset))
+      throw Error(f + ": truncated shared library (" + std::to_string(size) + " bytes; a segment ends at " +
+                  std::to_string(p.p_offset + p.p_filesz) + ")");
+}
+
 std::shared_ptr<const LoadedPlugin> load_plugin_file(const fs::path& file) {
   const std::string f = file.string();
   if (!fs::is_regular_file(file)) throw Error(f + ": plugin file does not exist");
-  {
-    // dlopen's message for a text file is cryptic ("invalid ELF header"); say it plainly.
-    std::ifstream in(file, std::ios::binary);
-    char magic[4] = {};
-    in.read(magic, 4);
-    if (std::memcmp(magic,
-                    "\x7f"
-                    "ELF",
-                    4) != 0)
-      throw Error(f + ": not a shared library (no ELF header)");
-  }
+  check_elf(file);
   void* h = ::dlopen(f.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!h) throw Error(f + ": cannot load shared library: " + ::dlerror());
   auto lib = std::make_shared<Library>(h);

@@ -85,6 +85,7 @@ std::vector<EpisodeResult> run_episodes(Policy& policy, const EnvFactory& factor
 }
 
 EvalResult make_eval_result(std::vector<EpisodeResult> episodes) {
+  if (episodes.empty()) throw Error("an evaluation needs at least one episode (no seeds were given)");
   EvalResult r;
   std::vector<double> rewards, lengths;
   for (const auto& e : episodes) rewards.push_back(e.reward), lengths.push_back(static_cast<double>(e.length));

@@ -1,6 +1,12 @@
 #include "il/run.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
@@ -107,7 +113,8 @@ EnvFactory StageContext::env_factory(const std::string& param) const {
 
 std::shared_ptr<Policy> StageContext::make_policy(const std::string& param, const ObservationSpace& obs,
                                                   const ActionSpace& act) {
-  CreateContext c{&obs, &act};
+  // The n-th policy this stage makes gets its own seed: same spec and seed, same initial weights.
+  CreateContext c{&obs, &act, mix_seed(seed_, "policy/" + param + "/" + std::to_string(policies_made_++))};
   return registry_->create_as<Policy>(params_.get_component(param), c);
 }
 
@@ -134,17 +141,53 @@ void StageContext::log_metrics(int64_t step, const MetricList& metrics) {
 
 // --- run_experiment -----------------------------------------------------------------------------
 
-std::string make_run_id(const fs::path& experiment_dir, int64_t seed) {
+// FNV-1a, 64 bit, as hex: detects an accidental edit of a file whose hash was recorded.
+static std::string text_hash(const std::string& text) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+// Creates results/<experiment>/<UTC time>-seed<S>[-K]/ with mkdir(2), which fails if the folder
+// exists: two runs started in the same second get different folders, never a shared one.
+static fs::path claim_new_run_dir(const fs::path& experiment_dir, int64_t seed) {
   std::time_t now = std::time(nullptr);
   std::tm tm{};
   gmtime_r(&now, &tm);
   char buf[64];
   std::strftime(buf, sizeof buf, "%Y%m%d-%H%M%S", &tm);
-  std::string base = std::string(buf) + "-seed" + std::to_string(seed);
-  std::string id = base;
-  for (int k = 2; fs::exists(experiment_dir / id); ++k) id = base + "-" + std::to_string(k);
-  return id;
+  const std::string base = std::string(buf) + "-seed" + std::to_string(seed);
+  for (int k = 1; k <= 10000; ++k) {
+    const fs::path d = experiment_dir / (k == 1 ? base : base + "-" + std::to_string(k));
+    if (::mkdir(d.c_str(), 0777) == 0) return d;
+    if (errno != EEXIST) throw Error(d.string() + ": cannot create the run directory: " + std::strerror(errno));
+  }
+  throw Error(experiment_dir.string() + ": 10000 runs already started in this second; not creating another");
 }
+
+// An exclusive flock on <run_dir>/.lock for as long as a runner works in the directory: a second
+// `runner run --run-dir` or `runner resume` of a run that is still running is refused.
+class RunDirLock {
+ public:
+  explicit RunDirLock(const fs::path& run_dir) {
+    const fs::path f = run_dir / ".lock";
+    fd_ = ::open(f.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw Error(f.string() + ": cannot open the run's lock file: " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw Error(run_dir.string() + ": another runner process is working in this run directory; wait for it " +
+                  "to finish (or stop it) before running or resuming here");
+    }
+  }
+  ~RunDirLock() { ::close(fd_); }
+  RunDirLock(const RunDirLock&) = delete;
+  RunDirLock& operator=(const RunDirLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 // The stage cache: <results_dir>/.cache/<plugin>-<key>/ holds a finished stage's outputs and
 // summary. The key hashes what determines the outputs: the resolved component, the stage seed,
@@ -187,8 +230,12 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
   if (run_dir.empty()) {
     fs::path exp_dir = fs::path(spec.results_dir) / spec.experiment;
     fs::create_directories(exp_dir);
-    run_dir = exp_dir / make_run_id(exp_dir, spec.seed);
+    run_dir = claim_new_run_dir(exp_dir, spec.seed);
+  } else if (!options.resume) {
+    fs::create_directories(run_dir);
   }
+  if (!fs::is_directory(run_dir)) throw Error(run_dir.string() + ": not a run directory");
+  RunDirLock lock(run_dir);
   json state = json::object();
   if (options.resume) {
     if (!fs::is_regular_file(run_dir / "state.json"))
@@ -199,6 +246,12 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
       throw Error((run_dir / "state.json").string() + ": corrupt run state: " + e.what());
     }
     std::string old_spec = read_file(run_dir / "spec.yaml");
+    // spec.yaml is the resolved spec the run started with; state.json keeps its hash, so an edit of
+    // spec.yaml after the start (which would change what the remaining stages do) is noticed.
+    if (state.contains("spec_hash") && state["spec_hash"] != text_hash(old_spec))
+      throw Error((run_dir / "spec.yaml").string() +
+                  ": edited after the run started (its hash differs from state.json's); start a new run instead " +
+                  "of resuming");
     if (old_spec != spec.resolved_yaml)
       throw Error(run_dir.string() +
                   ": the spec differs from the one this run was started with (spec.yaml); "
@@ -206,9 +259,9 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
   } else {
     if (fs::exists(run_dir / "state.json"))
       throw Error(run_dir.string() + ": already holds a run; use `runner resume`");
-    fs::create_directories(run_dir);
     write_file_atomic(run_dir / "spec.yaml", spec.resolved_yaml);
     state = {{"experiment", spec.experiment},
+             {"spec_hash", text_hash(spec.resolved_yaml)},
              {"spec_file", spec.file},
              {"overrides", spec.overrides},
              {"stages", json::object()}};
@@ -275,8 +328,26 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
     }
     const uint64_t stage_seed = mix_seed(static_cast<uint64_t>(spec.seed), st.name);
     fs::path cache_dir = fs::path(spec.results_dir) / ".cache" / cache_key(st, stage_seed);
+    json cached;
     if (st.cache && fs::is_regular_file(cache_dir / "stage.json")) {
-      json cached = json::parse(read_file(cache_dir / "stage.json"));
+      // The entry is read back from disk: anything malformed (or naming a path outside the entry)
+      // is ignored with a warning and the stage runs again.
+      try {
+        cached = json::parse(read_file(cache_dir / "stage.json"));
+        if (!cached.is_object() || !cached.contains("outputs") || !cached["outputs"].is_object() ||
+            !cached.contains("summary") || !cached["summary"].is_object())
+          throw Error("expected {outputs: {...}, summary: {...}}");
+        for (auto it = cached["outputs"].begin(); it != cached["outputs"].end(); ++it)
+          if (!it->is_string() || !is_plain_name(it->get<std::string>()) ||
+              !fs::exists(cache_dir / it->get<std::string>()))
+            throw Error("output '" + printable(it.key()) + "' is not a file name inside the entry");
+      } catch (const std::exception& e) {
+        log->warn("stage {}: ignoring the malformed cache entry {}: {}", st.name, (cache_dir / "stage.json").string(),
+                  error_message(e));
+        cached = json();
+      }
+    }
+    if (cached.is_object()) {
       json outs = json::object();
       fs::create_directories(run_dir / st.name);
       for (auto it = cached["outputs"].begin(); it != cached["outputs"].end(); ++it) {
@@ -306,12 +377,13 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
       if (StageContext::stop_requested())
         throw Error("interrupted (Ctrl-C); resume with: runner resume " + run_dir.string());
     } catch (const std::exception& e) {
+      const std::string msg = error_message(e);
       double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      rec = {{"status", "failed"}, {"plugin", st.component.plugin}, {"error", e.what()}, {"wall_time_s", wall}};
-      summary["stages"][st.name] = {{"status", "failed"}, {"error", e.what()}};
+      rec = {{"status", "failed"}, {"plugin", st.component.plugin}, {"error", msg}, {"wall_time_s", wall}};
+      summary["stages"][st.name] = {{"status", "failed"}, {"error", msg}};
       save_state();
-      log->error("stage {} failed after {:.1f} s: {}", st.name, wall, e.what());
-      throw Error("stage '" + st.name + "' failed: " + e.what());
+      log->error("stage {} failed after {:.1f} s: {}", st.name, wall, msg);
+      throw Error("stage '" + st.name + "' failed: " + msg);
     }
     double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     json outs = json::object();

@@ -413,9 +413,19 @@ std::vector<int64_t> parse_seeds(const std::string& text) {
   return v;
 }
 
+bool is_plain_name(const std::string& name) {
+  if (name.empty() || name.size() > 100 || name[0] == '.' || name[0] == '-') return false;
+  for (unsigned char c : name)
+    if (!std::isalnum(c) && c != '_' && c != '.' && c != '-') return false;
+  return true;
+}
+
 Override parse_override(const std::string& arg) {
   Override o;
   o.text = arg;
+  for (unsigned char c : arg)
+    if (c < 0x20 || c == 0x7f)
+      throw Error("override '" + printable(arg) + "': control characters (newline, NUL, ...) are not allowed");
   std::string key;
   if (!arg.empty() && arg[0] == '~') {
     o.remove = true;
@@ -463,9 +473,34 @@ ExperimentSpec load_spec(const fs::path& file, const std::vector<std::string>& o
   return parse_spec(text, file.string(), overrides, registry);
 }
 
+// yaml-cpp keeps both entries of a repeated key and lookups see only the first: a repeated key
+// is almost always an editing mistake that would silently ignore a value, so it is an error.
+static void check_duplicate_keys(const YAML::Node& n, const std::string& label, std::vector<SpecError>& errors,
+                                 int depth = 0) {
+  if (depth > 64) return;  // the parser already bounds nesting; this keeps the walk bounded too
+  if (n.IsMap()) {
+    std::vector<std::string> seen;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      const std::string k = it->first.IsScalar() ? it->first.Scalar() : std::string();
+      if (it->first.IsScalar() && std::find(seen.begin(), seen.end(), k) != seen.end())
+        errors.emplace_back(SourceLoc{label, it->first.Mark().line + 1, it->first.Mark().column + 1}, k,
+                            "duplicate key '" + k + "': each key may appear once in a mapping");
+      seen.push_back(k);
+      check_duplicate_keys(it->second, label, errors, depth + 1);
+    }
+  } else if (n.IsSequence()) {
+    for (const auto& e : n) check_duplicate_keys(e, label, errors, depth + 1);
+  }
+}
+
 ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label,
                           const std::vector<std::string>& overrides, PluginRegistry& registry) {
   YAML::Node root = parse_yaml(yaml, file_label);
+  {
+    std::vector<SpecError> dup;
+    check_duplicate_keys(root, file_label, dup);
+    if (!dup.empty()) throw SpecErrors(std::move(dup));
+  }
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap())
     throw SpecErrors(
@@ -497,8 +532,11 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
             "missing the experiment name (a string; the run goes to results/<experiment>/<run-id>)");
   } else {
     spec.experiment = exp.Scalar();
-    if (spec.experiment.find('/') != std::string::npos || spec.experiment == "." || spec.experiment == "..")
-      v.error(exp, "experiment", "expected a plain name without '/', got " + Validator::shown(exp));
+    if (!is_plain_name(spec.experiment))
+      v.error(exp, "experiment",
+              "expected a plain name (1-100 of A-Z a-z 0-9 _ . -, not starting with '.' or '-'): it names the "
+              "results directory, got " +
+                  Validator::shown(exp));
   }
   scalar("description", [&](const YAML::Node& n) { spec.description = n.IsScalar() ? n.Scalar() : ""; });
   scalar("seed", [&](const YAML::Node& n) {
@@ -537,7 +575,11 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
         continue;
       }
       const std::string& name = s.Scalar();
-      if (std::find(kTopLevel.begin(), kTopLevel.end(), name) != kTopLevel.end())
+      if (!is_plain_name(name))
+        v.error(s, kp,
+                "expected a stage name of 1-100 of A-Z a-z 0-9 _ . - (it names the stage's directory), got " +
+                    Validator::shown(s));
+      else if (std::find(kTopLevel.begin(), kTopLevel.end(), name) != kTopLevel.end())
         v.error(s, kp, "'" + name + "' is a reserved key and cannot name a stage");
       else if (std::find(stage_names.begin(), stage_names.end(), name) != stage_names.end())
         v.error(s, kp, "stage '" + name + "' is listed twice");

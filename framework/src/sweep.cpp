@@ -1194,8 +1194,27 @@ std::string slurm_array_ranges(const std::vector<int>& indices) {
   return s;
 }
 
+// Every value written into the sbatch script must stay on its line: a newline (from a file or
+// experiment name, or an option) would start a line of its own, which bash would run.
+static void check_script_value(const std::string& what, const std::string& v) {
+  for (unsigned char c : v)
+    if (c < 0x20 || c == 0x7f)
+      throw Error("slurm launcher: " + what + " contains a control character (e.g. a newline), which is not " +
+                  "allowed in the batch script: '" + printable(v) + "'");
+}
+
 std::string slurm_script(const Sweep& sw, const std::vector<int>& trials, const SweepOptions& opt) {
   const json& l = sw.spec.launcher;
+  check_script_value("the sweep id", sw.id);
+  check_script_value("the sweep directory", sw.dir.string());
+  for (const char* k :
+       {"job_name", "max_parallel", "cpus", "mem", "time", "partition", "account", "qos", "gpus", "runner"})
+    check_script_value(k, opt_str(l, k));
+  for (const char* k : {"sbatch_args", "setup"})
+    if (l.contains(k) && l[k].is_array())
+      for (const auto& a : l[k]) check_script_value(k, a.is_string() ? a.get<std::string>() : a.dump());
+  check_script_value("the runner path", opt.runner.string());
+  for (const auto& p : opt.plugin_dirs) check_script_value("--plugin-path", p.string());
   std::ostringstream s;
   s << "#!/bin/bash\n";
   s << "# Slurm array job for sweep " << sw.id << " (" << trials.size() << " of " << sw.spec.trials.size()

@@ -70,6 +70,8 @@ void describe(il::Schema& s) {
 void validate(const il::Params& p) {
   if (p.has("policy") == p.has("checkpoint"))
     throw il::Error("give exactly one of 'policy' (a policy plugin) or 'checkpoint' (a saved policy)");
+  if (p.get_seeds("seeds").empty())
+    throw il::Error("seeds: expected at least one evaluation seed (an empty list would report a mean of nothing)");
 }
 
 il::PluginObject* create(const il::Params& p, const il::CreateContext&) { return new Evaluator(p); }

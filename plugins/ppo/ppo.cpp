@@ -72,12 +72,31 @@ class Ppo final : public il::Algorithm {
     std::deque<std::pair<double, double>> ep_info;  // last 100 episodes (reward, length), SB3's ep_info_buffer
     const auto ckpt = ctx.dir() / "checkpoint";
     if (std::filesystem::is_regular_file(ckpt / "state.json")) {
-      json st = json::parse(il::read_file(ckpt / "state.json"));
+      // Everything read back is checked: a damaged checkpoint is an error naming the file.
+      try {
+        json st = json::parse(il::read_file(ckpt / "state.json"));
+        num_timesteps = st.at("num_timesteps").get<int64_t>(), n_updates = st.at("n_updates").get<int64_t>();
+        iteration = st.at("iteration").get<int64_t>();
+        if (num_timesteps < 0 || n_updates < 0 || iteration < 0) throw il::Error("negative counters");
+        for (const auto& e : st.at("ep_info")) {
+          if (!e.is_array() || e.size() != 2) throw il::Error("ep_info entries must be [reward, length] pairs");
+          ep_info.emplace_back(e.at(0).get<double>(), e.at(1).get<double>());
+        }
+        if (ep_info.size() > 100) throw il::Error("ep_info holds more than 100 episodes");
+      } catch (const std::exception& e) {
+        throw il::Error((ckpt / "state.json").string() + ": not a valid PPO checkpoint state: " + il::error_message(e));
+      }
       policy->load(ckpt);
-      torch::load(optimizer, (ckpt / "optimizer.pt").string());
-      torch::load(ret_rms, (ckpt / "ret_rms.pt").string());
-      num_timesteps = st.at("num_timesteps"), n_updates = st.at("n_updates"), iteration = st.at("iteration");
-      for (const auto& e : st.at("ep_info")) ep_info.emplace_back(e[0].get<double>(), e[1].get<double>());
+      for (const char* f : {"optimizer.pt", "ret_rms.pt"}) {
+        try {
+          if (std::string(f) == "optimizer.pt")
+            torch::load(optimizer, (ckpt / f).string());
+          else
+            torch::load(ret_rms, (ckpt / f).string());
+        } catch (const std::exception& e) {
+          throw il::Error((ckpt / f).string() + ": cannot load the PPO checkpoint: " + il::error_message(e));
+        }
+      }
       ctx.log().info("{}: resumed from {} at {} timesteps", ctx.name(), ckpt.string(), num_timesteps);
     }
     auto save_checkpoint = [&] {

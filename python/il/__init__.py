@@ -25,7 +25,10 @@ from .data import Dataset, Episode, read_metrics  # noqa: E402
 from .runs import RunError, plugins, run, fresh_run_dir  # noqa: E402
 
 __version__ = _il.__version__
-__all__ = ["make", "make_vec", "Env", "VectorEnv", "load_policy", "Policy", "Dataset", "Episode", "read_metrics",
+summarize = _il.summarize
+welch_difference = _il.welch_difference
+
+__all__ = ["summarize", "welch_difference", "make", "make_vec", "Env", "VectorEnv", "load_policy", "Policy", "Dataset", "Episode", "read_metrics",
            "run", "RunError", "plugins", "fresh_run_dir", "set_plugin_path", "plugin_path", "HAVE_GYMNASIUM"]
 
 

@@ -6,6 +6,7 @@
 
 #include "common.h"
 #include "il/env.h"
+#include "il/stats.h"
 #include "il/threadpool.h"
 
 namespace il_python {
@@ -233,6 +234,27 @@ PYBIND11_MODULE(_il, m) {
   m.def("plugins", &plugins, py::arg("load") = true,
         "Plugins in the search path: names only (load=False) or dicts with kind, summary and parameter schema");
   m.def("hardware_threads", &il::hardware_threads);
+  // The framework's statistics, so scripts report the same intervals as the runner's reports.
+  m.def(
+      "summarize",
+      [](const std::vector<double>& x) {
+        const il::Summary s = il::summarize(x);
+        py::dict d;
+        d["n"] = s.n, d["mean"] = s.mean, d["std"] = s.std, d["ci95_low"] = s.ci95_low, d["ci95_high"] = s.ci95_high;
+        d["min"] = s.min, d["max"] = s.max;
+        return d;
+      },
+      py::arg("values"),
+      "n, mean, population std, min, max and the Student-t 95 % interval of the mean (n - 1 degrees of freedom)");
+  m.def(
+      "welch_difference",
+      [](const std::vector<double>& a, const std::vector<double>& b) {
+        const il::Difference w = il::welch_difference(a, b);
+        py::dict d;
+        d["diff"] = w.diff, d["ci95_low"] = w.lo, d["ci95_high"] = w.hi, d["dof"] = w.dof;
+        return d;
+      },
+      py::arg("a"), py::arg("b"), "mean(a) - mean(b) with Welch's 95 % interval");
   bind_env(m);
   bind_policy(m);
 }

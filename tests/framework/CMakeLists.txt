@@ -8,7 +8,7 @@ foreach(bad bad_abi no_entry wrong_name)
   target_link_libraries(${bad} PRIVATE il::core)
 endforeach()
 
-add_executable(framework_tests test_spec.cpp test_registry.cpp test_env.cpp test_metrics.cpp test_files.cpp test_run.cpp
+add_executable(framework_tests test_hostile.cpp test_spec.cpp test_registry.cpp test_env.cpp test_metrics.cpp test_files.cpp test_run.cpp
                test_stats.cpp test_threadpool.cpp test_vec_env.cpp test_dataset.cpp)
 find_package(HDF5 REQUIRED COMPONENTS C)
 target_link_libraries(framework_tests PRIVATE il_core il_test_support hdf5::hdf5 GTest::gtest_main)
@@ -24,3 +24,8 @@ add_test(NAME out_of_tree_plugin
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/out_of_tree "-DEXPECT_TORCH_PLUGINS=$<IF:$<TARGET_EXISTS:il_nn>,ppo;mlp;cnn;bc;dagger,>"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree.cmake)
 set_tests_properties(out_of_tree_plugin PROPERTIES TIMEOUT 300)
+
+# The build refuses a plugin-facing header change that ships under the old ABI version.
+add_test(NAME AbiCheck.HeaderChangeWithoutANewAbiVersionFailsTheConfigure
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/abi_check
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/abi_check.cmake)

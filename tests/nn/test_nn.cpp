@@ -389,3 +389,62 @@ TEST(Ppo, KilledTrainingResumesFromItsLastCheckpoint) {
   EXPECT_LE(restarts, 1);
   EXPECT_EQ(last, total);
 }
+
+// policy.json names the architecture, model.pt holds the weights: weights of another shape are an
+// error naming the file, never a network with a mix of loaded and fresh layers.
+TEST(Policies, WeightsThatDoNotFitPolicyJsonAreAnErrorNamingTheFile) {
+  TempDir d;
+  const Spaces s = state_spaces();
+  auto small = make_policy("{plugin: mlp, layers: [16]}", s);
+  il::save_policy(*small, d.path / "ckpt", s.obs, s.act);
+  auto meta = nlohmann::json::parse(il::read_file(d.path / "ckpt" / "policy.json"));
+  const std::string text = meta.dump();
+  std::string edited = text;
+  const auto p = edited.find("[16]");
+  ASSERT_NE(p, std::string::npos) << text;
+  edited.replace(p, 4, "[32]");
+  il::write_file_atomic(d.path / "ckpt" / "policy.json", edited);
+  try {
+    il::load_policy(d.path / "ckpt", registry());
+    ADD_FAILURE() << "weights of a [16] network loaded into a [32] one";
+  } catch (const il::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("model.pt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("do not fit"), std::string::npos) << e.what();
+  }
+}
+
+// The same spec and seed give the same untrained network: initial weights come from the seed.
+TEST(Policies, UntrainedPolicyActsTheSameForTheSameSeedAndDifferentlyForAnother) {
+  const Spaces s = state_spaces();
+  auto make = [&](uint64_t seed) {
+    auto spec = il::component_from_yaml("{plugin: mlp_actor_critic}", il::PluginKind::Policy, "test", registry());
+    il::CreateContext ctx{&s.obs, &s.act, seed};
+    return registry().create_as<il::Policy>(spec, ctx);
+  };
+  auto batch = random_batch(s.obs, 4, 3);
+  const auto a = act(*make(11), batch, s.act.dim()), b = act(*make(11), batch, s.act.dim());
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, act(*make(12), batch, s.act.dim()));
+}
+
+// A PPO checkpoint whose episode buffer is damaged is an error naming its state.json on resume.
+TEST(Ppo, DamagedCheckpointStateIsAnErrorNamingTheFile) {
+  il::Progress::set_quiet(true);
+  TempDir d;
+  il::write_file_atomic(d.path / "spec.yaml",
+                        "experiment: ppo_bad\nseed: 0\nenv: {plugin: point_mass, max_steps: 50}\n"
+                        "stages: [train]\ntrain: {plugin: ppo, total_timesteps: 1024, n_envs: 4, n_steps: 128, "
+                        "batch_size: 256, n_epochs: 1, checkpoint_every: 1}\n");
+  const fs::path run = d.path / "run", state = run / "train" / "checkpoint" / "state.json";
+  auto r = il::test::run_runner(il::test::shell_quote((d.path / "spec.yaml").string()) + " --run-dir " +
+                                il::test::shell_quote(run.string()));
+  ASSERT_EQ(r.status, 0) << r.output;
+  ASSERT_TRUE(fs::exists(state));
+  auto st = nlohmann::json::parse(il::read_file(state));
+  st["ep_info"] = nlohmann::json::parse("[[1.0]]");  // a pair cut short
+  il::write_file_atomic(state, st.dump());
+  r = il::test::run_runner("resume " + il::test::shell_quote(run.string()) + " --from train");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find(state.string()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("[reward, length] pairs"), std::string::npos) << r.output;
+}

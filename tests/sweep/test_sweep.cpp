@@ -300,6 +300,24 @@ TEST(SweepSlurm, ScriptCarriesEveryLauncherOption) {
       << s;
 }
 
+// A newline in any value written into the script would start a shell line of its own.
+TEST(SweepSlurm, ControlCharacterInALauncherOptionIsRefused) {
+  TempDir tmp;
+  il::SweepOptions opt = slurm_options(tmp.path / "sw");
+  for (const std::string& launcher :
+       {std::string("{name: slurm, job_name: \"x\\ntouch /tmp/pwned\"}"),
+        std::string("{name: slurm, partition: \"a\\rb\"}"), std::string("{name: slurm, setup: [\"ok\\nrm -rf ~\"]}")}) {
+    il::Sweep sw = il::prepare_sweep(parse("sweep:\n  train.iterations: [2]\nlauncher: " + launcher + "\n"),
+                                     il::test::registry(), opt);
+    try {
+      il::slurm_script(sw, {0}, opt);
+      ADD_FAILURE() << "script written for " << launcher;
+    } catch (const il::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("control character"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(SweepSlurm, ScriptPutsEverySbatchLineBeforeTheFirstCommand) {
   TempDir tmp;
   il::SweepOptions opt = slurm_options(tmp.path / "sw");

@@ -19,6 +19,13 @@ class Error : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// `s` with control characters shown as escapes (\n, \x00, ...), for quoting user input in messages.
+std::string printable(const std::string& s);
+
+// The message of an exception as a user should read it: without the C++ stack trace some
+// libraries (libtorch's c10::Error) append to what().
+std::string error_message(const std::exception& e);
+
 // A problem with user input at a known place: rendered "file:line:col: key: message".
 class SpecError : public Error {
  public:

@@ -2,14 +2,14 @@
 // `il_plugin_descriptor`, returning a descriptor that starts with the ABI version and its own
 // size, so the loader can reject a library built against another framework before touching
 // anything else. Plugins are C++ and are built against the same framework headers; the version
-// number changes whenever these interfaces change.
+// number changes whenever these interfaces change (framework/abi.lock makes the build check it).
 #pragma once
 #include <cstdint>
 
 #include "il/params.h"
 #include "il/spaces.h"
 
-#define IL_PLUGIN_ABI_VERSION 1u
+#define IL_PLUGIN_ABI_VERSION 2u
 #define IL_PLUGIN_ENTRY_SYMBOL "il_plugin_descriptor"
 
 namespace il {
@@ -31,6 +31,9 @@ class PluginObject {
 struct CreateContext {
   const ObservationSpace* observation_space = nullptr;
   const ActionSpace* action_space = nullptr;
+  // Seeds everything random about the new object (e.g. a network's initial weights). A stage
+  // derives it from its own seed (StageContext::make_policy), so a run is reproducible.
+  uint64_t seed = 0;
 };
 
 struct PluginDescriptor {
@@ -56,7 +59,7 @@ typedef const il::PluginDescriptor* (*il_plugin_entry_fn)();
 
 // Defines the entry point. IL_PLUGIN_NAME is set by il_add_plugin() from the target name, so the
 // name a user writes in a spec is the library's name.
-//   IL_PLUGIN(il::PluginKind::Env, "A 2-D point mass", describe_fn, create_fn, nullptr, outputs)
+//   IL_PLUGIN(il::PluginKind::Env, "A 2-D point mass", details_or_nullptr, describe_fn, create_fn, outputs_or_nullptr)
 #define IL_PLUGIN(KIND, SUMMARY, DETAILS, DESCRIBE, CREATE, OUTPUTS) \
   IL_PLUGIN_V(KIND, SUMMARY, DETAILS, DESCRIBE, CREATE, OUTPUTS, nullptr)
 #define IL_PLUGIN_V(KIND, SUMMARY, DETAILS, DESCRIBE, CREATE, OUTPUTS, VALIDATE)                           \

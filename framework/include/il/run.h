@@ -13,7 +13,7 @@ namespace il {
 class PluginRegistry;
 
 struct RunOptions {
-  std::filesystem::path run_dir;  // empty: results_dir/experiment/<timestamp>
+  std::filesystem::path run_dir;  // empty: results_dir/experiment/<UTC time>-seed<S>[-K], claimed exclusively
   std::string from_stage;         // re-run this stage and everything after it
   std::string only_stage;         // re-run just this stage (earlier stages' artifacts must exist)
   bool resume = false;            // continue a run directory: skip completed stages
@@ -21,8 +21,5 @@ struct RunOptions {
 
 // Returns the run directory. Throws il::Error when a stage fails (after recording it).
 std::filesystem::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, const RunOptions& options);
-
-// Default run id: UTC date-time plus the seed, made unique within the experiment folder.
-std::string make_run_id(const std::filesystem::path& experiment_dir, int64_t seed);
 
 }  // namespace il

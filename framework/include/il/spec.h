@@ -32,8 +32,13 @@ struct Override {
   bool remove = false;            // "~bc.epochs"
   std::string text;               // as typed
 };
-// Parses "a.b=value" / "~a.b"; throws il::Error on malformed input.
+// Parses "a.b=value" / "~a.b"; throws il::Error on malformed input (control characters such as
+// a newline are refused: they could smuggle extra YAML into the spec).
 Override parse_override(const std::string& arg);
+
+// Names that become directory names or reach scripts (experiment and stage names): 1-100 of
+// [A-Za-z0-9_.-], not starting with '.' or '-'.
+bool is_plain_name(const std::string& name);
 
 struct StageSpec {
   std::string name;

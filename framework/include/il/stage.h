@@ -89,6 +89,7 @@ class StageContext {
   std::shared_ptr<spdlog::logger> log_;
   const std::vector<std::pair<std::string, fs::path>>* artifacts_;  // outputs of completed stages
   std::vector<std::pair<std::string, fs::path>> outputs_;
+  uint64_t policies_made_ = 0;  // distinct seeds for successive make_policy() calls
   nlohmann::json summary_ = nlohmann::json::object();
 };
 

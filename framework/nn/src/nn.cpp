@@ -10,6 +10,7 @@
 #include "il/nn/normalizer.h"
 #include "il/nn/runtime.h"
 #include "il/nn/torch_policy.h"
+#include "il/stage.h"
 
 namespace il::nn {
 
@@ -148,8 +149,12 @@ TorchPolicy::TorchPolicy(const CreateContext& ctx, std::string part) : part_(std
   if (act_.discrete) throw Error("torch policies support continuous (Box) action spaces only");
   low_ = box_low(act_.box);
   high_ = box_high(act_.box);
-  gen_ = at::detail::createCPUGenerator(0x5eed);
+  gen_ = at::detail::createCPUGenerator(mix_seed(ctx.seed, "torch_policy/actions"));
   configure_torch_default(1);
+  // The derived class builds its layers right after this constructor, drawing their initial
+  // weights from libtorch's global generator: seeding it here makes them a function of ctx.seed.
+  // (Policies are created on one thread; nothing else draws from the global generator.)
+  torch::manual_seed(mix_seed(ctx.seed, "torch_policy/init"));
 }
 TorchPolicy::~TorchPolicy() = default;
 
@@ -166,6 +171,11 @@ void TorchPolicy::save(const std::filesystem::path& dir) const {
 void TorchPolicy::load(const std::filesystem::path& dir) {
   auto path = dir / "model.pt";
   if (!std::filesystem::is_regular_file(path)) throw Error(path.string() + ": missing model weights");
+  // The network was built from policy.json's parameters; the weights must fit it exactly, or the
+  // policy would run with a mix of loaded and freshly initialised shapes.
+  std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
+  for (const auto& p : module().named_parameters()) shapes.emplace_back(p.key(), p.value().sizes().vec());
+  for (const auto& b : module().named_buffers()) shapes.emplace_back(b.key(), b.value().sizes().vec());
   torch::serialize::InputArchive ar;
   try {
     ar.load_from(path.string());
@@ -174,6 +184,15 @@ void TorchPolicy::load(const std::filesystem::path& dir) {
     throw Error(path.string() +
                 ": cannot load the model (wrong architecture or corrupt file): " + e.what_without_backtrace());
   }
+  std::size_t i = 0;
+  auto check = [&](const std::string& name, const torch::Tensor& t) {
+    if (i >= shapes.size() || shapes[i].first != name || shapes[i].second != t.sizes().vec())
+      throw Error(path.string() + ": the weights do not fit the architecture in policy.json (tensor '" + name +
+                  "' has shape " + c10::str(t.sizes()) + ")");
+    ++i;
+  };
+  for (const auto& p : module().named_parameters()) check(p.key(), p.value());
+  for (const auto& b : module().named_buffers()) check(b.key(), b.value());
   after_load();
 }
 

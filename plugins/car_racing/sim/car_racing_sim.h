@@ -217,8 +217,8 @@ class CarRacingSim {
   std::vector<TrackPoint> track_scratch_;
   std::vector<TileRec> tiles_;
   // All tile sensors are fixtures of this one static body (pybox2d: one body per tile). Sensors
-  // never reach the solver, so physics and callbacks are unchanged, but Box2D no longer walks
-  // ~300 static bodies several times per step (~10% of the step time).
+  // never reach the solver, so physics and callbacks are unchanged, and Box2D does not walk
+  // ~300 static bodies several times per step (that walk costs ~10% of the step time).
   b2Body* road_body_ = nullptr;
   std::vector<RoadQuad> road_;
 

@@ -1,0 +1,38 @@
+# framework/cmake/ILAbiCheck.cmake on a scratch copy of the plugin-facing headers: unchanged
+# headers pass, a comment-only edit passes, a changed declaration fails until the version is
+# bumped and the lock line appended.
+file(REMOVE_RECURSE ${WORK_DIR})
+file(COPY ${SOURCE_DIR}/framework/include/il DESTINATION ${WORK_DIR})
+file(COPY ${SOURCE_DIR}/framework/abi.lock DESTINATION ${WORK_DIR})
+function(check expect_ok what)
+  file(WRITE ${WORK_DIR}/proj/CMakeLists.txt
+    "cmake_minimum_required(VERSION 3.25)\nproject(abi NONE)\ninclude(${SOURCE_DIR}/framework/cmake/ILAbiCheck.cmake)\n"
+    "il_check_abi(${WORK_DIR}/il ${WORK_DIR}/abi.lock)\n")
+  file(REMOVE_RECURSE ${WORK_DIR}/proj/b)
+  execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/proj -B ${WORK_DIR}/proj/b
+    RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(expect_ok AND NOT rc EQUAL 0)
+    message(FATAL_ERROR "${what}: the ABI check failed:\n${err}")
+  elseif(NOT expect_ok AND rc EQUAL 0)
+    message(FATAL_ERROR "${what}: the ABI check passed but should have failed")
+  endif()
+  set(LAST_ERR "${err}" PARENT_SCOPE)
+endfunction()
+check(TRUE "unchanged headers")
+file(APPEND ${WORK_DIR}/il/env.h "\n// a comment-only change\n")
+check(TRUE "comment-only change")
+file(APPEND ${WORK_DIR}/il/plugin.h "\nnamespace il { struct AbiProbe { int added; }; }\n")
+check(FALSE "changed declaration")
+string(REGEX MATCH "([0-9]+ [0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f]+)" _ "${LAST_ERR}")
+set(line "${CMAKE_MATCH_1}")
+if(NOT line)
+  message(FATAL_ERROR "the failure does not say which lock line to add:\n${LAST_ERR}")
+endif()
+file(APPEND ${WORK_DIR}/abi.lock "${line}\n")
+check(FALSE "lock line added but version not bumped")
+string(REGEX MATCH "^[0-9]+" next "${line}")
+file(READ ${WORK_DIR}/il/plugin.h ph)
+string(REGEX REPLACE "#define IL_PLUGIN_ABI_VERSION [0-9]+u" "#define IL_PLUGIN_ABI_VERSION ${next}u" ph "${ph}")
+file(WRITE ${WORK_DIR}/il/plugin.h "${ph}")
+check(TRUE "version bumped and lock line added")
+message(STATUS "ABI check: unchanged, comment-only, changed, bumped all behave")
