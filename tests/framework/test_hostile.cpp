@@ -1,8 +1,8 @@
 // Hostile and damaged input: every case gives a clear error naming what is wrong (or is ignored
 // with a warning), an exit status below 128, no hang, and nothing written outside the run.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -61,7 +61,7 @@ TEST(Hostile, DuplicateKeyInsideASectionIsAnError) {
 
 TEST(Hostile, ExperimentNameWithANewlineOrNulIsAnError) {
   for (const std::string& bad : {std::string("\"a\\nb\""), std::string("\"a\\0b\""), std::string("\"../x\""),
-                                std::string("\".hidden\""), std::string("\"a b\"")}) {
+                                 std::string("\".hidden\""), std::string("\"a b\"")}) {
     std::string yaml = kSpec;
     yaml.replace(0, std::string("experiment: hostile").size(), "experiment: " + bad);
     EXPECT_NE(first_error(yaml).find("expected a plain name"), std::string::npos) << bad;
@@ -114,7 +114,9 @@ TEST(Hostile, TruncatedPluginLibraryIsReportedByNameWithoutACrash) {
 
 TEST(Hostile, ForeignFileWithAnElfMagicIsAClearError) {
   TempDir d;
-  write_text(d / "libil_fake.so", std::string("\x7f" "ELF") + std::string(60, '\x01'));
+  write_text(d / "libil_fake.so", std::string("\x7f"
+                                              "ELF") +
+                                      std::string(60, '\x01'));
   try {
     il::load_plugin_file(d / "libil_fake.so");
     ADD_FAILURE() << "a fake ELF file was loaded";
@@ -158,9 +160,9 @@ TEST(Hostile, ManySimultaneousRunsWithTheSameSeedNeverShareADirectory) {
 TEST(Hostile, ResumeOfARunThatIsStillRunningIsRefused) {
   TempDir d;
   write_text(d / "spec.yaml", kSpec);
-  ASSERT_EQ(run_runner(shell_quote((d / "spec.yaml").string()) + " --run-dir " + shell_quote((d / "run").string()))
-                .status,
-            0);
+  ASSERT_EQ(
+      run_runner(shell_quote((d / "spec.yaml").string()) + " --run-dir " + shell_quote((d / "run").string())).status,
+      0);
   // Hold the run's lock as a running runner would.
   const int fd = ::open((d / "run" / ".lock").c_str(), O_RDWR);
   ASSERT_GE(fd, 0);
@@ -191,8 +193,8 @@ TEST(Hostile, CraftedCacheEntryPointingOutsideItsFolderIsIgnoredAndDeletesNothin
   std::string spec = kSpec;
   spec.replace(spec.find("train: {plugin: cem,"), 20, "train: {plugin: cem, cache: true,");
   write_text(d / "spec.yaml", spec);
-  const std::string cmd = shell_quote((d / "spec.yaml").string()) + " results_dir=" +
-                          shell_quote((d / "results").string()) + " --run-dir ";
+  const std::string cmd =
+      shell_quote((d / "spec.yaml").string()) + " results_dir=" + shell_quote((d / "results").string()) + " --run-dir ";
   ASSERT_EQ(run_runner(cmd + shell_quote((d / "a").string())).status, 0);
   // Point the cached entry's output at a folder outside results/.
   fs::path entry;
