@@ -19,50 +19,10 @@ if _spaces.HAVE_GYMNASIUM:
 else:
     _gym = None
 
-    class _Base:
-        """Stand-in for gymnasium.Env: np_random semantics of reset(seed=...)."""
+    class _Base(_spaces.SeededBase):
+        """Stand-in for gymnasium.Env."""
 
         metadata = {"render_modes": []}
-        render_mode = None
-        spec = None
-        _np_random = None
-        _np_random_seed = None
-
-        @property
-        def np_random(self):
-            if self._np_random is None:
-                self._np_random = np.random.default_rng()
-                self._np_random_seed = -1
-            return self._np_random
-
-        @np_random.setter
-        def np_random(self, value):
-            self._np_random = value
-
-        @property
-        def np_random_seed(self):
-            if self._np_random is None:
-                self.np_random
-            return self._np_random_seed
-
-        @property
-        def unwrapped(self):
-            return self
-
-        def reset(self, *, seed=None, options=None):
-            if seed is not None:
-                self._np_random = np.random.default_rng(seed)
-                self._np_random_seed = seed
-
-        def close(self):
-            pass
-
-        def __enter__(self):
-            return self
-
-        def __exit__(self, *args):
-            self.close()
-            return False
 
     class _EnvSpec:
         """The fields of gymnasium.envs.registration.EnvSpec that code reads."""

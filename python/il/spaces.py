@@ -185,3 +185,51 @@ def batch_space(space, n):
     if isinstance(space, Dict):
         return Dict({k: batch_space(s, n) for k, s in space.spaces.items()})
     raise TypeError(f"cannot batch {space}")
+
+
+class SeededBase:
+    """What the fallback Env and VectorEnv bases share when gymnasium is absent: Gymnasium's
+    np_random semantics (a generator seeded by reset(seed=...), or drawn from OS entropy on first
+    use), ``unwrapped`` and the context-manager protocol."""
+
+    metadata = {}
+    render_mode = None
+    spec = None
+    _np_random = None
+    _np_random_seed = None
+
+    @property
+    def np_random(self):
+        if self._np_random is None:
+            self._np_random = np.random.default_rng()
+            self._np_random_seed = -1
+        return self._np_random
+
+    @np_random.setter
+    def np_random(self, value):
+        self._np_random = value
+
+    @property
+    def np_random_seed(self):
+        if self._np_random is None:
+            self.np_random
+        return self._np_random_seed
+
+    @property
+    def unwrapped(self):
+        return self
+
+    def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            self._np_random = np.random.default_rng(seed)
+            self._np_random_seed = seed
+
+    def close(self, **kwargs):
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *args):
+        self.close()
+        return False

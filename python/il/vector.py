@@ -32,28 +32,8 @@ if _spaces.HAVE_GYMNASIUM:
 else:
     _NEXT_STEP = "next_step"
 
-    class _Base:
-        metadata = {}
-        render_mode = None
-        spec = None
-        _np_random = None
-        _np_random_seed = None
-
-        @property
-        def np_random(self):
-            if self._np_random is None:
-                self._np_random = np.random.default_rng()
-                self._np_random_seed = -1
-            return self._np_random
-
-        @property
-        def unwrapped(self):
-            return self
-
-        def reset(self, *, seed=None, options=None):
-            if seed is not None:
-                self._np_random = np.random.default_rng(seed)
-                self._np_random_seed = seed
+    class _Base(_spaces.SeededBase):
+        """Stand-in for gymnasium.vector.VectorEnv."""
 
         def close(self, **kwargs):
             self.close_extras(**kwargs)
@@ -61,13 +41,6 @@ else:
 
         def close_extras(self, **kwargs):
             pass
-
-        def __enter__(self):
-            return self
-
-        def __exit__(self, *args):
-            self.close()
-            return False
 
 
 class VectorEnv(_Base):
