@@ -17,6 +17,7 @@
 #include <random>
 #include <thread>
 
+#include "commands.h"
 #include "il/env.h"
 #include "il/stage.h"
 #include "il/vec_env.h"
@@ -174,8 +175,7 @@ CLI::App* add_bench_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
       ->delimiter(',');
   c->add_option("--action-high", g_opt.action_high, "Random actions: per-dimension upper bound")->delimiter(',');
   tool::add_param_option(c, g_opt.params);
-  c->add_option("--plugin-path", plugin_dirs,
-                "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
+  add_plugin_path_option(c, plugin_dirs);
   return c;
 }
 

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "commands.h"
 #include "il/error.h"
 #include "il/registry.h"
 #include "il/report.h"
@@ -39,8 +40,7 @@ CLI::App* add_report_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) 
   c->add_option("--video-steps", g_args.video_steps, "Cap on the video episode length")->check(CLI::Range(1, 100000));
   c->add_flag("--each", g_args.each, "With several runs: also write each run's own report");
   c->add_option("--gnuplot", g_args.gnuplot, "The gnuplot executable (default: $IL_GNUPLOT or gnuplot on PATH)");
-  c->add_option("--plugin-path", plugin_dirs,
-                "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
+  add_plugin_path_option(c, plugin_dirs);
   return c;
 }
 

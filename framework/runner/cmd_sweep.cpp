@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "commands.h"
 #include "il/error.h"
 #include "il/registry.h"
 #include "il/sweep.h"
@@ -77,7 +78,7 @@ CLI::App* add_sweep_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
   c->add_flag("--no-report", g_opt.no_report, "Do not write the sweep report at the end");
   c->add_flag("--list", g_opt.list, "List the trials with their status and objective");
   c->add_flag("--report", g_opt.report_only, "Only (re)write the sweep report of SWEEP_DIR");
-  c->add_option("--plugin-path", plugin_dirs, "Extra directory to search for plugins (repeatable)");
+  add_plugin_path_option(c, plugin_dirs);
   return c;
 }
 

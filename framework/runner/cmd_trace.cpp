@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "commands.h"
 #include "il/env.h"
 #include "il/files.h"
 #include "il/observation.h"
@@ -222,8 +223,7 @@ CLI::App* add_trace_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
       ->delimiter(',')
       ->capture_default_str();
   tool::add_param_option(c, g_opt.params);
-  c->add_option("--plugin-path", plugin_dirs,
-                "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
+  add_plugin_path_option(c, plugin_dirs);
   return c;
 }
 

@@ -35,3 +35,12 @@ int run_tool_command(CLI::App& app) {
   if (g_report && *g_report) return run_report_command();
   throw il::Error("no command given; see runner --help");
 }
+
+CLI::Option* add_plugin_path_option(CLI::App* command, std::vector<std::filesystem::path>& plugin_dirs) {
+  return command
+      ->add_option("--plugin-path", plugin_dirs,
+                   "Extra directory to search for plugins (one per --plugin-path, repeatable; also $IL_PLUGIN_PATH)")
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->check(CLI::ExistingDirectory);
+}

@@ -28,8 +28,7 @@ std::vector<fs::path> g_plugin_dirs;
 PluginRegistry make_registry() { return PluginRegistry(PluginRegistry::default_search_path(g_plugin_dirs)); }
 
 void add_common(CLI::App* app) {
-  app->add_option("--plugin-path", g_plugin_dirs,
-                  "Extra directory to search for plugins (repeatable; also $IL_PLUGIN_PATH)");
+  add_plugin_path_option(app, g_plugin_dirs);
 }
 
 std::string value_str(const Value& v) {
@@ -137,7 +136,22 @@ int main(int argc, char** argv) {
   static const std::set<std::string> commands = {"run",   "validate", "plugins", "resume", "evaluate", "trace",
                                                  "bench", "report",   "sweep",   "-h",     "--help",   "--version"};
   std::vector<std::string> args(argv + 1, argv + argc);
+  // Shared options may precede the command (`runner --plugin-path DIR validate SPEC`): they move
+  // behind it, where every command declares them, so they never change which command runs.
+  std::vector<std::string> leading;
+  while (!args.empty()) {
+    if (args[0] == "--plugin-path" && args.size() >= 2) {
+      leading.insert(leading.end(), args.begin(), args.begin() + 2);
+      args.erase(args.begin(), args.begin() + 2);
+    } else if (args[0].rfind("--plugin-path=", 0) == 0) {
+      leading.push_back(args[0]);
+      args.erase(args.begin());
+    } else {
+      break;
+    }
+  }
   if (!args.empty() && !commands.count(args[0])) args.insert(args.begin(), "run");
+  if (!args.empty()) args.insert(args.begin() + 1, leading.begin(), leading.end());
 
   CLI::App app{
       "runner: imitation-learning experiments from YAML specs (plugins: environments, policies, algorithms, "

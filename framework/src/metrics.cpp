@@ -3,15 +3,37 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 
 #include "il/error.h"
+#include "log_sinks.h"
 
 namespace il {
+
+namespace {
+
+// The sinks attached to each writer (detail::attach_log_sinks). A side table rather than a member
+// because MetricsWriter's layout is part of the plugin-facing headers.
+std::mutex g_sinks_mu;
+std::map<const MetricsWriter*, std::vector<std::unique_ptr<detail::LogSink>>>& sink_table() {
+  static std::map<const MetricsWriter*, std::vector<std::unique_ptr<detail::LogSink>>> table;
+  return table;
+}
+
+}  // namespace
+
+void detail::attach_log_sinks(MetricsWriter& w, std::vector<std::unique_ptr<LogSink>> sinks) {
+  std::lock_guard<std::mutex> lock(g_sinks_mu);
+  auto& mine = sink_table()[&w];
+  for (auto& s : sinks) mine.push_back(std::move(s));
+}
 
 MetricsWriter::MetricsWriter(const std::filesystem::path& path)
     : path_(path), start_(std::chrono::steady_clock::now()) {
@@ -21,6 +43,8 @@ MetricsWriter::MetricsWriter(const std::filesystem::path& path)
 
 MetricsWriter::~MetricsWriter() {
   if (fd_ >= 0) ::close(fd_);
+  std::lock_guard<std::mutex> lock(g_sinks_mu);
+  sink_table().erase(this);
 }
 
 double MetricsWriter::elapsed() const {
@@ -31,7 +55,9 @@ void MetricsWriter::write(const std::string& stage, int64_t step, const MetricLi
   nlohmann::json j = nlohmann::json::object();
   j["stage"] = stage;
   j["step"] = step;
-  j["time"] = std::round(elapsed() * 1000.0) / 1000.0;
+  const double time = std::round(elapsed() * 1000.0) / 1000.0;
+  const double wall_time = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  j["time"] = time;
   for (const auto& [k, v] : metrics) j[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
   std::string line = j.dump() + "\n";
   std::lock_guard<std::mutex> lock(mu_);
@@ -46,6 +72,24 @@ void MetricsWriter::write(const std::string& stage, int64_t step, const MetricLi
     p += w;
     left -= static_cast<std::size_t>(w);
   }
+  std::vector<std::unique_ptr<detail::LogSink>>* sinks = nullptr;
+  {
+    std::lock_guard<std::mutex> table_lock(g_sinks_mu);
+    auto it = sink_table().find(this);
+    if (it != sink_table().end()) sinks = &it->second;
+  }
+  if (!sinks) return;
+  // The other sinks see the record as the JSONL object holds it: a repeated key keeps its last value.
+  MetricList unique;
+  for (const auto& [k, v] : metrics) {
+    auto it = std::find_if(unique.begin(), unique.end(), [&](const auto& e) { return e.first == k; });
+    if (it != unique.end())
+      it->second = v;
+    else
+      unique.emplace_back(k, v);
+  }
+  const detail::LogRecord rec{stage, step, time, wall_time, unique};
+  for (auto& s : *sinks) s->write(rec);
 }
 
 std::vector<MetricRecord> read_metrics(const std::filesystem::path& path) {

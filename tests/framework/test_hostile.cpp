@@ -212,3 +212,32 @@ TEST(Hostile, CraftedCacheEntryPointingOutsideItsFolderIsIgnoredAndDeletesNothin
   write_text(entry / "stage.json", "{not json");
   EXPECT_EQ(run_runner(cmd + shell_quote((d / "c").string())).status, 0);
 }
+
+TEST(Hostile, PluginPathBeforeTheCommandDoesNotChangeWhichCommandRuns) {
+  TempDir d;
+  write_text(d / "spec.yaml", kSpec);
+  auto r = run_command("cd " + shell_quote(d.path.string()) + " && " + shell_quote(runner()) + " --plugin-path " +
+                       shell_quote(plugin_dir().string()) + " validate spec.yaml");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(d / "results")) << "validate ran the experiment:\n" << r.output;
+}
+
+TEST(Hostile, PluginPathTakesOneDirectoryAndLeavesTheOverridesAlone) {
+  TempDir d;
+  write_text(d / "spec.yaml", kSpec);
+  // The override after the directory must reach the spec (here: a bad value, so validation fails on it).
+  auto r = run_runner("validate --plugin-path " + shell_quote(plugin_dir().string()) + " " +
+                      shell_quote((d / "spec.yaml").string()) + " train.iterations=x");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("train.iterations=x"), std::string::npos) << r.output;
+}
+
+TEST(Hostile, MissingPluginPathDirectoryIsAnError) {
+  TempDir d;
+  write_text(d / "spec.yaml", kSpec);
+  auto r = run_runner("validate --plugin-path " + shell_quote((d / "nope").string()) + " " +
+                      shell_quote((d / "spec.yaml").string()));
+  EXPECT_NE(r.status, 0) << r.output;
+  EXPECT_LT(r.status, 128) << r.output;
+  EXPECT_NE(r.output.find("nope"), std::string::npos) << r.output;
+}

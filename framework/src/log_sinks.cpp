@@ -1,0 +1,292 @@
+#include "log_sinks.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+
+#include "il/error.h"
+#include "il/files.h"
+
+namespace il::detail {
+
+namespace {
+
+// One write(2) per record on an O_APPEND descriptor, as metrics.jsonl.
+void write_all(int fd, std::string_view data, const fs::path& path) {
+  while (!data.empty()) {
+    ssize_t w = ::write(fd, data.data(), data.size());
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      throw Error(path.string() + ": write failed: " + std::strerror(errno));
+    }
+    data.remove_prefix(static_cast<std::size_t>(w));
+  }
+}
+
+int open_append(const fs::path& path, int extra_flags = 0) {
+  return ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | extra_flags, 0644);
+}
+
+// Python's str(float) spelling for the special values, so csv/pandas readers parse them.
+std::string number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest text that round-trips
+  return std::string(buf, r.ptr);
+}
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+// The fields of one CSV line (RFC 4180 quoting).
+std::vector<std::string> csv_split(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+        out.back() += '"', ++i;
+      else if (c == '"')
+        quoted = false;
+      else
+        out.back() += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  return out;
+}
+
+std::string header(const std::vector<std::string>& columns) {
+  std::string h;
+  for (const auto& c : columns) h += (h.empty() ? "" : ",") + csv_field(c);
+  return h + "\n";
+}
+
+// --- protobuf wire format, just what Event needs -------------------------------------------------
+
+void varint(std::string& out, uint64_t v) {
+  while (v >= 0x80) out += static_cast<char>((v & 0x7f) | 0x80), v >>= 7;
+  out += static_cast<char>(v);
+}
+void key(std::string& out, int field, int wire_type) { varint(out, static_cast<uint64_t>(field << 3 | wire_type)); }
+void fixed(std::string& out, uint64_t bits, int bytes) {
+  for (int i = 0; i < bytes; ++i) out += static_cast<char>((bits >> (8 * i)) & 0xff);  // little-endian
+}
+void field_double(std::string& out, int field, double v) {
+  uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  key(out, field, 1);
+  fixed(out, bits, 8);
+}
+void field_float(std::string& out, int field, float v) {
+  uint32_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  key(out, field, 5);
+  fixed(out, bits, 4);
+}
+void field_bytes(std::string& out, int field, std::string_view v) {
+  key(out, field, 2);
+  varint(out, v.size());
+  out.append(v);
+}
+
+// Field numbers of tensorboard/compat/proto/event.proto and summary.proto.
+constexpr int kEventWallTime = 1, kEventStep = 2, kEventFileVersion = 3, kEventSummary = 5;
+constexpr int kSummaryValue = 1, kValueTag = 1, kValueSimpleValue = 2;
+
+}  // namespace
+
+const std::vector<std::string>& log_sink_names() {
+  static const std::vector<std::string> names = {"jsonl", "csv", "tensorboard"};
+  return names;
+}
+
+std::unique_ptr<LogSink> make_log_sink(const std::string& name, const fs::path& run_dir) {
+  if (name == "csv") return std::make_unique<CsvSink>(run_dir);
+  if (name == "tensorboard") return std::make_unique<TensorBoardSink>(run_dir);
+  if (name == "jsonl") return nullptr;
+  throw Error("unknown log sink '" + name + "'");
+}
+
+// --- CSV ----------------------------------------------------------------------------------------
+
+CsvSink::~CsvSink() {
+  for (auto& [stage, f] : files_)
+    if (f.fd >= 0) ::close(f.fd);
+}
+
+CsvSink::File& CsvSink::open(const std::string& stage) {
+  auto it = files_.find(stage);
+  if (it != files_.end()) return it->second;
+  File f;
+  f.path = run_dir_ / stage / "progress.csv";
+  fs::create_directories(f.path.parent_path());
+  f.columns = {"step", "time"};
+  // A resumed stage continues its file, as metrics.jsonl keeps the earlier attempt's records.
+  if (fs::is_regular_file(f.path)) {
+    std::string text = read_file(f.path);
+    if (auto nl = text.find('\n'); nl != std::string::npos) {
+      f.columns = csv_split(text.substr(0, nl));
+      if (text.back() != '\n')  // a row cut short by a crash
+        write_file_atomic(f.path, text.substr(0, text.rfind('\n') + 1));
+    } else {
+      write_file_atomic(f.path, header(f.columns));
+    }
+  } else {
+    write_file_atomic(f.path, header(f.columns));
+  }
+  f.fd = open_append(f.path);
+  if (f.fd < 0) throw Error(f.path.string() + ": cannot open for appending: " + std::strerror(errno));
+  return files_.emplace(stage, std::move(f)).first->second;
+}
+
+// A new key: the header grows, so the file is rewritten (atomically) with every earlier row
+// padded by `added` empty cells; appending resumes on the new file.
+void CsvSink::rewrite(File& f, std::size_t added) {
+  std::string old = read_file(f.path), text = header(f.columns);
+  std::size_t pos = old.find('\n');
+  pos = pos == std::string::npos ? old.size() : pos + 1;
+  const std::string pad(added, ',');
+  while (pos < old.size()) {
+    std::size_t nl = old.find('\n', pos);
+    if (nl == std::string::npos) break;
+    text.append(old, pos, nl - pos);
+    text += pad + "\n";
+    pos = nl + 1;
+  }
+  write_file_atomic(f.path, text);
+  ::close(f.fd);
+  f.fd = open_append(f.path);
+  if (f.fd < 0) throw Error(f.path.string() + ": cannot open for appending: " + std::strerror(errno));
+}
+
+void CsvSink::write(const LogRecord& r) {
+  File& f = open(r.stage);
+  std::map<std::string, std::string> cells = {{"step", std::to_string(r.step)}, {"time", number(r.time)}};
+  std::vector<std::string> keys;
+  bool rl = false, has_total = false;
+  for (const auto& [k, v] : r.values) {
+    rl = rl || k == "time/fps" || k.rfind("rollout/", 0) == 0;
+    has_total = has_total || k == "time/total_timesteps";
+  }
+  if (rl && !has_total) {
+    keys.push_back("time/total_timesteps");
+    cells["time/total_timesteps"] = std::to_string(r.step);
+  }
+  for (const auto& [k, v] : r.values) keys.push_back(k), cells[k] = number(v);
+  std::size_t added = 0;
+  for (const auto& k : keys)
+    if (std::find(f.columns.begin(), f.columns.end(), k) == f.columns.end()) f.columns.push_back(k), ++added;
+  if (added > 0) rewrite(f, added);
+  std::string row;
+  for (std::size_t i = 0; i < f.columns.size(); ++i) {
+    if (i > 0) row += ',';
+    if (auto c = cells.find(f.columns[i]); c != cells.end()) row += c->second;
+  }
+  write_all(f.fd, row + "\n", f.path);
+}
+
+// --- TensorBoard --------------------------------------------------------------------------------
+
+uint32_t crc32c(std::string_view data, uint32_t crc) {
+  static const auto table = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t c = i;
+      for (int k = 0; k < 8; ++k) c = (c & 1) ? (c >> 1) ^ 0x82F63B78u : c >> 1;
+      t[i] = c;
+    }
+    return t;
+  }();
+  crc = ~crc;
+  for (unsigned char b : data) crc = table[(crc ^ b) & 0xff] ^ (crc >> 8);
+  return ~crc;
+}
+
+uint32_t masked_crc32c(std::string_view data) {
+  uint32_t crc = crc32c(data);
+  return ((crc >> 15) | (crc << 17)) + 0xa282ead8u;
+}
+
+std::string tfrecord(std::string_view data) {
+  std::string len;
+  fixed(len, data.size(), 8);
+  std::string out = len;
+  fixed(out, masked_crc32c(len), 4);
+  out.append(data);
+  fixed(out, masked_crc32c(data), 4);
+  return out;
+}
+
+std::string tb_file_version_event(double wall_time) {
+  std::string e;
+  field_double(e, kEventWallTime, wall_time);
+  field_bytes(e, kEventFileVersion, "brain.Event:2");
+  return e;
+}
+
+std::string tb_scalars_event(double wall_time, int64_t step, const std::string& tag_prefix, const MetricList& values) {
+  std::string summary;
+  for (const auto& [k, v] : values) {
+    std::string value;
+    field_bytes(value, kValueTag, tag_prefix + k);
+    field_float(value, kValueSimpleValue, static_cast<float>(v));
+    field_bytes(summary, kSummaryValue, value);
+  }
+  std::string e;
+  field_double(e, kEventWallTime, wall_time);
+  if (step != 0) {  // proto3 leaves a zero out
+    key(e, kEventStep, 0);
+    varint(e, static_cast<uint64_t>(step));
+  }
+  field_bytes(e, kEventSummary, summary);
+  return e;
+}
+
+TensorBoardSink::~TensorBoardSink() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void TensorBoardSink::open(double wall_time) {
+  fs::create_directories(dir_);
+  char host[256] = "localhost";
+  if (::gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "localhost");
+  host[sizeof host - 1] = '\0';
+  char stamp[32];
+  std::snprintf(stamp, sizeof stamp, "%010lld", static_cast<long long>(wall_time));
+  const std::string base = "events.out.tfevents." + std::string(stamp) + "." + host;
+  // A resumed run gets its own file (TensorBoard reads every file of the folder); O_EXCL keeps
+  // two processes started in the same second apart.
+  for (int k = 1; fd_ < 0; ++k) {
+    path_ = dir_ / (k == 1 ? base : base + "." + std::to_string(k));
+    fd_ = open_append(path_, O_EXCL);
+    if (fd_ < 0 && (errno != EEXIST || k == 1000))
+      throw Error(path_.string() + ": cannot create the TensorBoard event file: " + std::strerror(errno));
+  }
+  write_all(fd_, tfrecord(tb_file_version_event(wall_time)), path_);
+}
+
+void TensorBoardSink::write(const LogRecord& r) {
+  if (fd_ < 0) open(r.wall_time);
+  write_all(fd_, tfrecord(tb_scalars_event(r.wall_time, r.step, r.stage + "/", r.values)), path_);
+}
+
+}  // namespace il::detail
