@@ -20,7 +20,7 @@ add_library(il_core SHARED
   src/error.cpp src/files.cpp src/spaces.cpp src/observation.cpp src/params.cpp src/env.cpp
   src/registry.cpp src/spec.cpp src/metrics.cpp src/progress.cpp src/stats.cpp src/threadpool.cpp
   src/checkpoint.cpp src/run.cpp src/rollout.cpp src/vec_env.cpp src/dataset.cpp
-  src/sweep.cpp src/sweep_report.cpp)
+  src/sweep.cpp src/sweep_report.cpp src/log_sinks.cpp src/provenance.cpp)
 add_library(il::core ALIAS il_core)
 set_target_properties(il_core PROPERTIES OUTPUT_NAME il_core EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION 0
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -30,6 +30,26 @@ target_include_directories(il_core PUBLIC
 target_link_libraries(il_core PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog PRIVATE yaml-cpp hdf5::hdf5 ${CMAKE_DL_LIBS} pthread)
 target_link_libraries(il_core PRIVATE il::warnings)
 target_compile_features(il_core PUBLIC cxx_std_20)
+
+# The commit for run.json, read when configuring ("unknown" without git or outside a checkout);
+# configure re-runs when HEAD moves, so a rebuild after a commit or checkout records the new one.
+set(IL_GIT_COMMIT unknown)
+find_package(Git QUIET)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    RESULT_VARIABLE _il_git_rc OUTPUT_VARIABLE _il_git_commit OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(_il_git_rc EQUAL 0 AND _il_git_commit)
+    set(IL_GIT_COMMIT ${_il_git_commit})
+    execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --git-path logs/HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+      OUTPUT_VARIABLE _il_git_log OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+    get_filename_component(_il_git_log "${_il_git_log}" ABSOLUTE BASE_DIR ${PROJECT_SOURCE_DIR})
+    if(EXISTS "${_il_git_log}")
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_il_git_log}")
+    endif()
+  endif()
+endif()
+set_source_files_properties(src/provenance.cpp PROPERTIES
+  COMPILE_DEFINITIONS "IL_VERSION=\"${PROJECT_VERSION}\";IL_GIT_COMMIT=\"${IL_GIT_COMMIT}\"")
 
 add_executable(runner runner/main.cpp runner/commands.cpp runner/cmd_evaluate.cpp runner/cmd_trace.cpp runner/cmd_bench.cpp
   runner/cmd_sweep.cpp)

@@ -83,6 +83,57 @@ std::string html_escape(const std::string& s) {
   }
   return o;
 }
+
+// The Provenance list: what run.json (written by every run) says about the code, machine and
+// command; empty for a run directory without one. The shared libraries come last, as one item.
+std::vector<std::string> provenance_lines(const fs::path& run_dir) {
+  const fs::path f = run_dir / "run.json";
+  if (!fs::is_regular_file(f)) return {};
+  json j;
+  try {
+    j = json::parse(read_file(f));
+    if (!j.is_object()) throw Error("not a JSON object");
+  } catch (const std::exception& e) {
+    return {"run.json unreadable: " + std::string(e.what())};
+  }
+  auto str = [](const json& v) { return v.is_string() ? v.get<std::string>() : v.is_null() ? "?" : v.dump(); };
+  auto at = [&](const char* a, const char* b = nullptr) {
+    const json* v = &j;
+    for (const char* k : {a, b})
+      if (k) v = v->is_object() && v->contains(k) ? &(*v)[k] : nullptr;
+    return v ? str(*v) : std::string("?");
+  };
+  std::vector<std::string> out;
+  out.push_back("framework " + at("framework", "version") + ", commit " + at("framework", "git_commit") +
+                ", plugin ABI " + at("framework", "plugin_abi"));
+  std::string cmd;
+  for (const auto& a : j.value("command", json::array())) cmd += (cmd.empty() ? "" : " ") + str(a);
+  out.push_back("command: " + cmd + " (in " + at("cwd") + ")");
+  std::string threads = "threads: " + at("threads", "used") + " used (spec: " + at("threads", "spec") +
+                        ", hardware: " + at("threads", "hardware");
+  if (j.contains("threads") && j["threads"].contains("OMP_NUM_THREADS"))
+    threads += ", OMP_NUM_THREADS=" + at("threads", "OMP_NUM_THREADS");
+  out.push_back("host " + at("host") + ": " + at("cpu", "model") + ", " + at("cpu", "cores") + " cores; " + threads +
+                ")");
+  std::string time = "started " + at("start_time") + ", ended " + at("end_time") + ": " + at("outcome");
+  if (j.contains("exit_status") && !j["exit_status"].is_null()) time += " (exit status " + at("exit_status") + ")";
+  if (j.contains("error")) time += ": " + at("error");
+  if (j.contains("earlier") && j["earlier"].is_array())
+    time += "; resumed, " + std::to_string(j["earlier"].size()) + " earlier invocation(s) in run.json";
+  out.push_back(time);
+  std::string plugins;
+  for (const auto& p : j.value("plugins", json::array()))
+    plugins += (plugins.empty() ? "" : ", ") + str(p.value("name", json())) + " (" + str(p.value("file", json())) +
+               ", sha256 " + str(p.value("sha256", json())) + ")";
+  out.push_back("plugins: " + (plugins.empty() ? std::string("none") : plugins));
+  std::vector<std::string> names;
+  for (const auto& x : j.value("libraries", json::array())) names.push_back(str(x.value("name", json())));
+  std::sort(names.begin(), names.end());
+  std::string libs;
+  for (const auto& n : names) libs += (libs.empty() ? "" : ", ") + n;
+  out.push_back("shared libraries (" + std::to_string(names.size()) + "): " + libs);
+  return out;
+}
 std::string base64(const std::string& in) {
   static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
@@ -993,6 +1044,17 @@ void Report::write_files() {
     for (const auto& n : notes) md += "- " + n + "\n", html += "<li>" + html_escape(n) + "</li>\n";
     md += "\n";
     html += "</ul>\n";
+  }
+  bool several = runs_.size() > 1;
+  std::string prov_md, prov_html;
+  for (const auto& r : runs_) {
+    const std::string who = several ? r.dir.filename().string() + ": " : "";
+    for (const auto& line : provenance_lines(r.dir))
+      prov_md += "- " + who + line + "\n", prov_html += "<li>" + html_escape(who + line) + "</li>\n";
+  }
+  if (!prov_md.empty()) {
+    md += "### Provenance\n\n" + prov_md + "\n";
+    html += "<h3>Provenance</h3>\n<ul>\n" + prov_html + "</ul>\n";
   }
   md += "## Stages\n\n" + stages_md_;
   html += "<h2>Stages</h2>\n" + stages_html_ + "</body>\n</html>\n";

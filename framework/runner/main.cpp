@@ -27,9 +27,7 @@ std::vector<fs::path> g_plugin_dirs;
 
 PluginRegistry make_registry() { return PluginRegistry(PluginRegistry::default_search_path(g_plugin_dirs)); }
 
-void add_common(CLI::App* app) {
-  add_plugin_path_option(app, g_plugin_dirs);
-}
+void add_common(CLI::App* app) { add_plugin_path_option(app, g_plugin_dirs); }
 
 std::string value_str(const Value& v) {
   return std::visit(

@@ -40,10 +40,6 @@ class LogSink {
 const std::vector<std::string>& log_sink_names();
 // A sink writing into the run directory; null for "jsonl" (MetricsWriter itself).
 std::unique_ptr<LogSink> make_log_sink(const std::string& name, const fs::path& run_dir);
-// `w` passes every record to `sinks` after its own JSONL line (defined in metrics.cpp).
-void attach_log_sinks(MetricsWriter& w, std::vector<std::unique_ptr<LogSink>> sinks);
-// The spec's `logging:` list (defined in spec.cpp).
-std::vector<std::string> spec_logging(const ExperimentSpec& spec);
 
 // <run>/<stage>/progress.csv with SB3's semantics: one row per record, the header the union of
 // the keys seen so far (the file is rewritten atomically when a key appears), empty cells for
@@ -84,7 +80,7 @@ class TensorBoardSink : public LogSink {
 
 // The encodings, exposed for the tests.
 uint32_t crc32c(std::string_view data, uint32_t crc = 0);  // Castagnoli, reflected 0x82F63B78
-uint32_t masked_crc32c(std::string_view data);              // TFRecord's mask of crc32c
+uint32_t masked_crc32c(std::string_view data);             // TFRecord's mask of crc32c
 // TFRecord framing: uint64 length, masked CRC of the length, data, masked CRC of the data.
 std::string tfrecord(std::string_view data);
 std::string tb_file_version_event(double wall_time);

@@ -17,22 +17,9 @@
 
 namespace il {
 
-namespace {
-
-// The sinks attached to each writer (detail::attach_log_sinks). A side table rather than a member
-// because MetricsWriter's layout is part of the plugin-facing headers.
-std::mutex g_sinks_mu;
-std::map<const MetricsWriter*, std::vector<std::unique_ptr<detail::LogSink>>>& sink_table() {
-  static std::map<const MetricsWriter*, std::vector<std::unique_ptr<detail::LogSink>>> table;
-  return table;
-}
-
-}  // namespace
-
-void detail::attach_log_sinks(MetricsWriter& w, std::vector<std::unique_ptr<LogSink>> sinks) {
-  std::lock_guard<std::mutex> lock(g_sinks_mu);
-  auto& mine = sink_table()[&w];
-  for (auto& s : sinks) mine.push_back(std::move(s));
+void MetricsWriter::add_sink(std::unique_ptr<detail::LogSink> sink) {
+  std::lock_guard<std::mutex> lock(mu_);
+  sinks_.push_back(std::move(sink));
 }
 
 MetricsWriter::MetricsWriter(const std::filesystem::path& path)
@@ -43,8 +30,6 @@ MetricsWriter::MetricsWriter(const std::filesystem::path& path)
 
 MetricsWriter::~MetricsWriter() {
   if (fd_ >= 0) ::close(fd_);
-  std::lock_guard<std::mutex> lock(g_sinks_mu);
-  sink_table().erase(this);
 }
 
 double MetricsWriter::elapsed() const {
@@ -72,13 +57,7 @@ void MetricsWriter::write(const std::string& stage, int64_t step, const MetricLi
     p += w;
     left -= static_cast<std::size_t>(w);
   }
-  std::vector<std::unique_ptr<detail::LogSink>>* sinks = nullptr;
-  {
-    std::lock_guard<std::mutex> table_lock(g_sinks_mu);
-    auto it = sink_table().find(this);
-    if (it != sink_table().end()) sinks = &it->second;
-  }
-  if (!sinks) return;
+  if (sinks_.empty()) return;
   // The other sinks see the record as the JSONL object holds it: a repeated key keeps its last value.
   MetricList unique;
   for (const auto& [k, v] : metrics) {
@@ -89,7 +68,7 @@ void MetricsWriter::write(const std::string& stage, int64_t step, const MetricLi
       unique.emplace_back(k, v);
   }
   const detail::LogRecord rec{stage, step, time, wall_time, unique};
-  for (auto& s : *sinks) s->write(rec);
+  for (auto& s : sinks_) s->write(rec);
 }
 
 std::vector<MetricRecord> read_metrics(const std::filesystem::path& path) {

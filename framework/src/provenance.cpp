@@ -15,6 +15,7 @@
 #include "il/registry.h"
 #include "il/spec.h"
 #include "il/threadpool.h"
+#include "log_sinks.h"
 
 #ifndef IL_VERSION
 #define IL_VERSION "unknown"
@@ -108,12 +109,12 @@ std::vector<std::string> command_line() {
 
 std::string cpu_model() {
   std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0)
-      if (auto colon = line.find(':'); colon != std::string::npos)
-        return line.substr(line.find_first_not_of(" \t", colon + 1) == std::string::npos
-                               ? line.size()
-                               : line.find_first_not_of(" \t", colon + 1));
+  for (std::string line; std::getline(in, line);) {
+    auto colon = line.find(':');
+    if (line.rfind("model name", 0) != 0 || colon == std::string::npos) continue;
+    auto start = line.find_first_not_of(" \t", colon + 1);
+    return start == std::string::npos ? "unknown" : line.substr(start);
+  }
   return "unknown";
 }
 
@@ -203,7 +204,7 @@ RunRecord::RunRecord(const fs::path& run_dir, const ExperimentSpec& spec, int th
         {"host", host_name()},
         {"cpu", {{"model", cpu_model()}, {"cores", ::sysconf(_SC_NPROCESSORS_ONLN)}}},
         {"threads", thread_info},
-        {"logging", spec_logging_for_record(spec)},
+        {"logging", spec.logging},
         {"libraries", json::array()},
         {"plugins", json::array()},
         {"start_time", utc_now()},

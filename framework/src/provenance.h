@@ -25,7 +25,7 @@ class RunRecord {
   RunRecord(const fs::path& run_dir, const ExperimentSpec& spec, int threads, PluginRegistry& registry, bool resume);
   // outcome: "completed", "failed" or "interrupted"; error: the failure's message.
   void finish(const std::string& outcome, const std::string& error = "");
-  const nlohmann::json& json() const { return j_; }
+  const nlohmann::json& record() const { return j_; }
 
  private:
   void refresh_loaded();  // libraries and plugins mapped into the process

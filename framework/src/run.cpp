@@ -23,6 +23,8 @@
 #include "il/registry.h"
 #include "il/stage.h"
 #include "il/threadpool.h"
+#include "log_sinks.h"
+#include "provenance.h"
 
 namespace il {
 
@@ -225,7 +227,10 @@ static void on_sigint(int) {
   g_stop = true;
 }
 
-fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, const RunOptions& options) {
+// run_experiment without the end of run.json (see there); `record` is set once the directory is
+// the run's.
+static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry, const RunOptions& options,
+                           std::unique_ptr<detail::RunRecord>& record) {
   fs::path run_dir = options.run_dir;
   if (run_dir.empty()) {
     fs::path exp_dir = fs::path(spec.results_dir) / spec.experiment;
@@ -280,6 +285,8 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
   } restore{previous_default};
 
   MetricsWriter metrics(run_dir / "metrics.jsonl");
+  for (const auto& name : spec.logging)
+    if (auto sink = detail::make_log_sink(name, run_dir)) metrics.add_sink(std::move(sink));
   auto old_handler = std::signal(SIGINT, on_sigint);
   struct RestoreSignal {
     void (*h)(int);
@@ -288,6 +295,7 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
   g_stop = false;
 
   int threads = spec.threads > 0 ? static_cast<int>(spec.threads) : hardware_threads();
+  record = std::make_unique<detail::RunRecord>(run_dir, spec, threads, registry, options.resume);
   log->info("run {} ({} stage(s)) in {}", spec.experiment, spec.stages.size(), run_dir.string());
 
   json summary = json::object();
@@ -421,8 +429,27 @@ fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, co
     }
     log->info("stage {}: done in {:.1f} s", st.name, wall);
   }
+  record->finish("completed");
   log->info("run complete: {}", run_dir.string());
   return run_dir;
+}
+
+fs::path run_experiment(const ExperimentSpec& spec, PluginRegistry& registry, const RunOptions& options) {
+  // Every way out after the start updates run.json: a refused start (locked or edited run
+  // directory) leaves the directory's record alone.
+  std::unique_ptr<detail::RunRecord> record;
+  try {
+    return run_stages(spec, registry, options, record);
+  } catch (const std::exception& e) {
+    if (record && record->record()["outcome"] == "running") {
+      try {
+        record->finish(StageContext::stop_requested() ? "interrupted" : "failed", error_message(e));
+      } catch (const std::exception&) {
+        // the run's own error is the one to report
+      }
+    }
+    throw;
+  }
 }
 
 }  // namespace il

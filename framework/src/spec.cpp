@@ -11,13 +11,14 @@
 
 #include "il/files.h"
 #include "il/registry.h"
+#include "log_sinks.h"
 
 namespace il {
 
 namespace {
 
-const std::vector<std::string> kTopLevel = {"experiment",  "description", "seed",  "threads",
-                                            "results_dir", "env",         "stages"};
+const std::vector<std::string> kTopLevel = {"experiment",  "description", "seed", "threads",
+                                            "results_dir", "logging",     "env",  "stages"};
 
 // Validation state for one spec: the file label, the override provenance and collected errors.
 struct Validator {
@@ -559,6 +560,38 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
     else
       spec.results_dir = n.Scalar();
   });
+  spec.logging = detail::log_sink_names();
+  scalar("logging", [&](const YAML::Node& n) {
+    const auto& names = detail::log_sink_names();
+    std::string known;
+    for (const auto& k : names) known += " " + k;
+    if (!n.IsSequence()) {
+      v.error(n, "logging", "expected a list of log sinks (some of:" + known + "), got " + Validator::shown(n));
+      return;
+    }
+    std::vector<std::string> chosen;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const YAML::Node e = n[i];
+      const std::string kp = "logging[" + std::to_string(i) + "]";
+      if (!e.IsScalar()) {
+        v.error(e, kp, "expected a log sink name (one of:" + known + "), got " + Validator::shown(e));
+      } else if (std::find(names.begin(), names.end(), e.Scalar()) == names.end()) {
+        std::string near = closest_match(e.Scalar(), names);
+        v.error(e, kp,
+                "unknown log sink " + Validator::shown(e) + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                    "; the sinks:" + known);
+      } else if (std::find(chosen.begin(), chosen.end(), e.Scalar()) != chosen.end()) {
+        v.error(e, kp, "log sink '" + e.Scalar() + "' is listed twice");
+      } else {
+        chosen.push_back(e.Scalar());
+      }
+    }
+    if (chosen.size() == n.size() && std::find(chosen.begin(), chosen.end(), "jsonl") == chosen.end())
+      v.error(n, "logging",
+              "'jsonl' cannot be left out: reports, `runner resume` and il.read_metrics read metrics.jsonl (csv and "
+              "tensorboard are optional)");
+    spec.logging = chosen;
+  });
   YAML::Node env = root["env"];
   if (env && !env.IsNull()) spec.env = v.component(env, PluginKind::Env, "env");
 
@@ -638,6 +671,10 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
   out << YAML::Key << "seed" << YAML::Value << spec.seed;
   out << YAML::Key << "threads" << YAML::Value << spec.threads;
   out << YAML::Key << "results_dir" << YAML::Value << spec.results_dir;
+  // Written only when not the default, so the spec.yaml of a run made before `logging` existed
+  // still resolves to the same text (resume compares them).
+  if (spec.logging != detail::log_sink_names())
+    out << YAML::Key << "logging" << YAML::Value << YAML::Flow << spec.logging;
   if (spec.env) {
     out << YAML::Key << "env" << YAML::Value;
     emit_component(out, *spec.env);

@@ -9,12 +9,14 @@ foreach(bad bad_abi no_entry wrong_name)
 endforeach()
 
 add_executable(framework_tests test_hostile.cpp test_spec.cpp test_registry.cpp test_env.cpp test_metrics.cpp test_files.cpp test_run.cpp
-               test_stats.cpp test_threadpool.cpp test_vec_env.cpp test_dataset.cpp)
+               test_stats.cpp test_threadpool.cpp test_vec_env.cpp test_dataset.cpp test_log_sinks.cpp)
 find_package(HDF5 REQUIRED COMPONENTS C)
 target_link_libraries(framework_tests PRIVATE il_core il_test_support hdf5::hdf5 GTest::gtest_main)
 target_link_libraries(framework_tests PRIVATE il::warnings)
 add_dependencies(framework_tests runner bad_abi no_entry wrong_name point_mass reach_controller linear cem evaluator)
 target_compile_definitions(framework_tests PRIVATE IL_TEST_BAD_PLUGIN_DIR="${BAD_PLUGIN_DIR}")
+# The log sinks' encoders and SHA-256 are il_core internals (framework/src), tested directly.
+target_include_directories(framework_tests PRIVATE ${PROJECT_SOURCE_DIR}/framework/src)
 gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60)
 
 # Out-of-tree plugin: install the framework into a temporary prefix, build the example plugin

@@ -5,6 +5,7 @@
 #pragma once
 #include <chrono>
 #include <filesystem>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <string_view>
@@ -15,6 +16,10 @@ namespace il {
 
 using MetricList = std::vector<std::pair<std::string, double>>;
 
+namespace detail {
+class LogSink;  // CSV, TensorBoard (framework/src/log_sinks.h)
+}
+
 class MetricsWriter {
  public:
   explicit MetricsWriter(const std::filesystem::path& path);
@@ -23,8 +28,11 @@ class MetricsWriter {
   MetricsWriter& operator=(const MetricsWriter&) = delete;
   void write(const std::string& stage, int64_t step, const MetricList& metrics);
   double elapsed() const;  // seconds since the writer opened
+  // A further sink that receives every record after its JSON line (the spec's `logging:`).
+  void add_sink(std::unique_ptr<detail::LogSink> sink);
 
  private:
+  std::vector<std::unique_ptr<detail::LogSink>> sinks_;
   int fd_ = -1;
   std::filesystem::path path_;
   std::chrono::steady_clock::time_point start_;

@@ -57,6 +57,7 @@ struct ExperimentSpec {
   int64_t seed = 0;
   int64_t threads = 0;  // 0: the machine's cores
   std::string results_dir = "results";
+  std::vector<std::string> logging;    // metric sinks (`logging:`): jsonl and optionally csv, tensorboard
   std::shared_ptr<ComponentSpec> env;  // may be null when no stage needs one
   std::vector<StageSpec> stages;
   std::vector<std::string> overrides;  // as given on the command line
