@@ -1,5 +1,10 @@
 # Every shipped experiment spec (configs/*.yaml) validates against the plugins it names: a
-# renamed parameter or plugin cannot silently break the main job or its variants.
+# renamed parameter or plugin cannot silently break the main job or its variants. The specs use
+# the torch plugins, so a build without torch (e.g. the asan preset) cannot check them.
+if(NOT TARGET il_nn)
+  message(STATUS "shipped_configs_validate: not registered (the shipped specs need the torch plugins)")
+  return()
+endif()
 add_test(NAME shipped_configs_validate
   COMMAND sh -c "status=0; for f in '${PROJECT_SOURCE_DIR}'/configs/*.yaml; do '$<TARGET_FILE:runner>' validate \"$f\" || status=1; done; exit $status")
 set_tests_properties(shipped_configs_validate PROPERTIES TIMEOUT 120)
