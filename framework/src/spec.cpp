@@ -52,7 +52,7 @@ struct Validator {
 
   static std::string join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
   static std::string shown(const YAML::Node& n) {
-    if (n.IsScalar()) return "'" + n.Scalar() + "'";
+    if (n.IsScalar()) return "'" + printable(n.Scalar()) + "'";  // a newline or NUL shown, not printed
     if (n.IsSequence()) return "a list";
     if (n.IsMap()) return "a mapping";
     return "nothing";

@@ -64,7 +64,9 @@ TEST(Hostile, ExperimentNameWithANewlineOrNulIsAnError) {
                                  std::string("\".hidden\""), std::string("\"a b\"")}) {
     std::string yaml = kSpec;
     yaml.replace(0, std::string("experiment: hostile").size(), "experiment: " + bad);
-    EXPECT_NE(first_error(yaml).find("expected a plain name"), std::string::npos) << bad;
+    const std::string e = first_error(yaml);
+    EXPECT_NE(e.find("expected a plain name"), std::string::npos) << bad;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << "control characters are shown escaped: " << e;
   }
 }
 
