@@ -13,6 +13,7 @@
 
 #include "il/error.h"
 #include "il/files.h"
+#include "provenance.h"
 
 namespace il::detail {
 
@@ -267,12 +268,9 @@ TensorBoardSink::~TensorBoardSink() {
 
 void TensorBoardSink::open(double wall_time) {
   fs::create_directories(dir_);
-  char host[256] = "localhost";
-  if (::gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "localhost");
-  host[sizeof host - 1] = '\0';
   char stamp[32];
   std::snprintf(stamp, sizeof stamp, "%010lld", static_cast<long long>(wall_time));
-  const std::string base = "events.out.tfevents." + std::string(stamp) + "." + host;
+  const std::string base = "events.out.tfevents." + std::string(stamp) + "." + host_name();
   // A resumed run gets its own file (TensorBoard reads every file of the folder); O_EXCL keeps
   // two processes started in the same second apart.
   for (int k = 1; fd_ < 0; ++k) {

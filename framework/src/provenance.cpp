@@ -90,15 +90,6 @@ class Sha256 {
   uint64_t bytes_ = 0;
 };
 
-std::string utc_now() {
-  std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 // argv as the kernel holds it: the same for the runner, a sweep's trial processes and embedders.
 std::vector<std::string> command_line() {
   std::ifstream in("/proc/self/cmdline", std::ios::binary);
@@ -116,12 +107,6 @@ std::string cpu_model() {
     return start == std::string::npos ? "unknown" : line.substr(start);
   }
   return "unknown";
-}
-
-std::string host_name() {
-  char host[256] = {};
-  if (::gethostname(host, sizeof host - 1) != 0) return "unknown";
-  return host;
 }
 
 // The shared objects mapped into the process (/proc/self/maps), by resolved path: their file
@@ -251,6 +236,21 @@ void RunRecord::finish(const std::string& outcome, const std::string& error) {
   j_["exit_status"] = outcome == "completed" ? 0 : 1;  // what `runner` returns
   if (!error.empty()) j_["error"] = error;
   write_file_atomic(path_, j_.dump(2) + "\n");
+}
+
+std::string utc_now() {
+  std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+std::string host_name() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) return "unknown";
+  return host;
 }
 
 }  // namespace il::detail

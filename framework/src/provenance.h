@@ -15,6 +15,9 @@ namespace detail {
 
 namespace fs = std::filesystem;
 
+std::string utc_now();    // "2026-12-16T20:00:00Z"
+std::string host_name();  // gethostname(), "unknown" when it fails
+
 std::string sha256_hex(std::string_view data);
 std::string sha256_file(const fs::path& file);  // throws il::Error naming the file
 

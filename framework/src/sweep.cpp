@@ -28,6 +28,7 @@
 #include "il/registry.h"
 #include "il/spec.h"
 #include "il/threadpool.h"
+#include "provenance.h"
 
 namespace il {
 
@@ -274,21 +275,6 @@ std::vector<int64_t> seeds_from_values(const std::vector<std::string>& vals, con
     }
   }
   return seeds;
-}
-
-std::string now_iso() {
-  std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char b[32];
-  std::strftime(b, sizeof b, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return b;
-}
-
-std::string hostname() {
-  char b[256] = {0};
-  ::gethostname(b, sizeof b - 1);
-  return b;
 }
 
 std::string shell_quote(const std::string& s) {
@@ -609,7 +595,7 @@ void update_manifest(const fs::path& sweep_dir, const std::function<void(json&)>
   FileLock lock(sweep_dir / ".manifest.lock");
   json m = fs::exists(sweep_dir / "sweep.json") ? read_manifest(sweep_dir) : json::object();
   fn(m);
-  m["updated"] = now_iso();
+  m["updated"] = detail::utc_now();
   write_file_atomic(sweep_dir / "sweep.json", m.dump(2) + "\n");
 }
 
@@ -778,7 +764,7 @@ Sweep prepare_sweep(const SweepSpec& spec, PluginRegistry& registry, const Sweep
     json old = m.contains("trials") ? m["trials"] : json::array();
     m["format"] = 1;
     m["id"] = sw.id;
-    if (!m.contains("created")) m["created"] = now_iso();
+    if (!m.contains("created")) m["created"] = detail::utc_now();
     m["experiment"] = base.experiment;
     m["objective"] = spec.objective;
     m["direction"] = spec.direction;
@@ -905,7 +891,7 @@ TrialStart begin_trial(const Sweep& sw, const SweepTrial& t, const std::vector<s
     for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + shell_quote(a);
     FILE* f = std::fopen(s.out.c_str(), "a");
     if (f) {
-      std::fprintf(f, "=== %s on %s: %s\n", now_iso().c_str(), hostname().c_str(), cmd.c_str());
+      std::fprintf(f, "=== %s on %s: %s\n", detail::utc_now().c_str(), detail::host_name().c_str(), cmd.c_str());
       std::fclose(f);
     }
     s.out_offset = fs::exists(s.out) ? static_cast<std::size_t>(fs::file_size(s.out, ec)) : 0;
@@ -919,8 +905,8 @@ TrialStart begin_trial(const Sweep& sw, const SweepTrial& t, const std::vector<s
       (*r)["status"] = "running";
       (*r)["error"] = nullptr;
       (*r)["attempts"] = r->value("attempts", 0) + 1;
-      (*r)["started"] = now_iso();
-      (*r)["host"] = hostname();
+      (*r)["started"] = detail::utc_now();
+      (*r)["host"] = detail::host_name();
       if (!job.empty()) (*r)["slurm_job_id"] = job;
       if (!task.empty()) (*r)["slurm_task_id"] = task;
       r->erase("finished");
@@ -960,7 +946,7 @@ bool finish_trial(const Sweep& sw, const SweepTrial& t, const TrialStart& s, int
       (*r)["error"] = done ? json(nullptr) : json(err);
       (*r)["exit_code"] = code;
       (*r)["objective"] = objective.is_number() ? objective : json(nullptr);
-      (*r)["finished"] = now_iso();
+      (*r)["finished"] = detail::utc_now();
       (*r)["wall_time_s"] = wall;
     }
   });
@@ -1141,7 +1127,7 @@ class SlurmLauncher : public Launcher {
     }
     update_manifest(sw.dir, [&](json& m) {
       m["slurm"]["jobs"].push_back(
-          {{"job_id", job}, {"submitted", now_iso()}, {"trials", todo}, {"script", file.string()}});
+          {{"job_id", job}, {"submitted", detail::utc_now()}, {"trials", todo}, {"script", file.string()}});
       for (int k : todo)
         if (json* r = find_trial(m, k); r && r->value("status", "") == "queued") (*r)["slurm_job_id"] = job;
     });
