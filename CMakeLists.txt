@@ -15,6 +15,20 @@ add_compile_options(-ffp-contract=off)
 
 # Sanitizers for the whole build (the asan preset): IL_SANITIZE=address;undefined.
 set(IL_SANITIZE "" CACHE STRING "Sanitizers to build with, e.g. address;undefined")
+# libFuzzer targets (tests/fuzz, docs/reliability.md "Fuzzing", scripts/fuzz.sh): clang only. The
+# code under test gets ASan + UBSan and the fuzzer's coverage instrumentation; tests/fuzz links
+# each target with -fsanitize=fuzzer. Off: every target is built as <target>_replay instead, a
+# plain program that replays the seed corpus under ctest (sanitizer-checked in the asan preset).
+option(IL_FUZZ "Build the libFuzzer targets (clang; implies IL_SANITIZE=address;undefined)" OFF)
+if(IL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "IL_FUZZ=ON needs clang (e.g. CC=clang-14 CXX=clang++-14, as scripts/fuzz.sh does)")
+  endif()
+  if(NOT IL_SANITIZE)
+    set(IL_SANITIZE "address;undefined")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(IL_SANITIZE)
   list(JOIN IL_SANITIZE "," _il_san)
   add_compile_options(-fsanitize=${_il_san} -fno-sanitize-recover=all -fno-omit-frame-pointer)

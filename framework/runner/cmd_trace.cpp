@@ -15,12 +15,14 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
 #include "commands.h"
 #include "il/env.h"
 #include "il/files.h"
 #include "il/observation.h"
 #include "tool_env.h"
+#include "trace_schedule.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -96,25 +98,15 @@ int run_trace() {
   const auto& act_space = env->action_space();
   const auto dim = static_cast<std::size_t>(act_space.dim());
 
-  json sched;
+  tool::TraceSchedule sched;
   {
     std::ifstream f(g_opt.schedule);
     if (!f) throw il::Error(g_opt.schedule + ": cannot open the schedule");
-    sched = json::parse(f, nullptr, false);
-    if (!sched.is_object() || !sched.contains("action_schedule") || !sched["action_schedule"].is_array())
-      throw il::Error(g_opt.schedule + ": expected a JSON object with an action_schedule array and num_steps");
+    std::stringstream text;
+    text << f.rdbuf();
+    sched = tool::parse_trace_schedule(text.str(), dim, g_opt.schedule, act_space.str());
   }
-  const auto& rows = sched["action_schedule"];
-  for (const auto& r : rows)
-    if (!r.is_array() || r.size() != 2 + dim)
-      throw il::Error(g_opt.schedule + ": action_schedule row " + r.dump() +
-                      " must be [first_step, last_step_inclusive, " + std::to_string(dim) + " action value(s)] for " +
-                      act_space.str());
-  int64_t num_steps = 0;
-  if (sched.contains("num_steps"))
-    num_steps = sched["num_steps"].get<int64_t>();
-  else
-    for (const auto& r : rows) num_steps = std::max<int64_t>(num_steps, r[1].get<int64_t>() + 1);
+  const int64_t num_steps = sched.num_steps;
 
   fs::path out = g_opt.out;
   fs::create_directories(out / "frames");
@@ -151,17 +143,12 @@ int run_trace() {
   std::vector<float> action(dim);
   bool warned = false;
   for (int64_t k = 0; k < num_steps; ++k) {
-    const json* row = nullptr;
-    for (const auto& r : rows)
-      if (r[0].get<int64_t>() <= k && k <= r[1].get<int64_t>()) {
-        row = &r;
-        break;
-      }
+    const tool::TraceSchedule::Row* row = sched.at(k);
     if (!row && !warned) {
       std::cerr << "trace: step " << k << " is not covered by the schedule; using a zero action\n";
       warned = true;
     }
-    for (std::size_t i = 0; i < dim; ++i) action[i] = row ? (*row)[2 + i].get<float>() : 0.0f;
+    for (std::size_t i = 0; i < dim; ++i) action[i] = row ? row->action[i] : 0.0f;
     info.clear();
     il::StepResult r = env->step(action, obs, info);
     json rec = {{"step", k}};
@@ -193,7 +180,7 @@ int run_trace() {
                {"num_steps", num_steps},
                {"episode_ended_at_step", ended},
                {"action_schedule_format", "[first_step, last_step_inclusive, action...]"},
-               {"action_schedule", rows},
+               {"action_schedule", sched.rows_json},
                {"step_convention",
                 "record k is taken right after the k-th env.step(action_k) call (0-based) following "
                 "reset(seed); frames/step_KKK.png is the obs it returned"},

@@ -341,9 +341,13 @@ struct Reader {
     if (H5Aread(attr, type, &v) < 0) throw Error(file + ": " + where + "cannot read attribute '" + name + "'");
     return v;
   }
-  // Reads a dataset after checking its shape; returns false only if optional and absent.
-  bool read(hid_t loc, const char* name, hid_t mem_type, const std::vector<hsize_t>& dims, void* out,
-            const std::string& where, bool optional = false) {
+  // Reads a dataset into `out` (resized to fit) after checking its shape, and that the file
+  // stores enough bytes for it (a crafted header may declare any extent; even gzip stores more than
+  // 1/4096 of the data), so nothing is allocated for data the file cannot hold. Returns false
+  // only if optional and absent.
+  template <class T>
+  bool read(hid_t loc, const char* name, hid_t mem_type, const std::vector<hsize_t>& dims, std::vector<T>& out,
+            const std::string& where, std::size_t elem_bytes = sizeof(T), bool optional = false) {
     if (H5Lexists(loc, name, H5P_DEFAULT) <= 0) {
       if (optional) return false;
       throw Error(file + ": " + where + "missing dataset '" + name + "'");
@@ -354,15 +358,22 @@ struct Reader {
     int rank = H5Sget_simple_extent_ndims(space);
     std::vector<hsize_t> got(static_cast<std::size_t>(std::max(rank, 0)));
     if (rank > 0) H5Sget_simple_extent_dims(space, got.data(), nullptr);
-    if (got != dims) {
-      auto str = [](const std::vector<hsize_t>& d) {
-        std::string s = "(";
-        for (std::size_t i = 0; i < d.size(); ++i) s += (i ? ", " : "") + std::to_string(d[i]);
-        return s + ")";
-      };
+    auto str = [](const std::vector<hsize_t>& d) {
+      std::string s = "(";
+      for (std::size_t i = 0; i < d.size(); ++i) s += (i ? ", " : "") + std::to_string(d[i]);
+      return s + ")";
+    };
+    if (got != dims)
       throw Error(file + ": " + where + "dataset '" + name + "' has shape " + str(got) + ", expected " + str(dims));
-    }
-    if (dims[0] > 0 && H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0)
+    if (H5Tget_size(mem_type) != elem_bytes) throw Error(file + ": internal: element size mismatch");
+    unsigned __int128 bytes = elem_bytes;
+    for (auto d : dims) bytes = std::min<unsigned __int128>(bytes * d, static_cast<unsigned __int128>(1) << 80);
+    const unsigned __int128 stored = H5Dget_storage_size(ds);
+    if (bytes > 0 && (bytes > (std::size_t{1} << 40) || stored * 4096 + 4096 < bytes))
+      throw Error(file + ": " + where + "dataset '" + name + "' of shape " + str(dims) + " holds only " +
+                  std::to_string(static_cast<uint64_t>(stored)) + " bytes (truncated or corrupt file?)");
+    out.resize(static_cast<std::size_t>(bytes / sizeof(T)));
+    if (dims[0] > 0 && H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
       throw Error(file + ": " + where + "cannot read dataset '" + name + "' (truncated or corrupt file?)");
     return true;
   }
@@ -382,7 +393,7 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
   Dataset d;
   try {
     spaces_from_json(rd.read_string_attr(file, "spaces", ""), d.obs_, d.act_);
-  } catch (const nlohmann::json::exception& e) {
+  } catch (const std::exception& e) {
     throw Error(rd.file + ": corrupt 'spaces' attribute: " + e.what());
   }
   d.meta_.env = rd.read_string_attr(file, "env", "");
@@ -395,15 +406,31 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
     if (b > a) stored_parts.push_back(stored.substr(a, b - a));
     a = b + 1;
   }
+  for (std::size_t i = 0; i < stored_parts.size(); ++i) {
+    if (!d.obs_.find(stored_parts[i]))
+      throw Error(rd.file + ": observation_parts names '" + printable(stored_parts[i]) +
+                  "', which is not a part of the observation space " + d.obs_.str());
+    if (std::find(stored_parts.begin(), stored_parts.begin() + i, stored_parts[i]) != stored_parts.begin() + i)
+      throw Error(rd.file + ": observation_parts names '" + printable(stored_parts[i]) + "' twice");
+  }
   std::vector<std::string> parts = want.empty() ? stored_parts : want;
   for (const auto& p : parts)
     if (std::find(stored_parts.begin(), stored_parts.end(), p) == stored_parts.end())
       throw Error(rd.file + ": the dataset does not store observation part '" + p + "' (it has: " + stored + ")");
   const auto n_ep = rd.read_scalar_attr<int64_t>(file, "num_episodes", H5T_NATIVE_INT64, "");
   const auto total = rd.read_scalar_attr<int64_t>(file, "total_steps", H5T_NATIVE_INT64, "");
+  if (n_ep < 0 || total < 0)
+    throw Error(rd.file + ": negative num_episodes (" + std::to_string(n_ep) + ") or total_steps (" +
+                std::to_string(total) + ")");
   const auto dim = static_cast<hsize_t>(d.act_.dim());
   d.transitions_ = Transitions(d.obs_, parts, d.act_.dim());
-  d.transitions_.reserve(total);
+  {
+    // total_steps is only a hint for the allocation: at most 256 MiB are reserved up front.
+    std::size_t step_bytes = dim * sizeof(float);
+    for (const auto& p : parts) step_bytes += d.obs_.at(p).box.bytes();
+    d.transitions_.reserve(
+        std::min<int64_t>(total, static_cast<int64_t>((std::size_t{1} << 28) / std::max<std::size_t>(step_bytes, 1))));
+  }
   ObservationBatch one(d.obs_, 1);
   std::vector<uint8_t> buf;
   std::vector<float> labels;
@@ -420,14 +447,16 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
     ep.ret = rd.read_scalar_attr<double>(g, "return", H5T_NATIVE_DOUBLE, where);
     ep.terminated = rd.read_scalar_attr<uint8_t>(g, "terminated", H5T_NATIVE_UINT8, where);
     ep.truncated = rd.read_scalar_attr<uint8_t>(g, "truncated", H5T_NATIVE_UINT8, where);
+    if (ep.length < 0 || ep.length > total - d.transitions_.size())
+      throw Error(rd.file + ": " + where + "length " + std::to_string(ep.length) +
+                  " is negative or beyond total_steps (" + std::to_string(total) + ")");
     const auto T = static_cast<hsize_t>(ep.length);
-    labels.resize(T * dim);
-    rd.read(g, "actions", H5T_NATIVE_FLOAT, {T, dim}, labels.data(), where);
-    std::vector<double> rewards(T);
-    rd.read(g, "rewards", H5T_NATIVE_DOUBLE, {T}, rewards.data(), where);
-    std::vector<uint8_t> flags(T);
-    rd.read(g, "terminations", H5T_NATIVE_UINT8, {T}, flags.data(), where);
-    rd.read(g, "truncations", H5T_NATIVE_UINT8, {T}, flags.data(), where);
+    rd.read(g, "actions", H5T_NATIVE_FLOAT, {T, dim}, labels, where);
+    std::vector<double> rewards;
+    rd.read(g, "rewards", H5T_NATIVE_DOUBLE, {T}, rewards, where);
+    std::vector<uint8_t> flags;
+    rd.read(g, "terminations", H5T_NATIVE_UINT8, {T}, flags, where);
+    rd.read(g, "truncations", H5T_NATIVE_UINT8, {T}, flags, where);
     H5 og(H5Gopen2(g, "observations", H5P_DEFAULT), H5Gclose);
     if (og < 0) throw Error(rd.file + ": " + where + "missing group 'observations'");
     std::vector<std::vector<uint8_t>> obs(parts.size());
@@ -435,8 +464,7 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
       const Box& b = d.obs_.at(parts[i]).box;
       std::vector<hsize_t> dims = {T + 1};
       for (auto s : b.shape) dims.push_back(static_cast<hsize_t>(s));
-      obs[i].resize(b.bytes() * (T + 1));
-      rd.read(og, parts[i].c_str(), native(b.dtype), dims, obs[i].data(), where + "observations/");
+      rd.read(og, parts[i].c_str(), native(b.dtype), dims, obs[i], where + "observations/", dtype_size(b.dtype));
     }
     int64_t begin = d.transitions_.size();
     Observation view = one.at(0);

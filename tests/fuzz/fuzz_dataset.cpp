@@ -1,0 +1,49 @@
+// fuzz_dataset: the HDF5 dataset reader (il::Dataset::load). The input is written to a file and
+// loaded (all parts, then the first stored part alone); a loaded dataset is read through
+// (transitions, gather of every row). Expected outcomes: a dataset or il::Error. libhdf5 itself
+// is not instrumented: its crashes show up, its branches do not guide the fuzzer.
+#include <cstdint>
+#include <numeric>
+
+#include "fuzz_support.h"
+#include "il/dataset.h"
+
+namespace {
+
+void read_through(const il::Dataset& d) {
+  const auto& t = d.transitions();
+  int64_t rows = 0;
+  for (const auto& [b, e] : d.episode_rows()) {
+    if (b < 0 || e < b || e > t.size()) il_fuzz::fail("episode rows outside the transitions");
+    rows += e - b;
+  }
+  if (rows != t.size()) il_fuzz::fail("episode rows do not cover the transitions");
+  if (d.episodes().size() != d.episode_rows().size()) il_fuzz::fail("episodes and their rows differ in number");
+  std::vector<int64_t> all(static_cast<std::size_t>(std::min<int64_t>(t.size(), 4096)));
+  std::iota(all.begin(), all.end(), 0);
+  il::ObservationBatch batch(t.space(), static_cast<int64_t>(all.size()));
+  std::vector<float> labels;
+  t.gather(all, batch, &labels);
+  volatile float sink = 0;
+  for (float x : labels) sink = sink + x;
+  for (const auto& p : t.parts()) {
+    const auto n = t.part_bytes(p) * static_cast<std::size_t>(t.size());
+    const uint8_t* bytes = t.part(p);
+    volatile uint8_t s = 0;
+    for (std::size_t i = 0; i < n; i += 61) s = s ^ bytes[i];
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const auto dir = il_fuzz::fresh_scratch();
+  const auto file = dir / "dataset.h5";
+  il_fuzz::write(file, std::string_view(reinterpret_cast<const char*>(data), size));
+  try {
+    auto d = il::Dataset::load(file);
+    read_through(d);
+    if (!d.transitions().parts().empty()) read_through(il::Dataset::load(file, {d.transitions().parts()[0]}));
+  } catch (const il::Error&) {}
+  return 0;
+}
