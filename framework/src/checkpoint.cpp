@@ -170,9 +170,12 @@ std::shared_ptr<Policy> load_policy(const std::filesystem::path& dir, PluginRegi
   } catch (const json::exception& e) {
     throw Error(meta_path.string() + ": corrupt checkpoint metadata: " + e.what());
   }
-  if (!meta.is_object() || meta.value("format", "") != kFormat)
-    throw Error(meta_path.string() + ": not a policy checkpoint of this framework (format '" +
-                (meta.is_object() ? meta.value("format", "") : std::string()) + "', expected '" + kFormat + "')");
+  // The tag is read without json::value(), which throws type_error when "format" is not a string.
+  const bool tagged = meta.is_object() && meta.contains("format") && meta["format"].is_string();
+  const std::string format = tagged ? meta["format"].get<std::string>() : std::string();
+  if (format != kFormat)
+    throw Error(meta_path.string() + ": not a policy checkpoint of this framework (format '" + printable(format) +
+                "', expected '" + kFormat + "')");
   ObservationSpace obs;
   ActionSpace act;
   ComponentSpec spec;

@@ -260,7 +260,11 @@ struct Validator {
     c->loc = loc(n, kp);
     std::size_t errors_before = errors.size();
     for (auto it = n.begin(); it != n.end(); ++it) {
-      std::string key = it->first.as<std::string>();
+      if (!it->first.IsScalar()) {  // `{[a]: 1}`: as<std::string>() would throw YAML::BadConversion
+        error(it->first, kp, "a parameter name must be a plain key, got " + shown(it->first));
+        continue;
+      }
+      std::string key = it->first.Scalar();
       if (key == "plugin" || (stage_level && key == "cache")) continue;
       if (!p->schema.find(key)) {
         std::string near = closest_match(key, p->schema.names());
@@ -624,7 +628,11 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
   }
   v.all_stages = stage_names;
   for (auto it = root.begin(); it != root.end(); ++it) {
-    std::string key = it->first.as<std::string>();
+    if (!it->first.IsScalar()) {
+      v.error(it->first, "", "a top-level key must be a plain name, got " + Validator::shown(it->first));
+      continue;
+    }
+    std::string key = it->first.Scalar();
     if (std::find(kTopLevel.begin(), kTopLevel.end(), key) != kTopLevel.end()) continue;
     if (std::find(stage_names.begin(), stage_names.end(), key) != stage_names.end()) continue;
     std::vector<std::string> cands = kTopLevel;

@@ -1,0 +1,3 @@
+experiment: x
+stages: [s]
+s: {plugin: evaluator, policy: {plugin: reach_controller}, [a]: 1}

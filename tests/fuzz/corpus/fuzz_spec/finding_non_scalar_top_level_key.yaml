@@ -1,0 +1,3 @@
+experiment: x
+{a: b}: 1
+stages: []
