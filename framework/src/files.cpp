@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdio>  // renameat2
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -61,7 +62,17 @@ AtomicFile::~AtomicFile() {
 void AtomicFile::commit() {
   if (fs::is_regular_file(temp_)) fsync_path(temp_);
   std::error_code ec;
-  if (fs::is_directory(temp_) && fs::exists(target_)) fs::remove_all(target_, ec);
+  if (fs::is_directory(temp_) && fs::is_directory(target_)) {
+    // A directory cannot be renamed over a non-empty one: swap the two atomically, so a crash
+    // leaves the old or the new one in place, never none, then delete the old one.
+    if (::renameat2(AT_FDCWD, temp_.c_str(), AT_FDCWD, target_.c_str(), RENAME_EXCHANGE) == 0) {
+      committed_ = true;
+      fs::remove_all(temp_, ec);
+      if (!target_.parent_path().empty()) fsync_path(target_.parent_path());
+      return;
+    }
+    fs::remove_all(target_, ec);  // a file system without RENAME_EXCHANGE
+  }
   fs::rename(temp_, target_, ec);
   if (ec) throw Error(target_.string() + ": cannot move the finished file into place: " + ec.message());
   committed_ = true;

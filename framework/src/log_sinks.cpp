@@ -205,6 +205,17 @@ void CsvSink::write(const LogRecord& r) {
   write_all(f.fd, row + "\n", f.path);
 }
 
+void CsvSink::rewind(const nlohmann::json&, const std::vector<MetricRecord>& records) {
+  for (auto& [stage, f] : files_)
+    if (f.fd >= 0) ::close(f.fd);
+  files_.clear();
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(run_dir_, ec))
+    if (e.is_directory(ec)) fs::remove(e.path() / "progress.csv", ec);
+  const double no_wall_time = 0;  // the CSV has no wall-time column
+  for (const auto& r : records) write(LogRecord{r.stage, r.step, r.time, no_wall_time, r.values});
+}
+
 // --- TensorBoard --------------------------------------------------------------------------------
 
 uint32_t crc32c(std::string_view data, uint32_t crc) {
@@ -280,6 +291,36 @@ void TensorBoardSink::open(double wall_time) {
       throw Error(path_.string() + ": cannot create the TensorBoard event file: " + std::strerror(errno));
   }
   write_all(fd_, tfrecord(tb_file_version_event(wall_time)), path_);
+}
+
+static bool is_event_file(const fs::path& p) { return p.filename().string().rfind("events.out.tfevents.", 0) == 0; }
+
+nlohmann::json TensorBoardSink::mark() const {
+  nlohmann::json m = nlohmann::json::object();
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir_, ec))
+    if (is_event_file(e.path()) && e.is_regular_file(ec)) m[e.path().filename().string()] = e.file_size(ec);
+  return m;
+}
+
+void TensorBoardSink::rewind(const nlohmann::json& mark, const std::vector<MetricRecord>&) {
+  if (fd_ >= 0) ::close(fd_), fd_ = -1;  // the next record starts a new file
+  std::error_code ec;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir_, ec))
+    if (is_event_file(e.path())) files.push_back(e.path());
+  for (const auto& f : files) {
+    const std::string name = f.filename().string();
+    if (!mark.is_object() || !mark.contains(name)) {
+      fs::remove(f, ec);  // written after the mark
+      continue;
+    }
+    const auto size = mark[name].is_number_unsigned() ? mark[name].get<std::uintmax_t>() : ~std::uintmax_t{0};
+    if (!fs::is_regular_file(f) || fs::file_size(f) < size)
+      throw Error(f.string() + ": shorter than the journal says (" + mark[name].dump() +
+                  " bytes); the run's TensorBoard file was changed");
+    fs::resize_file(f, size);
+  }
 }
 
 void TensorBoardSink::write(const LogRecord& r) {

@@ -34,6 +34,10 @@ class LogSink {
  public:
   virtual ~LogSink() = default;
   virtual void write(const LogRecord& r) = 0;
+  // MetricsWriter's journal (see there): the sink's files at this point (null: nothing to
+  // remember), and the way back to such a point. `records` is metrics.jsonl after its rewind.
+  virtual nlohmann::json mark() const { return nullptr; }
+  virtual void rewind(const nlohmann::json& mark, const std::vector<MetricRecord>& records) = 0;
 };
 
 // The names `logging:` accepts, in their default order; "jsonl" is always on.
@@ -50,6 +54,8 @@ class CsvSink : public LogSink {
   explicit CsvSink(fs::path run_dir) : run_dir_(std::move(run_dir)) {}
   ~CsvSink() override;
   void write(const LogRecord& r) override;
+  // Every progress.csv is rebuilt from the records (a derived view of metrics.jsonl).
+  void rewind(const nlohmann::json& mark, const std::vector<MetricRecord>& records) override;
 
  private:
   struct File {
@@ -70,6 +76,9 @@ class TensorBoardSink : public LogSink {
   explicit TensorBoardSink(fs::path run_dir) : dir_(std::move(run_dir) / "tensorboard") {}
   ~TensorBoardSink() override;
   void write(const LogRecord& r) override;
+  // {file name: size} of the event files; rewinding truncates them and deletes later ones.
+  nlohmann::json mark() const override;
+  void rewind(const nlohmann::json& mark, const std::vector<MetricRecord>& records) override;
   const fs::path& path() const { return path_; }
 
  private:

@@ -1,6 +1,7 @@
 #include "il/metrics.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -46,13 +47,18 @@ void MetricsWriter::write(const std::string& stage, int64_t step, const MetricLi
   for (const auto& [k, v] : metrics) j[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
   std::string line = j.dump() + "\n";
   std::lock_guard<std::mutex> lock(mu_);
+  const long before = size_locked();
   const char* p = line.data();
   std::size_t left = line.size();
   while (left > 0) {
     ssize_t w = ::write(fd_, p, left);
     if (w < 0) {
       if (errno == EINTR) continue;
-      throw Error(path_.string() + ": write failed: " + std::strerror(errno));
+      const int err = errno;
+      // A full disk can take part of the line: cut it off again, so the file stays readable.
+      // (should that fail too, the reader skips a truncated last line)
+      [[maybe_unused]] const int cut = ::ftruncate(fd_, before);
+      throw Error(path_.string() + ": write failed: " + std::strerror(err));
     }
     p += w;
     left -= static_cast<std::size_t>(w);
@@ -71,6 +77,38 @@ void MetricsWriter::write(const std::string& stage, int64_t step, const MetricLi
   for (auto& s : sinks_) s->write(rec);
 }
 
+long MetricsWriter::size_locked() const {
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0) throw Error(path_.string() + ": cannot stat: " + std::strerror(errno));
+  return st.st_size;
+}
+
+nlohmann::json MetricsWriter::mark() {
+  std::lock_guard<std::mutex> lock(mu_);
+  nlohmann::json m = {{"metrics.jsonl", static_cast<int64_t>(size_locked())}};
+  nlohmann::json sinks = nlohmann::json::array();
+  for (const auto& s : sinks_) sinks.push_back(s->mark());
+  m["sinks"] = sinks;
+  return m;
+}
+
+void MetricsWriter::rewind(const nlohmann::json& mark) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const auto bad = [&](const std::string& what) {
+    return Error(path_.string() + ": cannot go back to the journal's mark " + mark.dump() + ": " + what);
+  };
+  if (!mark.is_object() || !mark.contains("metrics.jsonl") || !mark["metrics.jsonl"].is_number_integer())
+    throw bad("expected {\"metrics.jsonl\": bytes, \"sinks\": [...]}");
+  const int64_t bytes = mark["metrics.jsonl"].get<int64_t>();
+  if (bytes < 0 || bytes > size_locked()) throw bad("the file is shorter than the mark; was it edited?");
+  if (::ftruncate(fd_, bytes) != 0) throw bad(std::strerror(errno));
+  if (sinks_.empty()) return;
+  const std::vector<MetricRecord> records = read_metrics(path_);
+  const nlohmann::json& sinks = mark.contains("sinks") && mark["sinks"].is_array() ? mark["sinks"] : nlohmann::json();
+  for (std::size_t i = 0; i < sinks_.size(); ++i)
+    sinks_[i]->rewind(i < sinks.size() ? sinks[i] : nlohmann::json(), records);
+}
+
 std::vector<MetricRecord> read_metrics(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) throw Error(path.string() + ": cannot read metrics: " + std::strerror(errno));
@@ -87,8 +125,10 @@ std::vector<MetricRecord> read_metrics(const std::filesystem::path& path) {
       if (in.peek() == EOF) break;  // a record cut short by a crash
       throw Error(path.string() + ":" + std::to_string(lineno) + ": malformed metrics record: " + e.what());
     }
-    if (!j.is_object() || !j.contains("stage") || !j.contains("step"))
-      throw Error(path.string() + ":" + std::to_string(lineno) + ": metrics record lacks 'stage' or 'step'");
+    if (!j.is_object() || !j.contains("stage") || !j["stage"].is_string() || !j.contains("step") ||
+        !j["step"].is_number_integer() || (j.contains("time") && !j["time"].is_number()))
+      throw Error(path.string() + ":" + std::to_string(lineno) +
+                  ": expected a record {\"stage\": string, \"step\": integer, \"time\": number, ...}");
     MetricRecord r;
     r.stage = j["stage"].get<std::string>();
     r.step = j["step"].get<int64_t>();

@@ -63,6 +63,8 @@ const ActionSpace& EnvFactory::action_space() const {
 // --- StageContext -------------------------------------------------------------------------------
 
 static std::atomic<bool> g_stop{false};
+// In a committed checkpoint: {"metrics": MetricsWriter::mark(), "summary": the stage's summary}.
+static const char* const kJournalFile = "journal.json";
 bool StageContext::stop_requested() { return g_stop; }
 
 StageContext::StageContext(std::string name, const Params& params, uint64_t seed, int threads, fs::path run_dir,
@@ -137,6 +139,14 @@ std::shared_ptr<Evaluator> StageContext::make_evaluator(const std::string& param
   return registry_->create_as<Evaluator>(spec);
 }
 
+fs::path StageContext::checkpoint_dir() const { return dir() / "checkpoint"; }
+
+void StageContext::commit_checkpoint(AtomicFile& checkpoint) {
+  const json journal = {{"metrics", metrics_ ? metrics_->mark() : json()}, {"summary", summary_}};
+  write_file_atomic(checkpoint.temp_path() / kJournalFile, journal.dump() + "\n");
+  checkpoint.commit();
+}
+
 void StageContext::log_metrics(int64_t step, const MetricList& metrics) {
   if (metrics_) metrics_->write(name_, step, metrics);
 }
@@ -191,6 +201,22 @@ class RunDirLock {
   int fd_ = -1;
 };
 
+// The temporary files of write_file_atomic and AtomicFile (".<name>.tmp.<pid>.<n>") that a killed
+// runner left behind. Only the lock holder works in a run directory, so every one is stale.
+static void remove_stale_temporaries(const fs::path& run_dir) {
+  std::vector<fs::path> stale;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(run_dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() > 1 && name[0] == '.' && name.find(".tmp.") != std::string::npos) {
+      stale.push_back(it->path());
+      it.disable_recursion_pending();
+    }
+  }
+  for (const auto& p : stale) fs::remove_all(p, ec);
+}
+
 // The stage cache: <results_dir>/.cache/<plugin>-<key>/ holds a finished stage's outputs and
 // summary. The key hashes what determines the outputs: the resolved component, the stage seed,
 // the plugin ABI, and the size and mtime of every file path among the parameters.
@@ -241,6 +267,7 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
   }
   if (!fs::is_directory(run_dir)) throw Error(run_dir.string() + ": not a run directory");
   RunDirLock lock(run_dir);
+  remove_stale_temporaries(run_dir);
   json state = json::object();
   if (options.resume) {
     if (!fs::is_regular_file(run_dir / "state.json"))
@@ -298,30 +325,49 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
   record = std::make_unique<detail::RunRecord>(run_dir, spec, threads, registry, options.resume);
   log->info("run {} ({} stage(s)) in {}", spec.experiment, spec.stages.size(), run_dir.string());
 
-  json summary = json::object();
-  if (fs::exists(run_dir / "summary.json")) {
+  // summary.json is derived from state.json (each stage's record keeps its summary) and rewritten
+  // after it, so a kill between the two writes is repaired by the next one. A state.json from
+  // before that kept no summaries: the old summary.json fills in.
+  json legacy_summary;
+  if (options.resume && fs::is_regular_file(run_dir / "summary.json")) {
     try {
-      summary = json::parse(read_file(run_dir / "summary.json"));
-    } catch (...) {
-      summary = json::object();
+      legacy_summary = json::parse(read_file(run_dir / "summary.json"));
+    } catch (const std::exception&) {
+      legacy_summary = json();  // rebuilt from state.json below
     }
   }
-  summary["experiment"] = spec.experiment;
-  summary["run_dir"] = run_dir.string();
-  summary["seed"] = spec.seed;
-  if (!summary.contains("stages")) summary["stages"] = json::object();
+  const auto summary_of_state = [&] {
+    json summary = {{"experiment", spec.experiment},
+                    {"run_dir", run_dir.string()},
+                    {"seed", spec.seed},
+                    {"stages", json::object()}};
+    for (const auto& st : spec.stages) {
+      const json& rec = state["stages"].contains(st.name) ? state["stages"][st.name] : json();
+      if (rec.is_object() && rec.contains("summary"))
+        summary["stages"][st.name] = rec["summary"];
+      else if (legacy_summary.is_object() && legacy_summary.contains("stages") &&
+               legacy_summary["stages"].is_object() && legacy_summary["stages"].contains(st.name))
+        summary["stages"][st.name] = legacy_summary["stages"][st.name];
+    }
+    return summary;
+  };
 
   std::vector<std::pair<std::string, fs::path>> artifacts;
   bool rerun = false;
   auto save_state = [&] {
     write_file_atomic(run_dir / "state.json", state.dump(2) + "\n");
-    write_file_atomic(run_dir / "summary.json", summary.dump(2) + "\n");
+    write_file_atomic(run_dir / "summary.json", summary_of_state().dump(2) + "\n");
   };
+  if (!state.contains("stages") || !state["stages"].is_object())
+    throw Error((run_dir / "state.json").string() + ": expected an object 'stages'");
   for (const auto& st : spec.stages) {
     if (st.name == options.from_stage) rerun = true;
     json& rec = state["stages"][st.name];
+    if (!rec.is_null() && !rec.is_object())
+      throw Error((run_dir / "state.json").string() + ": stages." + st.name + ": expected an object");
     // A stage that never started has no record yet (null).
-    const std::string status = rec.is_object() ? rec.value("status", "") : "";
+    const std::string status =
+        rec.is_object() && rec.contains("status") && rec["status"].is_string() ? rec["status"].get<std::string>() : "";
     bool skip_other = !options.only_stage.empty() && st.name != options.only_stage;
     if (skip_other && status != "done") {
       if (artifacts_needed_later(spec, st.name, options.only_stage))
@@ -329,8 +375,14 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
       continue;
     }
     if (options.resume && ((!rerun && status == "done" && st.name != options.only_stage) || skip_other)) {
-      for (auto it = rec["outputs"].begin(); it != rec["outputs"].end(); ++it)
+      if (!rec.contains("outputs") || !rec["outputs"].is_object())
+        throw Error((run_dir / "state.json").string() + ": stages." + st.name + ".outputs: expected an object");
+      for (auto it = rec["outputs"].begin(); it != rec["outputs"].end(); ++it) {
+        if (!it->is_string())
+          throw Error((run_dir / "state.json").string() + ": stages." + st.name + ".outputs." + printable(it.key()) +
+                      ": expected a path inside the run directory");
         artifacts.emplace_back(st.name + "/" + it.key(), run_dir / it->get<std::string>());
+      }
       log->info("stage {}: already done, skipped", st.name);
       continue;
     }
@@ -365,20 +417,56 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
         outs[it.key()] = fs::relative(dst, run_dir).string();
         artifacts.emplace_back(st.name + "/" + it.key(), dst);
       }
-      rec = {
-          {"status", "done"}, {"plugin", st.component.plugin}, {"outputs", outs}, {"cached_from", cache_dir.string()}};
       json s = cached["summary"];
       s["cached_from"] = cache_dir.string();
-      summary["stages"][st.name] = s;
+      rec = {{"status", "done"},
+             {"plugin", st.component.plugin},
+             {"outputs", outs},
+             {"cached_from", cache_dir.string()},
+             {"summary", s}};
       save_state();
       log->info("stage {}: reused the cached outputs of an identical run ({})", st.name, cache_dir.string());
       continue;
     }
+    // The journal. A stage resumed after a kill (or a failure) continues from its checkpoint if
+    // it made one, else from its start: the metrics go back to that point. A stage run anew
+    // (--from, --only) starts without a checkpoint; --from also drops the records of the stages it
+    // reruns.
+    const bool continuing =
+        options.resume && !rerun && options.only_stage.empty() && rec.is_object() && status != "done";
+    const fs::path checkpoint = run_dir / st.name / "checkpoint";
+    json journal;
+    if (continuing && fs::exists(checkpoint)) {
+      try {
+        journal = json::parse(read_file(checkpoint / kJournalFile));
+        if (!journal.is_object() || !journal.contains("metrics") || !journal.contains("summary") ||
+            !journal["summary"].is_object())
+          throw Error("expected {\"metrics\": {...}, \"summary\": {...}}");
+      } catch (const std::exception& e) {
+        log->warn("stage {}: the checkpoint's journal {} is unusable ({}); the stage starts again", st.name,
+                  (checkpoint / kJournalFile).string(), error_message(e));
+        journal = json();
+        fs::remove_all(checkpoint);
+      }
+    } else if (!continuing) {
+      fs::remove_all(checkpoint);
+    }
+    const json start_mark = rec.is_object() && rec.contains("metrics_mark") ? rec["metrics_mark"] : json();
+    if (journal.is_object() && !journal["metrics"].is_null()) {
+      metrics.rewind(journal["metrics"]);
+      log->info("stage {}: continuing from its checkpoint", st.name);
+    } else if ((continuing || st.name == options.from_stage) && !start_mark.is_null()) {
+      metrics.rewind(start_mark);
+    }
+
     log->info("stage {} ({}): started", st.name, st.component.plugin);
-    rec = {{"status", "running"}, {"plugin", st.component.plugin}};
+    rec = {{"status", "running"},
+           {"plugin", st.component.plugin},
+           {"metrics_mark", continuing && !start_mark.is_null() ? start_mark : metrics.mark()}};
     save_state();
     auto t0 = std::chrono::steady_clock::now();
     StageContext ctx(st.name, st.component.params, stage_seed, threads, run_dir, registry, &metrics, log, &artifacts);
+    if (journal.is_object()) ctx.summary() = journal["summary"];
     try {
       auto alg = registry.create_as<Algorithm>(st.component);
       alg->run(ctx);
@@ -387,9 +475,18 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
     } catch (const std::exception& e) {
       const std::string msg = error_message(e);
       double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      rec = {{"status", "failed"}, {"plugin", st.component.plugin}, {"error", msg}, {"wall_time_s", wall}};
-      summary["stages"][st.name] = {{"status", "failed"}, {"error", msg}};
-      save_state();
+      const json mark = rec["metrics_mark"];
+      rec = {{"status", "failed"},   {"plugin", st.component.plugin},
+             {"error", msg},         {"wall_time_s", wall},
+             {"metrics_mark", mark}, {"summary", {{"status", "failed"}, {"error", msg}}}};
+      try {
+        save_state();
+      } catch (const std::exception& e2) {
+        // A full disk fails the stage and then this write: report both; the record of the start
+        // ("running") stays, and resume treats it as the failure it was.
+        throw Error("stage '" + st.name + "' failed: " + msg +
+                    "; recording the failure failed too: " + error_message(e2));
+      }
       log->error("stage {} failed after {:.1f} s: {}", st.name, wall, msg);
       throw Error("stage '" + st.name + "' failed: " + msg);
     }
@@ -401,12 +498,12 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
       outs[name] = fs::relative(path, run_dir).string();
       artifacts.emplace_back(st.name + "/" + name, path);
     }
-    rec = {{"status", "done"}, {"plugin", st.component.plugin}, {"outputs", outs}, {"wall_time_s", wall}};
     json s = ctx.summary();
     s["status"] = "done";
     s["plugin"] = st.component.plugin;
     s["wall_time_s"] = wall;
-    summary["stages"][st.name] = s;
+    rec = {{"status", "done"},    {"plugin", st.component.plugin},       {"outputs", outs},
+           {"wall_time_s", wall}, {"metrics_mark", rec["metrics_mark"]}, {"summary", s}};
     save_state();
     if (st.cache) {
       // Copied into a temporary folder and renamed, so a cache entry is complete or absent.
@@ -429,6 +526,8 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
     }
     log->info("stage {}: done in {:.1f} s", st.name, wall);
   }
+  // A kill between the last state.json and summary.json writes left summary.json behind.
+  write_file_atomic(run_dir / "summary.json", summary_of_state().dump(2) + "\n");
   record->finish("completed");
   log->info("run complete: {}", run_dir.string());
   return run_dir;

@@ -8,15 +8,19 @@
 // (time-limit) episode is bootstrapped like SB3: reward += gamma * V(final observation). The final
 // observation is what the next step's forward pass sees, so its value comes for free.
 //
-// Resume: every `checkpoint_every` updates (and when stopped) the stage directory gets
-// `checkpoint/` (model, optimizer, counters, reward normaliser, episode buffer); a re-run stage
-// (runner resume) continues from it. Env states are not restored: the envs restart with fresh
-// seeds, so a resumed run is equivalent but not bit-identical to an uninterrupted one.
+// Resume: every `checkpoint_every` iterations the stage writes `checkpoint/` (model, optimizer,
+// counters, reward normaliser, episode buffer; ctx.commit_checkpoint adds the metrics journal and
+// summary) and `runner resume` continues from it. Env states cannot be saved, so a checkpoint is
+// also a sync point, resumed or not: the envs are reset with seeds derived from the timestep
+// count, and the action-sampling and minibatch generators are reseeded from the iteration. A
+// killed and resumed run therefore equals an uninterrupted one bit for bit. Ctrl-C does not write
+// an extra checkpoint (it could not be such a point): resume continues from the last one.
 #include <spdlog/spdlog.h>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "il/algorithm.h"
 #include "il/checkpoint.h"
@@ -59,7 +63,6 @@ class Ppo final : public il::Algorithm {
       throw il::Error("ppo: policy '" + policy->component().plugin +
                       "' is not an actor-critic (use mlp_actor_critic or cnn_actor_critic)");
     il::VecEnv envs(factory, static_cast<int>(n_envs), threads_or("env_threads"), {ac->observation_part()});
-    policy->seed(il::mix_seed(ctx.seed(), "ppo/actions"));
     at::Generator shuffle_gen = at::detail::createCPUGenerator(il::mix_seed(ctx.seed(), "ppo/minibatches"));
     // SB3 ActorCriticPolicy: Adam with eps 1e-5.
     torch::optim::Adam optimizer(ac->module().parameters(), torch::optim::AdamOptions(lr0).eps(1e-5));
@@ -70,7 +73,7 @@ class Ppo final : public il::Algorithm {
     // ---- resume ----
     int64_t num_timesteps = 0, n_updates = 0, iteration = 0;
     std::deque<std::pair<double, double>> ep_info;  // last 100 episodes (reward, length), SB3's ep_info_buffer
-    const auto ckpt = ctx.dir() / "checkpoint";
+    const auto ckpt = ctx.checkpoint_dir();
     if (std::filesystem::is_regular_file(ckpt / "state.json")) {
       // Everything read back is checked: a damaged checkpoint is an error naming the file.
       try {
@@ -103,8 +106,15 @@ class Ppo final : public il::Algorithm {
       il::AtomicFile out(ckpt);
       std::filesystem::create_directories(out.temp_path());
       policy->save(out.temp_path());
-      torch::save(optimizer, (out.temp_path() / "optimizer.pt").string());
-      torch::save(ret_rms, (out.temp_path() / "ret_rms.pt").string());
+      // In memory first: libtorch's file writer aborts the process on a full disk (see TorchPolicy::save).
+      for (const char* f : {"optimizer.pt", "ret_rms.pt"}) {
+        std::ostringstream bytes;
+        if (std::string(f) == "optimizer.pt")
+          torch::save(optimizer, bytes);
+        else
+          torch::save(ret_rms, bytes);
+        il::write_file_atomic(out.temp_path() / f, bytes.str());
+      }
       json e = json::array();
       for (auto [r, l] : ep_info) e.push_back({r, l});
       il::write_file_atomic(
@@ -112,7 +122,14 @@ class Ppo final : public il::Algorithm {
           json{{"num_timesteps", num_timesteps}, {"n_updates", n_updates}, {"iteration", iteration}, {"ep_info", e}}
                   .dump() +
               "\n");
-      out.commit();
+      ctx.commit_checkpoint(out);
+    };
+    // The sync point at the start of every checkpoint interval (see the top of the file).
+    auto sync = [&] {
+      envs.reset(il::mix_seed(ctx.seed(), "ppo/envs/" + std::to_string(num_timesteps)));
+      policy->seed(il::mix_seed(ctx.seed(), "ppo/actions/" + std::to_string(iteration)));
+      shuffle_gen.set_current_seed(il::mix_seed(ctx.seed(), "ppo/minibatches/" + std::to_string(iteration)));
+      std::fill(ret.begin(), ret.end(), 0.0);
     };
 
     // ---- rollout buffer [n_steps, n_envs, ...] ----
@@ -126,14 +143,15 @@ class Ppo final : public il::Algorithm {
     Tensor done_buf = torch::zeros({n_steps, n_envs}), valid_buf = torch::zeros({n_steps, n_envs}, torch::kBool);
     std::vector<float> env_actions(static_cast<std::size_t>(n_envs * act_dim));
 
-    envs.reset(il::mix_seed(ctx.seed(), "ppo/envs/" + std::to_string(num_timesteps)));
     const int64_t start_timesteps = num_timesteps;
     const auto t_start = std::chrono::steady_clock::now();
     il::Progress progress(ctx.name(), total_timesteps);
     progress.update(num_timesteps);
-    int64_t since_checkpoint = 0;
+    bool first = true;  // a checkpoint from an older build may lie between sync points
 
     while (num_timesteps < total_timesteps && !il::StageContext::stop_requested()) {
+      if (first || iteration % checkpoint_every == 0) sync();
+      first = false;
       // ---- rollout: n_steps on every copy ----
       ac->module().eval();
       auto t_rollout = std::chrono::steady_clock::now();
@@ -280,16 +298,16 @@ class Ppo final : public il::Algorithm {
       ctx.summary()["timesteps"] = num_timesteps;
       progress.update(std::min(num_timesteps, total_timesteps));
 
-      if (++since_checkpoint >= checkpoint_every) {
-        save_checkpoint();
-        since_checkpoint = 0;
-      }
+      if (iteration % checkpoint_every == 0 && num_timesteps < total_timesteps) save_checkpoint();
     }
     progress.finish();
-    save_checkpoint();
+    if (il::StageContext::stop_requested()) {
+      ctx.log().info("{}: stopped; resume continues from the last checkpoint", ctx.name());
+      return;  // the runner reports the interruption
+    }
+    save_checkpoint();  // the end: a resume after a kill from here on only writes the policy
     ctx.summary()["fps"] = static_cast<double>(num_timesteps - start_timesteps) /
                            std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-    if (il::StageContext::stop_requested()) return;  // the runner reports the interruption; resume continues
     il::save_policy(*policy, ctx.output_path("policy"), factory.observation_space(), factory.action_space());
   }
 };

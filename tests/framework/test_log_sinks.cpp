@@ -12,6 +12,7 @@
 #include "il/error.h"
 #include "il/files.h"
 #include "il/metrics.h"
+#include "il_test/log_files.h"
 #include "il_test/support.h"
 #include "log_sinks.h"
 #include "provenance.h"
@@ -37,208 +38,6 @@ fs::path run_spec(const TempDir& d, const std::string& extra = "", const std::st
                        shell_quote((d.path / "run").string()) + " " + extra);
   EXPECT_EQ(r.status, 0) << r.output;
   return d.path / "run";
-}
-
-// --- an independent TFRecord / protobuf reader ----------------------------------------------------
-
-uint32_t crc32c_bitwise(const std::string& s) {  // bit by bit, unlike the framework's table
-  uint32_t c = 0xffffffffu;
-  for (unsigned char b : s) {
-    c ^= b;
-    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0x82F63B78u & (0u - (c & 1u)));
-  }
-  return ~c;
-}
-uint32_t masked(uint32_t c) { return ((c >> 15) | (c << 17)) + 0xa282ead8u; }
-uint64_t le(const std::string& s, std::size_t at, int n) {
-  uint64_t v = 0;
-  for (int i = n - 1; i >= 0; --i) v = v << 8 | static_cast<unsigned char>(s.at(at + i));
-  return v;
-}
-
-struct Field {
-  int number = 0, wire = 0;
-  uint64_t scalar = 0;  // varint, fixed64, fixed32
-  std::string bytes;    // length-delimited
-};
-std::vector<Field> fields(const std::string& msg) {
-  std::vector<Field> out;
-  std::size_t p = 0;
-  auto varint = [&] {
-    uint64_t v = 0;
-    for (int shift = 0;; shift += 7) {
-      unsigned char b = static_cast<unsigned char>(msg.at(p++));
-      v |= uint64_t(b & 0x7f) << shift;
-      if (!(b & 0x80)) return v;
-    }
-  };
-  while (p < msg.size()) {
-    uint64_t k = varint();
-    Field f;
-    f.number = static_cast<int>(k >> 3), f.wire = static_cast<int>(k & 7);
-    if (f.wire == 0) {
-      f.scalar = varint();
-    } else if (f.wire == 1) {
-      f.scalar = le(msg, p, 8), p += 8;
-    } else if (f.wire == 5) {
-      f.scalar = le(msg, p, 4), p += 4;
-    } else if (f.wire == 2) {
-      std::size_t n = varint();
-      f.bytes = msg.substr(p, n), p += n;
-      EXPECT_EQ(f.bytes.size(), n);
-    } else {
-      ADD_FAILURE() << "unexpected wire type " << f.wire;
-      break;
-    }
-    out.push_back(f);
-  }
-  return out;
-}
-
-struct Event {
-  double wall_time = 0;
-  int64_t step = 0;
-  std::string file_version;
-  std::vector<std::pair<std::string, float>> values;  // tag, simple_value
-};
-
-std::vector<Event> read_events(const fs::path& file) {
-  const std::string data = il::read_file(file);
-  std::vector<Event> out;
-  std::size_t p = 0;
-  while (p < data.size()) {
-    EXPECT_GE(data.size() - p, 12u) << "truncated record header";
-    const std::string len_bytes = data.substr(p, 8);
-    const uint64_t len = le(data, p, 8);
-    EXPECT_EQ(le(data, p + 8, 4), masked(crc32c_bitwise(len_bytes))) << "length CRC at " << p;
-    const std::string body = data.substr(p + 12, len);
-    EXPECT_EQ(body.size(), len);
-    EXPECT_EQ(le(data, p + 12 + len, 4), masked(crc32c_bitwise(body))) << "data CRC at " << p;
-    p += 12 + len + 4;
-    Event e;
-    for (const auto& f : fields(body)) {
-      if (f.number == 1 && f.wire == 1) {
-        std::memcpy(&e.wall_time, &f.scalar, 8);
-      } else if (f.number == 2 && f.wire == 0) {
-        e.step = static_cast<int64_t>(f.scalar);
-      } else if (f.number == 3 && f.wire == 2) {
-        e.file_version = f.bytes;
-      } else if (f.number == 5 && f.wire == 2) {
-        for (const auto& v : fields(f.bytes)) {
-          EXPECT_EQ(v.number, 1);  // Summary.value
-          std::string tag;
-          float x = NAN;
-          for (const auto& vf : fields(v.bytes)) {
-            if (vf.number == 1 && vf.wire == 2) tag = vf.bytes;
-            if (vf.number == 2 && vf.wire == 5) {
-              uint32_t bits = static_cast<uint32_t>(vf.scalar);
-              std::memcpy(&x, &bits, 4);
-            }
-          }
-          e.values.emplace_back(tag, x);
-        }
-      } else {
-        ADD_FAILURE() << "unexpected Event field " << f.number;
-      }
-    }
-    out.push_back(e);
-  }
-  return out;
-}
-
-// --- a CSV reader (the values are numbers; quoted header cells are not expected here) -----------
-
-std::vector<std::vector<std::string>> read_csv(const fs::path& file) {
-  std::vector<std::vector<std::string>> rows;
-  std::string text = il::read_file(file);
-  EXPECT_TRUE(!text.empty() && text.back() == '\n');
-  std::size_t p = 0;
-  while (p < text.size()) {
-    std::size_t nl = text.find('\n', p);
-    std::string line = text.substr(p, nl - p);
-    p = nl + 1;
-    std::vector<std::string> cells(1);
-    for (char c : line) {
-      if (c == ',')
-        cells.emplace_back();
-      else
-        cells.back().push_back(c);
-    }
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
-bool same(double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; }
-
-// Every sink of a run holds the same records as its metrics.jsonl.
-void expect_sinks_equal_jsonl(const fs::path& run) {
-  const auto records = il::read_metrics(run / "metrics.jsonl");
-  ASSERT_FALSE(records.empty());
-  std::set<std::string> stages;
-  for (const auto& r : records) stages.insert(r.stage);
-
-  // TensorBoard: one file, the file_version event, then one event per record, in order.
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(run / "tensorboard")) files.push_back(e.path());
-  ASSERT_EQ(files.size(), 1u);
-  EXPECT_EQ(files[0].filename().string().rfind("events.out.tfevents.", 0), 0u) << files[0];
-  const auto events = read_events(files[0]);
-  ASSERT_EQ(events.size(), records.size() + 1);
-  EXPECT_EQ(events[0].file_version, "brain.Event:2");
-  EXPECT_TRUE(events[0].values.empty());
-  const double now = static_cast<double>(std::time(nullptr));
-  for (std::size_t i = 0; i < records.size(); ++i) {
-    const auto& r = records[i];
-    const auto& e = events[i + 1];
-    EXPECT_EQ(e.step, r.step) << i;
-    EXPECT_GT(e.wall_time, now - 600);
-    EXPECT_LE(e.wall_time, now + 1);
-    EXPECT_GE(e.wall_time, events[i].wall_time);
-    ASSERT_EQ(e.values.size(), r.values.size()) << i;
-    std::map<std::string, float> got(e.values.begin(), e.values.end());
-    for (const auto& [k, v] : r.values) {
-      ASSERT_TRUE(got.count(r.stage + "/" + k)) << r.stage + "/" + k;
-      EXPECT_TRUE(same(got[r.stage + "/" + k], static_cast<float>(v))) << k << " " << v;
-    }
-  }
-
-  // progress.csv per stage: header step, time + the union of keys; one row per record.
-  for (const std::string& stage : stages) {
-    auto rows = read_csv(run / stage / "progress.csv");
-    std::vector<const il::MetricRecord*> mine;
-    for (const auto& r : records)
-      if (r.stage == stage) mine.push_back(&r);
-    ASSERT_EQ(rows.size(), mine.size() + 1) << stage;
-    const auto& head = rows[0];
-    ASSERT_GE(head.size(), 2u);
-    EXPECT_EQ(head[0], "step");
-    EXPECT_EQ(head[1], "time");
-    std::set<std::string> keys;
-    for (const auto* r : mine)
-      for (const auto& [k, v] : r->values) keys.insert(k);
-    std::set<std::string> columns(head.begin() + 2, head.end());
-    const std::string total = "time/total_timesteps";  // added for RL stages: the step
-    if (!keys.count(total)) columns.erase(total);
-    EXPECT_EQ(columns, keys) << stage;
-    for (std::size_t i = 0; i < mine.size(); ++i) {
-      const auto& row = rows[i + 1];
-      ASSERT_EQ(row.size(), head.size());
-      EXPECT_EQ(std::stoll(row[0]), mine[i]->step);
-      EXPECT_DOUBLE_EQ(std::stod(row[1]), mine[i]->time);
-      std::map<std::string, double> want(mine[i]->values.begin(), mine[i]->values.end());
-      for (std::size_t c = 2; c < head.size(); ++c) {
-        if (!want.count(head[c])) {
-          if (head[c] == total && !row[c].empty())
-            EXPECT_EQ(row[c], row[0]);
-          else
-            EXPECT_EQ(row[c], "") << head[c];
-          continue;
-        }
-        EXPECT_TRUE(same(std::stod(row[c]), want[head[c]])) << stage << " " << head[c] << " " << row[c];
-      }
-    }
-  }
 }
 
 }  // namespace
@@ -302,6 +101,43 @@ TEST(LogSinks, CsvRowCutShortByACrashIsDroppedWhenTheFileIsContinued) {
     csv.write({"s", 2, 0.3, 3.0, m});
   }
   EXPECT_EQ(il::read_file(d.path / "s" / "progress.csv"), "step,time,x\n0,0.1,1\n2,0.3,3\n");
+}
+
+// The journal: rewinding to a mark cuts metrics.jsonl and the TensorBoard file back to it and
+// rebuilds progress.csv from what is left; later records follow in a new event file.
+TEST(LogSinks, RewindToAMarkCutsEverySinkBackToIt) {
+  TempDir d;
+  il::MetricList one = {{"x", 1}}, two = {{"x", 2}, {"y", 3}};
+  {
+    il::MetricsWriter w(d.path / "metrics.jsonl");
+    for (const char* sink : {"csv", "tensorboard"}) w.add_sink(il::detail::make_log_sink(sink, d.path));
+    w.write("a", 0, one);
+    w.write("a", 1, one);
+    const nlohmann::json mark = w.mark();
+    w.write("a", 2, two);  // a killed attempt's records after the mark
+    w.write("b", 0, two);
+    w.rewind(mark);
+    EXPECT_EQ(il::read_metrics(d.path / "metrics.jsonl").size(), 2u);
+    EXPECT_FALSE(fs::exists(d.path / "b" / "progress.csv"));
+    expect_sinks_equal_jsonl(d.path);
+    w.write("a", 2, two);  // the resumed attempt
+  }
+  EXPECT_EQ(il::read_metrics(d.path / "metrics.jsonl").size(), 3u);
+  expect_sinks_equal_jsonl(d.path, 2);
+  EXPECT_EQ(read_csv(d.path / "a" / "progress.csv").size(), 4u);
+}
+
+// A mark past the end of the file (it was edited or replaced) is an error, not a silent no-op.
+TEST(LogSinks, RewindPastTheEndOfTheFileIsAnErrorNamingIt) {
+  TempDir d;
+  il::MetricsWriter w(d.path / "metrics.jsonl");
+  try {
+    w.rewind({{"metrics.jsonl", 100}, {"sinks", nlohmann::json::array()}});
+    FAIL() << "no error";
+  } catch (const il::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("metrics.jsonl"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("shorter than the mark"), std::string::npos) << e.what();
+  }
 }
 
 // A whole run: every sink holds the same records as metrics.jsonl.

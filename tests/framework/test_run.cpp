@@ -109,10 +109,14 @@ TEST(Runner, ResumeSkipsDoneStagesRerunsFromOrOnlyStagesAndResumesAFailedRun) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("stage train: already done, skipped"), std::string::npos) << r.output;
   EXPECT_EQ(il::read_metrics(run / "metrics.jsonl").size(), before);
+  // --from re-runs a stage and everything after it; their earlier records are dropped, so the
+  // file holds each record once (the same ones: same spec and seed).
+  const std::string records_before = il::read_file(run / "metrics.jsonl");
   r = run_command(runner() + " resume " + run.string() + " --from train");
   ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("stage train (cem): started"), std::string::npos) << r.output;
   auto after_from = il::read_metrics(run / "metrics.jsonl").size();
-  EXPECT_GT(after_from, before);
+  EXPECT_EQ(after_from, before);
   // --only re-runs one stage alone: the evaluation of the trained policy, nothing else.
   r = run_command(runner() + " resume " + run.string() + " --only trained");
   ASSERT_EQ(r.status, 0) << r.output;

@@ -10,65 +10,14 @@
 
 #include "il/files.h"
 #include "il_test/support.h"
+#include "run_numbers.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+using namespace il::test;
+
 namespace {
-
-// Keys whose values are clocks or rates: the only numbers allowed to differ between two runs.
-bool is_timing_key(const std::string& k) {
-  for (const char* t : {"time", "per_s", "fps", "seconds", "elapsed", "started", "finished"})
-    if (k.find(t) != std::string::npos) return true;
-  return false;
-}
-
-// j without clocks and rates, and with the run's own directory in paths replaced by "<run>".
-json without_timing(const json& j, const std::string& run_dir) {
-  if (j.is_object()) {
-    json o = json::object();
-    for (const auto& [k, v] : j.items())
-      if (!is_timing_key(k)) o[k] = without_timing(v, run_dir);
-    return o;
-  }
-  if (j.is_array()) {
-    json a = json::array();
-    for (const auto& v : j) a.push_back(without_timing(v, run_dir));
-    return a;
-  }
-  if (j.is_string()) {
-    std::string t = j.get<std::string>();
-    for (auto p = t.find(run_dir); p != std::string::npos; p = t.find(run_dir)) t.replace(p, run_dir.size(), "<run>");
-    return t;
-  }
-  return j;
-}
-
-struct RunNumbers {
-  std::vector<json> metrics;  // each record without its timing keys
-  json summary;               // summary.json without timing keys
-};
-
-RunNumbers run_spec(const il::test::TempDir& d, const std::string& spec, const std::string& name,
-                    const std::string& overrides = "") {
-  il::test::write_text(d / "spec.yaml", spec);
-  const fs::path run = d / name;
-  auto r = il::test::run_runner(il::test::shell_quote((d / "spec.yaml").string()) + " --run-dir " +
-                                il::test::shell_quote(run.string()) + " " + overrides);
-  EXPECT_EQ(r.status, 0) << r.output;
-  RunNumbers n;
-  std::istringstream lines(il::read_file(run / "metrics.jsonl"));
-  for (std::string line; std::getline(lines, line);)
-    if (!line.empty()) n.metrics.push_back(without_timing(json::parse(line), run.string()));
-  n.summary = without_timing(json::parse(il::read_file(run / "summary.json")), run.string());
-  return n;
-}
-
-void expect_identical(const RunNumbers& a, const RunNumbers& b) {
-  ASSERT_EQ(a.metrics.size(), b.metrics.size());
-  for (std::size_t i = 0; i < a.metrics.size(); ++i) ASSERT_EQ(a.metrics[i], b.metrics[i]) << "metrics record " << i;
-  EXPECT_EQ(a.summary, b.summary);
-}
 
 const char* kPointMassStudy = R"(experiment: determinism_pm
 seed: 4

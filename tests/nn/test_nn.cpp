@@ -443,7 +443,11 @@ TEST(Ppo, DamagedCheckpointStateIsAnErrorNamingTheFile) {
   auto st = nlohmann::json::parse(il::read_file(state));
   st["ep_info"] = nlohmann::json::parse("[[1.0]]");  // a pair cut short
   il::write_file_atomic(state, st.dump());
-  r = il::test::run_runner("resume " + il::test::shell_quote(run.string()) + " --from train");
+  // As after a kill in the stage: resume continues it from the checkpoint (--from would start anew).
+  auto run_state = nlohmann::json::parse(il::read_file(run / "state.json"));
+  run_state["stages"]["train"]["status"] = "running";
+  il::write_file_atomic(run / "state.json", run_state.dump());
+  r = il::test::run_runner("resume " + il::test::shell_quote(run.string()));
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find(state.string()), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("[reward, length] pairs"), std::string::npos) << r.output;

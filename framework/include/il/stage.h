@@ -21,6 +21,7 @@ class Policy;
 class Evaluator;
 class PluginRegistry;
 class MetricsWriter;
+class AtomicFile;
 namespace fs = std::filesystem;
 
 // Makes environments of one spec; each env gets its own plugin instance.
@@ -70,6 +71,15 @@ class StageContext {
   std::shared_ptr<Policy> policy_or_checkpoint(const std::string& policy_param, const std::string& checkpoint_param,
                                                const EnvFactory& envs);
   std::shared_ptr<Evaluator> make_evaluator(const std::string& param);
+
+  // Resumable stages keep their state in checkpoint_dir() (run_dir/<stage>/checkpoint): write it
+  // into an AtomicFile's temporary folder and hand that to commit_checkpoint(), which adds the
+  // journal (how far the metrics had got, the summary so far) and renames it into place. When a
+  // killed stage is resumed the runner rewinds the metrics to the checkpoint's journal and
+  // restores summary(); the stage finds its checkpoint and continues. A stage that is run anew
+  // (not resumed) finds no checkpoint.
+  fs::path checkpoint_dir() const;
+  void commit_checkpoint(AtomicFile& checkpoint);
 
   void log_metrics(int64_t step, const MetricList& metrics);
   spdlog::logger& log() { return *log_; }

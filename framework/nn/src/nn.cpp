@@ -4,6 +4,7 @@
 #include <malloc.h>
 
 #include <cmath>
+#include <sstream>
 
 #include "il/error.h"
 #include "il/nn/gaussian.h"
@@ -165,7 +166,11 @@ void TorchPolicy::seed(uint64_t seed) { gen_.set_current_seed(seed); }
 void TorchPolicy::save(const std::filesystem::path& dir) const {
   torch::serialize::OutputArchive ar;
   module().save(ar);
-  ar.save_to((dir / "model.pt").string());
+  // Serialised in memory and written by write_file_atomic: libtorch's own file writer throws
+  // from a destructor when the disk is full, which aborts the process (std::terminate).
+  std::ostringstream bytes;
+  ar.save_to(bytes);
+  write_file_atomic(dir / "model.pt", bytes.str());
 }
 
 void TorchPolicy::load(const std::filesystem::path& dir) {
