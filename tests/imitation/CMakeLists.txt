@@ -9,7 +9,9 @@ if(TARGET il_imitation)
   target_link_libraries(imitation_tests PRIVATE il::warnings)
   add_dependencies(imitation_tests runner point_mass reach_controller car_racing car_racing_pilot collect evaluator
                    cnn mlp bc dagger shift ppo mlp_actor_critic cem linear il_kill_shim)
-  gtest_discover_tests(imitation_tests TEST_FILTER "-*MiniStudy*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  gtest_discover_tests(imitation_tests TEST_FILTER "-*MiniStudy*:KillResume.*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  # Each kill/resume test runs its study 10-30 times (111 s for point_mass on the loaded 2-core machine).
+  gtest_discover_tests(imitation_tests TEST_FILTER "KillResume.*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   # The end-to-end mini study (configs/dagger_mini.yaml) takes 174 s on the shared 2-core
   # machine under load (> 90 s), so it is labelled `long`: ctest -L long runs it.
   gtest_discover_tests(imitation_tests TEST_FILTER "*MiniStudy*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900 LABELS long)
