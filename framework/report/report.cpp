@@ -88,7 +88,7 @@ std::string html_escape(const std::string& s) {
 // command; empty for a run directory without one. The shared libraries come last, as one item.
 std::vector<std::string> provenance_lines(const fs::path& run_dir) {
   const fs::path f = run_dir / "run.json";
-  if (!fs::is_regular_file(f)) return {};
+  if (!entry_exists(f)) return {};
   json j;
   try {
     j = json::parse(read_file(f));
@@ -434,7 +434,8 @@ void Report::samples() {
   for (const auto& r : runs_) {
     if (r.collect.empty()) continue;
     fs::path s = r.dir / r.collect / "samples.png";
-    if (!fs::is_regular_file(s)) continue;
+    std::error_code ec;
+    if (!fs::is_regular_file(s, ec)) continue;  // absent, or a FIFO, a device, a loop: not copied
     fs::copy_file(s, img_ / "samples.png", fs::copy_options::overwrite_existing);
     figures_.push_back({"samples", "Sample expert observations",
                         "Frames of the first demonstration episode (stage " + r.collect + ", from " +

@@ -14,16 +14,11 @@ namespace il::report {
 namespace {
 
 json load_json(const fs::path& path, bool required, const std::string& why) {
-  if (!fs::exists(path)) {
+  if (!entry_exists(path)) {
     if (required) throw Error(path.string() + ": missing (" + why + ")");
     return json();
   }
-  std::string text;
-  try {
-    text = read_file(path);
-  } catch (const std::exception& e) {
-    throw Error(path.string() + ": cannot read: " + e.what());
-  }
+  const std::string text = read_file(path);  // names the file; refuses a FIFO, a device, a loop
   json j = json::parse(text, nullptr, false);
   if (j.is_discarded()) throw Error(path.string() + ": malformed JSON (" + why + ")");
   if (!j.is_object()) throw Error(path.string() + ": malformed: not a JSON object (" + why + ")");
@@ -88,7 +83,8 @@ RunData load_run_checked(const fs::path& dir_in) {
   run.state = load_json(run.dir / "state.json", false, "run state");
 
   fs::path mpath = run.dir / "metrics.jsonl";
-  if (!fs::exists(mpath)) throw Error(mpath.string() + ": missing (" + need + ")");
+  if (!entry_exists(mpath)) throw Error(mpath.string() + ": missing (" + need + ")");
+  check_input_file(mpath);  // read_metrics opens it with an ifstream, which blocks on a FIFO
   try {
     run.metrics = read_metrics(mpath);
   } catch (const Error&) {
@@ -99,9 +95,9 @@ RunData load_run_checked(const fs::path& dir_in) {
   if (run.metrics.empty() && fs::file_size(mpath) > 0)
     throw Error(mpath.string() + ": malformed: no readable metrics record");
 
-  if (fs::exists(run.dir / "spec.yaml")) {
+  if (entry_exists(run.dir / "spec.yaml")) {
     try {
-      run.spec = YAML::LoadFile((run.dir / "spec.yaml").string());
+      run.spec = YAML::Load(read_file(run.dir / "spec.yaml"));
       if (!run.spec.IsMap()) throw std::runtime_error("not a mapping");
     } catch (const std::exception& e) {
       run.notes.push_back("spec.yaml unreadable (" + std::string(e.what()) + "): stage parameters unknown");
@@ -167,15 +163,16 @@ RunData load_run_checked(const fs::path& dir_in) {
     if (run.state.is_object() && run.state.contains("stages") && run.state["stages"].contains(s)) {
       const json& outs = run.state["stages"][s].value("outputs", json::object());
       if (outs.is_object() && outs.contains("eval") && outs["eval"].is_string()) {
-        fs::path p = outs["eval"].get<std::string>();
-        cands.push_back(p.is_absolute() ? p : run.dir / p);
+        // A path read back from state.json: it must stay inside the run directory.
+        cands.push_back(inside_dir(run.dir, outs["eval"].get<std::string>(),
+                                   (run.dir / "state.json").string() + ": stage '" + s + "' output 'eval'"));
       }
     }
     cands.push_back(run.dir / s / "eval.json");
     cands.push_back(run.dir / s / "eval");
     json ej;
     for (const auto& c : cands)
-      if (fs::is_regular_file(c)) {
+      if (entry_exists(c) && special_file_kind(c) != "a directory") {  // a FIFO or a device is an error
         ej = load_json(c, true, "evaluation record");
         e.eval_json = c;
         break;

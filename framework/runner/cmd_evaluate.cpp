@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "il/checkpoint.h"
+#include "il/files.h"
 #include "il/registry.h"
 #include "il/rollout.h"
 #include "il/spec.h"
@@ -43,8 +44,7 @@ int run_evaluate(const EvaluateArgs& a, PluginRegistry& reg) {
     if (!a.policy_params.empty()) throw Error("--policy-param applies to policy plugins, not to checkpoints");
     policy = load_policy(a.policy, reg);
   } else {
-    std::error_code ec;
-    if (std::filesystem::exists(a.policy, ec)) load_policy(a.policy, reg);  // throws: says why it is not a checkpoint
+    if (entry_exists(a.policy)) load_policy(a.policy, reg);  // throws: says why it is not a checkpoint
     CreateContext ctx{&envs.observation_space(), &envs.action_space()};
     policy = reg.create_as<Policy>(component(a.policy, a.policy_params, PluginKind::Policy, reg, "policy"), ctx);
   }

@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "il/error.h"
+#include "il/files.h"
 #include "il/registry.h"
 #include "il/report.h"
 #include "il/sweep.h"
@@ -45,7 +46,7 @@ CLI::App* add_report_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) 
 }
 
 int run_report_command() {
-  if (g_args.dirs.size() == 1 && fs::is_regular_file(fs::path(g_args.dirs[0]) / "sweep.json")) {
+  if (g_args.dirs.size() == 1 && il::entry_exists(fs::path(g_args.dirs[0]) / "sweep.json")) {
     il::write_sweep_report(g_args.dirs[0]);
     std::cout << (fs::path(g_args.dirs[0]) / "report").string() << "\n";
     return 0;

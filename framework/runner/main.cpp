@@ -219,7 +219,9 @@ int main(int argc, char** argv) {
     if (*resume) {
       PluginRegistry reg = make_registry();
       fs::path d = run_dir;
-      if (!fs::is_regular_file(d / "spec.yaml")) throw Error(d.string() + ": not a run directory (no spec.yaml)");
+      if (!entry_exists(d / "spec.yaml")) throw Error(d.string() + ": not a run directory (no spec.yaml)");
+      // state.json is read by run_experiment; a FIFO, a device or a loop there is named here.
+      if (entry_exists(d / "state.json")) check_input_file(d / "state.json");
       auto spec = load_spec(d / "spec.yaml", {}, reg);
       RunOptions opt;
       opt.run_dir = d;

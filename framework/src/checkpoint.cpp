@@ -13,6 +13,7 @@ namespace il {
 
 using nlohmann::json;
 static const char* kFormat = "il-policy-checkpoint-1";
+static constexpr std::uintmax_t kMaxMetaBytes = 16u << 20;  // policy.json: spaces and the component, a few KB
 
 // JSON has no infinities: non-finite bounds are written as the strings "inf", "-inf", "nan"
 // (Python: float("inf")); a null (how older files store an infinite bound) reads as -inf in low, +inf in high.
@@ -155,18 +156,22 @@ void save_policy(const Policy& policy, const std::filesystem::path& dir, const O
 }
 
 bool is_policy_checkpoint(const std::filesystem::path& dir) {
-  std::error_code ec;
-  return std::filesystem::is_regular_file(dir / "policy.json", ec);
+  // A policy.json that is not a regular file (a FIFO, a device, a loop) still marks a checkpoint:
+  // load_policy then says what is wrong with it.
+  return entry_exists(dir / "policy.json");
 }
 
 std::shared_ptr<Policy> load_policy(const std::filesystem::path& dir, PluginRegistry& registry) {
   const std::string d = dir.string();
-  if (!std::filesystem::is_directory(dir)) throw Error(d + ": not a policy checkpoint (no such directory)");
+  std::error_code ec;
+  if (const std::string kind = special_file_kind(dir); !kind.empty() && kind != "a directory")
+    throw Error(d + ": not a policy checkpoint (it is " + kind + ", not a directory)");
+  if (!std::filesystem::is_directory(dir, ec)) throw Error(d + ": not a policy checkpoint (no such directory)");
   auto meta_path = dir / "policy.json";
-  if (!std::filesystem::is_regular_file(meta_path)) throw Error(d + ": not a policy checkpoint (missing policy.json)");
+  if (!entry_exists(meta_path)) throw Error(d + ": not a policy checkpoint (missing policy.json)");
   json meta;
   try {
-    meta = json::parse(read_file(meta_path));
+    meta = json::parse(read_file(meta_path, kMaxMetaBytes));
   } catch (const json::exception& e) {
     throw Error(meta_path.string() + ": corrupt checkpoint metadata: " + e.what());
   }

@@ -384,7 +384,8 @@ struct Reader {
 Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::string>& want) {
   quiet_hdf5();
   Reader rd{path.string()};
-  if (!std::filesystem::is_regular_file(path)) throw Error(rd.file + ": dataset file does not exist");
+  if (!entry_exists(path)) throw Error(rd.file + ": dataset file does not exist");
+  check_input_file(path);  // HDF5 would block on a FIFO and read a device without end
   if (H5Fis_hdf5(path.c_str()) <= 0) throw Error(rd.file + ": not an HDF5 file (or truncated)");
   H5 file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (file < 0) throw Error(rd.file + ": cannot open the HDF5 file (truncated or corrupt?)");

@@ -167,7 +167,7 @@ RunRecord::RunRecord(const fs::path& run_dir, const ExperimentSpec& spec, int th
                      bool resume)
     : path_(run_dir / "run.json"), registry_(&registry) {
   json earlier = json::array();
-  if (resume && fs::is_regular_file(path_)) {
+  if (resume && entry_exists(path_)) {  // read_file refuses a FIFO, a device, a loop: replaced below
     try {
       json old = json::parse(read_file(path_));
       if (old.is_object()) {

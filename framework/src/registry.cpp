@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "il/error.h"
+#include "il/files.h"
 
 namespace il {
 
@@ -87,7 +88,8 @@ static void check_elf(const fs::path& file) {
 
 std::shared_ptr<const LoadedPlugin> load_plugin_file(const fs::path& file) {
   const std::string f = file.string();
-  if (!fs::is_regular_file(file)) throw Error(f + ": plugin file does not exist");
+  if (!entry_exists(file)) throw Error(f + ": plugin file does not exist");
+  check_input_file(file);  // a FIFO would block the open below, a device never end
   check_elf(file);
   void* h = ::dlopen(f.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!h) throw Error(f + ": cannot load shared library: " + ::dlerror());
@@ -183,8 +185,7 @@ std::vector<fs::path> PluginRegistry::files_named(const std::string& name) const
   std::vector<fs::path> files;
   for (const auto& dir : search_path_) {
     auto f = dir / (kPrefix + name + kSuffix);
-    std::error_code ec;
-    if (fs::exists(f, ec)) files.push_back(f);
+    if (entry_exists(f)) files.push_back(f);  // a FIFO or a symlink loop too: loading it says what it is
   }
   return files;
 }

@@ -467,10 +467,13 @@ const StageSpec* ExperimentSpec::stage(const std::string& name) const {
   return nullptr;
 }
 
+// A spec is a page of YAML; anything this large is not one (and would only be parsed slowly).
+static constexpr std::uintmax_t kMaxSpecBytes = 16u << 20;
+
 ExperimentSpec load_spec(const fs::path& file, const std::vector<std::string>& overrides, PluginRegistry& registry) {
   std::string text;
   try {
-    text = read_file(file);
+    text = read_file(file, kMaxSpecBytes);
   } catch (const std::exception& e) {
     throw SpecErrors(
         {SpecError(SourceLoc{file.string(), -1, -1}, "", std::string("cannot read the spec: ") + e.what())});

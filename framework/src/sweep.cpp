@@ -583,7 +583,7 @@ json* find_trial(json& m, int index) {
 
 json read_manifest(const fs::path& sweep_dir) {
   fs::path p = sweep_dir / "sweep.json";
-  if (!fs::is_regular_file(p)) throw Error(sweep_dir.string() + ": not a sweep directory (no sweep.json)");
+  if (!entry_exists(p)) throw Error(sweep_dir.string() + ": not a sweep directory (no sweep.json)");
   try {
     return json::parse(read_file(p));
   } catch (const json::exception& e) {

@@ -2,14 +2,20 @@
 // closed form, the normaliser's statistics, checkpoint and TorchScript round trips, the BC
 // network's parameter count and action mappings, a short PPO run on point_mass that must beat the
 // untrained policy, and a killed PPO training that resumes from its checkpoint.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <torch/script.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -451,4 +457,58 @@ TEST(Ppo, DamagedCheckpointStateIsAnErrorNamingTheFile) {
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find(state.string()), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("[reward, length] pairs"), std::string::npos) << r.output;
+}
+
+// model.pt that is not a regular file: torch::load would block on a FIFO and read /dev/zero
+// without end; the loader names the file and what it is. (The other input files:
+// tests/framework/test_hostile_files.cpp.) Should the load block, a writer opening and closing
+// the FIFO after 20 s ends it and the test fails instead of hanging; reading /dev/zero runs out of
+// (capped) memory.
+TEST(HostileFiles, ModelPtThatIsAFifoADeviceADirectoryOrALoopIsAnErrorNamingIt) {
+  TempDir d;
+  const Spaces s = state_spaces();
+  il::save_policy(*make_policy("{plugin: mlp, layers: [8]}", s), d.path / "ckpt", s.obs, s.act);
+  const fs::path model = d.path / "ckpt" / "model.pt";
+  const std::vector<std::pair<std::string, std::function<void(const fs::path&)>>> specials = {
+      {"a FIFO", [](const fs::path& p) { ASSERT_EQ(::mkfifo(p.c_str(), 0644), 0) << p; }},
+      {"a character device", [](const fs::path& p) { fs::create_symlink("/dev/zero", p); }},
+      {"a directory", [](const fs::path& p) { fs::create_directories(p); }},
+      {"a symlink loop", [](const fs::path& p) { fs::create_symlink(p.filename(), p); }},
+  };
+  for (const auto& [kind, make] : specials) {
+    SCOPED_TRACE(kind);
+    fs::remove_all(model);
+    make(model);
+    // A regressed reader of /dev/zero ends in std::bad_alloc: the address space is capped at its
+    // current size + 2 GiB meanwhile.
+    rlimit old_cap{};
+    ::getrlimit(RLIMIT_AS, &old_cap);
+    long pages = 0;
+    if (FILE* f = std::fopen("/proc/self/statm", "r")) {
+      if (std::fscanf(f, "%ld", &pages) != 1) pages = 0;
+      std::fclose(f);
+    }
+    rlimit cap = old_cap;
+    cap.rlim_cur = static_cast<rlim_t>(pages) * static_cast<rlim_t>(::sysconf(_SC_PAGESIZE)) + (rlim_t{2} << 30);
+    if (old_cap.rlim_cur == RLIM_INFINITY || cap.rlim_cur < old_cap.rlim_cur) ::setrlimit(RLIMIT_AS, &cap);
+    auto result = std::async(std::launch::async, [&]() -> std::string {
+      try {
+        il::load_policy(d.path / "ckpt", registry());
+        return "(accepted)";
+      } catch (const std::exception& e) {
+        return e.what();
+      }
+    });
+    if (result.wait_for(std::chrono::seconds(20)) != std::future_status::ready) {
+      ADD_FAILURE() << model << ": the load blocked";
+      while (result.wait_for(std::chrono::milliseconds(100)) != std::future_status::ready) {
+        const int fd = ::open(model.c_str(), O_WRONLY | O_NONBLOCK);
+        if (fd >= 0) ::close(fd);
+      }
+    }
+    const std::string m = result.get();
+    ::setrlimit(RLIMIT_AS, &old_cap);
+    EXPECT_NE(m.find(model.string()), std::string::npos) << m;
+    EXPECT_NE(m.find("it is " + kind), std::string::npos) << m;
+  }
 }

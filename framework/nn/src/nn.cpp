@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "il/error.h"
+#include "il/files.h"
 #include "il/nn/gaussian.h"
 #include "il/nn/normalizer.h"
 #include "il/nn/runtime.h"
@@ -175,7 +176,8 @@ void TorchPolicy::save(const std::filesystem::path& dir) const {
 
 void TorchPolicy::load(const std::filesystem::path& dir) {
   auto path = dir / "model.pt";
-  if (!std::filesystem::is_regular_file(path)) throw Error(path.string() + ": missing model weights");
+  if (!entry_exists(path)) throw Error(path.string() + ": missing model weights");
+  check_input_file(path);  // torch::load would block on a FIFO and read a device without end
   // The network was built from policy.json's parameters; the weights must fit it exactly, or the
   // policy would run with a mix of loaded and freshly initialised shapes.
   std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
