@@ -483,9 +483,24 @@ ExperimentSpec load_spec(const fs::path& file, const std::vector<std::string>& o
 
 // yaml-cpp keeps both entries of a repeated key and lookups see only the first: a repeated key
 // is almost always an editing mistake that would silently ignore a value, so it is an error.
+// The walk also bounds the spec's expanded size: an alias inside its own anchor (`env: &e {env:
+// *e}`) makes a cyclic node graph, and aliases of aliases an exponentially large one, which every
+// later pass (validation, the resolved spec) would walk without end.
+static constexpr int kMaxSpecDepth = 64;
+static constexpr std::size_t kMaxSpecNodes = 100000;
 static void check_duplicate_keys(const YAML::Node& n, const std::string& label, std::vector<SpecError>& errors,
                                  int depth = 0) {
-  if (depth > 64) return;  // the parser already bounds nesting; this keeps the walk bounded too
+  static thread_local std::size_t visits = 0;
+  if (depth == 0) visits = 0;
+  if (visits > kMaxSpecNodes) return;  // reported already
+  if (++visits > kMaxSpecNodes || depth > kMaxSpecDepth) {
+    errors.emplace_back(SourceLoc{label, n.Mark().line + 1, n.Mark().column + 1}, "",
+                        "the spec nests deeper than " + std::to_string(kMaxSpecDepth) +
+                            " levels or expands to more than " + std::to_string(kMaxSpecNodes) +
+                            " values (an alias inside its own anchor, or aliases of aliases?)");
+    visits = kMaxSpecNodes + 1;  // stops the whole walk
+    return;
+  }
   if (n.IsMap()) {
     std::vector<std::string> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
@@ -495,9 +510,13 @@ static void check_duplicate_keys(const YAML::Node& n, const std::string& label, 
                             "duplicate key '" + k + "': each key may appear once in a mapping");
       seen.push_back(k);
       check_duplicate_keys(it->second, label, errors, depth + 1);
+      if (visits > kMaxSpecNodes) return;
     }
   } else if (n.IsSequence()) {
-    for (const auto& e : n) check_duplicate_keys(e, label, errors, depth + 1);
+    for (const auto& e : n) {
+      check_duplicate_keys(e, label, errors, depth + 1);
+      if (visits > kMaxSpecNodes) return;
+    }
   }
 }
 
