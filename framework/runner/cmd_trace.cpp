@@ -99,13 +99,8 @@ int run_trace() {
   const auto dim = static_cast<std::size_t>(act_space.dim());
 
   tool::TraceSchedule sched;
-  {
-    std::ifstream f(g_opt.schedule);
-    if (!f) throw il::Error(g_opt.schedule + ": cannot open the schedule");
-    std::stringstream text;
-    text << f.rdbuf();
-    sched = tool::parse_trace_schedule(text.str(), dim, g_opt.schedule, act_space.str());
-  }
+  // Through the guard: a FIFO or device as the schedule is an error, not a hang.
+  sched = tool::parse_trace_schedule(il::read_file(g_opt.schedule, 16u << 20), dim, g_opt.schedule, act_space.str());
   const int64_t num_steps = sched.num_steps;
 
   fs::path out = g_opt.out;

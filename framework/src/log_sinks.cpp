@@ -1,6 +1,7 @@
 #include "log_sinks.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,10 +30,6 @@ void write_all(int fd, std::string_view data, const fs::path& path) {
     }
     data.remove_prefix(static_cast<std::size_t>(w));
   }
-}
-
-int open_append(const fs::path& path, int extra_flags = 0) {
-  return ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | extra_flags, 0644);
 }
 
 // Python's str(float) spelling for the special values, so csv/pandas readers parse them.
@@ -114,6 +111,31 @@ constexpr int kEventWallTime = 1, kEventStep = 2, kEventFileVersion = 3, kEventS
 constexpr int kSummaryValue = 1, kValueTag = 1, kValueSimpleValue = 2;
 
 }  // namespace
+
+int open_append(const fs::path& path, int extra_flags) {
+  // O_NONBLOCK: a FIFO put in the file's place never blocks; O_NOFOLLOW: a symlink cannot lead the
+  // appends outside the run directory. Only a regular file is written to.
+  const auto refuse = [&](std::string kind) {
+    if (kind.empty()) kind = "a symlink";
+    throw Error(path.string() + ": cannot append: it is " + kind + ", not a regular file");
+  };
+  const int fd =
+      ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | O_NONBLOCK | O_NOFOLLOW | extra_flags, 0644);
+  if (fd < 0) {
+    if (errno == ELOOP) refuse(special_file_kind(path));  // a symlink: say to what
+    if (errno == EISDIR) refuse("a directory");
+    if (errno == ENXIO) refuse(special_file_kind(path));  // a FIFO without a reader
+    return fd;
+  }
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    refuse(special_file_kind(path));
+  }
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
+  return fd;
+}
 
 const std::vector<std::string>& log_sink_names() {
   static const std::vector<std::string> names = {"jsonl", "csv", "tensorboard"};

@@ -40,6 +40,10 @@ class LogSink {
   virtual void rewind(const nlohmann::json& mark, const std::vector<MetricRecord>& records) = 0;
 };
 
+// Opens a run file for appending (creating it); a FIFO, device, directory or symlink in its place
+// is an error naming it. -1 with errno for the other failures.
+int open_append(const fs::path& path, int extra_flags = 0);
+
 // The names `logging:` accepts, in their default order; "jsonl" is always on.
 const std::vector<std::string>& log_sink_names();
 // A sink writing into the run directory; null for "jsonl" (MetricsWriter itself).

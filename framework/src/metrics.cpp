@@ -25,7 +25,7 @@ void MetricsWriter::add_sink(std::unique_ptr<detail::LogSink> sink) {
 
 MetricsWriter::MetricsWriter(const std::filesystem::path& path)
     : path_(path), start_(std::chrono::steady_clock::now()) {
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+  fd_ = detail::open_append(path);
   if (fd_ < 0) throw Error(path.string() + ": cannot open for appending: " + std::strerror(errno));
 }
 

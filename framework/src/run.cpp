@@ -223,12 +223,12 @@ static void remove_stale_temporaries(const fs::path& run_dir) {
 static std::string cache_key(const StageSpec& st, uint64_t seed) {
   std::string text = component_to_yaml(st.component) + "\nseed " + std::to_string(seed) + "\nabi " +
                      std::to_string(IL_PLUGIN_ABI_VERSION);
+  std::error_code ec;  // a path parameter that cannot be inspected (a loop) adds nothing to the key
   for (const auto& [k, v] : st.component.params.values())
-    if (auto s = std::get_if<std::string>(&v); s && !s->empty() && fs::exists(*s)) {
-      std::error_code ec;
+    if (auto s = std::get_if<std::string>(&v); s && !s->empty() && fs::exists(*s, ec)) {
       auto t = fs::last_write_time(*s, ec).time_since_epoch().count();
-      text +=
-          "\n" + k + " " + std::to_string(fs::is_regular_file(*s) ? fs::file_size(*s) : 0) + " " + std::to_string(t);
+      text += "\n" + k + " " + std::to_string(fs::is_regular_file(*s, ec) ? fs::file_size(*s, ec) : 0) + " " +
+              std::to_string(t);
     }
   uint64_t h1 = 1469598103934665603ull, h2 = 0x9E3779B97F4A7C15ull;
   for (unsigned char c : text) h1 = (h1 ^ c) * 1099511628211ull, h2 = (h2 ^ c) * 0x100000001b3ull + 0x7f4a7c15;
@@ -270,8 +270,7 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
   remove_stale_temporaries(run_dir);
   json state = json::object();
   if (options.resume) {
-    if (!fs::is_regular_file(run_dir / "state.json"))
-      throw Error(run_dir.string() + ": not a run directory (no state.json)");
+    if (!entry_exists(run_dir / "state.json")) throw Error(run_dir.string() + ": not a run directory (no state.json)");
     try {
       state = json::parse(read_file(run_dir / "state.json"));
     } catch (const json::exception& e) {
@@ -289,7 +288,7 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
                   ": the spec differs from the one this run was started with (spec.yaml); "
                   "start a new run instead of resuming");
   } else {
-    if (fs::exists(run_dir / "state.json"))
+    if (entry_exists(run_dir / "state.json"))
       throw Error(run_dir.string() + ": already holds a run; use `runner resume`");
     write_file_atomic(run_dir / "spec.yaml", spec.resolved_yaml);
     state = {{"experiment", spec.experiment},
@@ -299,6 +298,11 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
              {"stages", json::object()}};
   }
 
+  // spdlog's fopen would block on a FIFO in log.txt's place and follow a symlink: checked first.
+  if (const int fd = detail::open_append(run_dir / "log.txt"); fd >= 0)
+    ::close(fd);
+  else
+    throw Error((run_dir / "log.txt").string() + ": cannot open for appending: " + std::strerror(errno));
   auto file_sink = std::make_shared<spdlog::sinks::basic_file_sink_mt>((run_dir / "log.txt").string(), false);
   auto console = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
   auto log = std::make_shared<spdlog::logger>("run", spdlog::sinks_init_list{console, file_sink});
@@ -329,7 +333,7 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
   // after it, so a kill between the two writes is repaired by the next one. A state.json from
   // before that kept no summaries: the old summary.json fills in.
   json legacy_summary;
-  if (options.resume && fs::is_regular_file(run_dir / "summary.json")) {
+  if (options.resume && entry_exists(run_dir / "summary.json")) {
     try {
       legacy_summary = json::parse(read_file(run_dir / "summary.json"));
     } catch (const std::exception&) {
@@ -381,7 +385,11 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
         if (!it->is_string())
           throw Error((run_dir / "state.json").string() + ": stages." + st.name + ".outputs." + printable(it.key()) +
                       ": expected a path inside the run directory");
-        artifacts.emplace_back(st.name + "/" + it.key(), run_dir / it->get<std::string>());
+        // Read back from disk: the path must stay inside the run directory.
+        artifacts.emplace_back(st.name + "/" + it.key(),
+                               inside_dir(run_dir, it->get<std::string>(),
+                                          (run_dir / "state.json").string() + ": stage '" + st.name + "' output '" +
+                                              printable(it.key()) + "'"));
       }
       log->info("stage {}: already done, skipped", st.name);
       continue;
@@ -389,7 +397,7 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
     const uint64_t stage_seed = mix_seed(static_cast<uint64_t>(spec.seed), st.name);
     fs::path cache_dir = fs::path(spec.results_dir) / ".cache" / cache_key(st, stage_seed);
     json cached;
-    if (st.cache && fs::is_regular_file(cache_dir / "stage.json")) {
+    if (st.cache && entry_exists(cache_dir / "stage.json")) {
       // The entry is read back from disk: anything malformed (or naming a path outside the entry)
       // is ignored with a warning and the stage runs again.
       try {
@@ -399,7 +407,7 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
           throw Error("expected {outputs: {...}, summary: {...}}");
         for (auto it = cached["outputs"].begin(); it != cached["outputs"].end(); ++it)
           if (!it->is_string() || !is_plain_name(it->get<std::string>()) ||
-              !fs::exists(cache_dir / it->get<std::string>()))
+              !entry_exists(cache_dir / it->get<std::string>()))
             throw Error("output '" + printable(it.key()) + "' is not a file name inside the entry");
       } catch (const std::exception& e) {
         log->warn("stage {}: ignoring the malformed cache entry {}: {}", st.name, (cache_dir / "stage.json").string(),
@@ -436,7 +444,7 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
         options.resume && !rerun && options.only_stage.empty() && rec.is_object() && status != "done";
     const fs::path checkpoint = run_dir / st.name / "checkpoint";
     json journal;
-    if (continuing && fs::exists(checkpoint)) {
+    if (continuing && entry_exists(checkpoint)) {
       try {
         journal = json::parse(read_file(checkpoint / kJournalFile));
         if (!journal.is_object() || !journal.contains("metrics") || !journal.contains("summary") ||

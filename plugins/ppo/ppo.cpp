@@ -92,6 +92,7 @@ class Ppo final : public il::Algorithm {
       policy->load(ckpt);
       for (const char* f : {"optimizer.pt", "ret_rms.pt"}) {
         try {
+          il::check_input_file(ckpt / f);  // torch::load would block on a FIFO
           if (std::string(f) == "optimizer.pt")
             torch::load(optimizer, (ckpt / f).string());
           else

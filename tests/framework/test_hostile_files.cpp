@@ -226,6 +226,56 @@ TEST(HostileFiles, RunFilesThatAreAFifoADeviceADirectoryOrALoopAreNamedOnResume)
   EXPECT_EQ(run_runner("resume " + shell_quote(run.string()) + " --from trained").status, 0);
 }
 
+// state.json's stage outputs become the artifacts later stages read on resume: each must be a
+// relative path inside the run directory.
+TEST(HostileFiles, StageOutputOfStateJsonPointingOutsideTheRunIsAnErrorOnResume) {
+  TempDir d;
+  write_text(d / "spec.yaml", kSpec);
+  const fs::path run = d / "run";
+  ASSERT_EQ(run_runner(shell_quote((d / "spec.yaml").string()) + " --run-dir " + shell_quote(run.string())).status, 0);
+  const std::string good = read_text(run / "state.json");
+  fs::create_symlink(d.path, run / "up");
+  for (const std::string& bad :
+       {std::string("../spec.yaml"), (d / "spec.yaml").string(), std::string("up/spec.yaml")}) {
+    SCOPED_TRACE(bad);
+    auto st = nlohmann::json::parse(good);
+    st["stages"]["train"]["outputs"]["policy"] = bad;
+    il::write_file_atomic(run / "state.json", st.dump());
+    auto r = run_guarded("resume " + shell_quote(run.string()) + " --from trained");
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_TRUE(has(r.output, "state.json") && has(r.output, "stage 'train' output 'policy'")) << r.output;
+    EXPECT_TRUE(has(r.output, "expected a relative path inside")) << r.output;
+  }
+  il::write_file_atomic(run / "state.json", good);
+  EXPECT_EQ(run_runner("resume " + shell_quote(run.string()) + " --from trained").status, 0);
+}
+
+// The files a resumed run appends to: opened without blocking and without following a symlink
+// (which could lead the appends outside the run directory).
+TEST(HostileFiles, AppendedRunFilesThatAreAFifoADeviceADirectoryOrALoopAreNamedOnResume) {
+  TempDir d;
+  write_text(d / "spec.yaml", kSpec);
+  const fs::path run = d / "run";
+  ASSERT_EQ(run_runner(shell_quote((d / "spec.yaml").string()) + " --run-dir " + shell_quote(run.string())).status, 0);
+  for (const char* file : {"metrics.jsonl", "log.txt"}) {
+    const std::string good = read_text(run / file);
+    for (const auto& s : specials()) {
+      SCOPED_TRACE(std::string(file) + " as " + s.kind);
+      replace_with(run / file, s);
+      expect_refused(run_guarded("resume " + shell_quote(run.string()) + " --from trained"), 1, file, s.kind);
+      fs::remove_all(run / file);
+      write_text(run / file, good);
+    }
+  }
+  // A symlink to a regular file outside the run: refused, and the file outside stays untouched.
+  write_text(d / "outside.txt", "untouched\n");
+  fs::remove(run / "metrics.jsonl");
+  fs::create_symlink(d / "outside.txt", run / "metrics.jsonl");
+  expect_refused(run_guarded("resume " + shell_quote(run.string()) + " --from trained"), 1, "metrics.jsonl",
+                 "a symlink");
+  EXPECT_EQ(read_text(d / "outside.txt"), "untouched\n");
+}
+
 TEST(HostileFiles, SummaryOrMetricsThatIsAFifoADeviceADirectoryOrALoopIsAnErrorOfRunnerReport) {
   for (const char* file : {"summary.json", "metrics.jsonl"}) {
     for (const auto& s : specials()) {
@@ -294,11 +344,9 @@ TEST(HostileFiles, PluginLibraryThatIsAFifoADeviceADirectoryOrALoopIsReportedAnd
   }
 }
 
-// The stage cache (<results>/.cache/<entry>/stage.json) is read in run.cpp, which tests it with
-// fs::is_regular_file: a FIFO, a device or a directory is skipped without a warning and a symlink
-// loop throws a std::filesystem error. Enabled once run.cpp reads the entry through il::read_file
-// (see docs/reliability.md).
-TEST(HostileFiles, DISABLED_CacheEntryThatIsAFifoADeviceADirectoryOrALoopIsIgnoredWithAWarning) {
+// A stage-cache entry whose stage.json is not a regular file is ignored with a warning naming it;
+// the stage runs again.
+TEST(HostileFiles, CacheEntryThatIsAFifoADeviceADirectoryOrALoopIsIgnoredWithAWarning) {
   TempDir d;
   std::string spec = kSpec;
   spec.replace(spec.find("train: {plugin: cem,"), 20, "train: {plugin: cem, cache: true,");
