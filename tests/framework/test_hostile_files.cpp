@@ -250,6 +250,17 @@ TEST(HostileFiles, StageOutputOfStateJsonPointingOutsideTheRunIsAnErrorOnResume)
   EXPECT_EQ(run_runner("resume " + shell_quote(run.string()) + " --from trained").status, 0);
 }
 
+TEST(HostileFiles, TraceScheduleThatIsAFifoADeviceADirectoryOrALoopIsAnErrorOfRunnerTrace) {
+  for (const auto& s : specials()) {
+    SCOPED_TRACE(s.kind);
+    TempDir d;
+    s.make(d / "schedule.json");
+    expect_refused(run_guarded("trace point_mass --seed 0 --schedule " + shell_quote((d / "schedule.json").string()) +
+                               " --out " + shell_quote((d / "out").string())),
+                   1, "schedule.json", s.kind);
+  }
+}
+
 // The files a resumed run appends to: opened without blocking and without following a symlink
 // (which could lead the appends outside the run directory).
 TEST(HostileFiles, AppendedRunFilesThatAreAFifoADeviceADirectoryOrALoopAreNamedOnResume) {
