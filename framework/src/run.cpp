@@ -514,23 +514,30 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
            {"wall_time_s", wall}, {"metrics_mark", rec["metrics_mark"]}, {"summary", s}};
     save_state();
     if (st.cache) {
-      // Copied into a temporary folder and renamed, so a cache entry is complete or absent.
-      fs::path tmp = cache_dir.string() + ".tmp." + std::to_string(::getpid());
-      fs::remove_all(tmp);
-      fs::create_directories(tmp);
-      json names = json::object();
-      for (const auto& [name, path] : ctx.outputs()) {
-        fs::copy(path, tmp / path.filename(), fs::copy_options::recursive);
-        names[name] = path.filename().string();
+      // Copied into a temporary folder and renamed, so a cache entry is complete or absent. The
+      // stage is done either way: a failure here (a full disk) is a warning, and the folder goes.
+      const fs::path tmp = cache_dir.string() + ".tmp." + std::to_string(::getpid());
+      try {
+        fs::remove_all(tmp);
+        fs::create_directories(tmp);
+        json names = json::object();
+        for (const auto& [name, path] : ctx.outputs()) {
+          fs::copy(path, tmp / path.filename(), fs::copy_options::recursive);
+          names[name] = path.filename().string();
+        }
+        write_file_atomic(tmp / "stage.json",
+                          json{{"outputs", names}, {"summary", s}, {"spec", component_to_yaml(st.component)}}.dump(2));
+        std::error_code ec;
+        fs::rename(tmp, cache_dir, ec);
+        if (ec)
+          fs::remove_all(tmp);  // another run cached it first
+        else
+          log->info("stage {}: outputs cached in {}", st.name, cache_dir.string());
+      } catch (const std::exception& e) {
+        std::error_code ec;
+        fs::remove_all(tmp, ec);
+        log->warn("stage {}: outputs not cached: {}", st.name, error_message(e));
       }
-      write_file_atomic(tmp / "stage.json",
-                        json{{"outputs", names}, {"summary", s}, {"spec", component_to_yaml(st.component)}}.dump(2));
-      std::error_code ec;
-      fs::rename(tmp, cache_dir, ec);
-      if (ec)
-        fs::remove_all(tmp);  // another run cached it first
-      else
-        log->info("stage {}: outputs cached in {}", st.name, cache_dir.string());
     }
     log->info("stage {}: done in {:.1f} s", st.name, wall);
   }
