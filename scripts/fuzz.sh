@@ -7,8 +7,9 @@
 # runs the target for SECONDS and prints per target the executions, exec/s, coverage and whether
 # it found anything. Crash/timeout/OOM inputs land in build-fuzz/fuzz-work/<target>/artifacts/.
 # Exits 1 if any target found something. Environment: FUZZ_JOBS (build jobs, default 2),
-# FUZZ_FLAGS (more libFuzzer flags), FUZZ_BUILD_DIR (instead of build-fuzz/), FUZZ_NO_BUILD=1
-# (run what is built).
+# FUZZ_FLAGS (more libFuzzer flags; "-fork=1 -ignore_crashes=1" keeps fuzz_dataset going past the
+# libhdf5 crashes docs/reliability.md describes and collects every crash input), FUZZ_BUILD_DIR
+# (instead of build-fuzz/), FUZZ_NO_BUILD=1 (run what is built).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 src=$(pwd)
@@ -49,6 +50,10 @@ for t in "${targets[@]}"; do
   set -e
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+  if [ -z "$execs" ]; then  # -fork=N: the parent's status lines "#N: cov: C ft: F corp: K exec/s: R ..."
+    execs=$(sed -n 's/^#\([0-9]*\): cov:.*/\1/p' "$log" | tail -1)
+    rate=$(sed -n 's/^#[0-9]*: cov:.* exec\/s:* \([0-9]*\).*/\1/p' "$log" | tail -1)
+  fi
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
   ft=$(grep -o 'ft: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
   units=$(ls "$work/corpus" | wc -l)
