@@ -66,7 +66,9 @@ void MetricsWriter::write(const std::string& stage, int64_t step, const MetricLi
   if (sinks_.empty()) return;
   // The other sinks see the record as the JSONL object holds it: a repeated key keeps its last value.
   MetricList unique;
-  for (const auto& [k, v] : metrics) {
+  for (const auto& kv : metrics) {  // not a structured binding: clang 14 cannot capture one
+    const std::string& k = kv.first;
+    const double v = kv.second;
     auto it = std::find_if(unique.begin(), unique.end(), [&](const auto& e) { return e.first == k; });
     if (it != unique.end())
       it->second = v;
