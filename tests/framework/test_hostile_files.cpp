@@ -55,7 +55,13 @@ void replace_with(const fs::path& p, const Special& s) {
 
 // The runner with a time limit (a FIFO that blocks it ends as exit 124) and a memory limit.
 CommandResult run_guarded(const std::string& args) {
-  return run_command("ulimit -v 3000000; timeout -k 5 20 " + shell_quote(runner()) + " " + args);
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan reserves terabytes of address space for its shadow at start: no `ulimit -v` there.
+  const std::string memory_limit;
+#else
+  const std::string memory_limit = "ulimit -v 3000000; ";
+#endif
+  return run_command(memory_limit + "timeout -k 5 20 " + shell_quote(runner()) + " " + args);
 }
 
 bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
