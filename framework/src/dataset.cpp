@@ -381,7 +381,7 @@ struct Reader {
 
 }  // namespace
 
-Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::string>& want) {
+Dataset Dataset::load_in_process(const std::filesystem::path& path, const std::vector<std::string>& want) {
   quiet_hdf5();
   Reader rd{path.string()};
   if (!entry_exists(path)) throw Error(rd.file + ": dataset file does not exist");

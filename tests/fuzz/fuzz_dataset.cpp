@@ -41,9 +41,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto file = dir / "dataset.h5";
   il_fuzz::write(file, std::string_view(reinterpret_cast<const char*>(data), size));
   try {
-    auto d = il::Dataset::load(file);
+    auto d = il::Dataset::load_in_process(file);
     read_through(d);
-    if (!d.transitions().parts().empty()) read_through(il::Dataset::load(file, {d.transitions().parts()[0]}));
+    if (!d.transitions().parts().empty()) read_through(il::Dataset::load_in_process(file, {d.transitions().parts()[0]}));
   } catch (const il::Error&) {}
   return 0;
 }

@@ -97,8 +97,12 @@ struct DatasetEpisode {
 
 class Dataset {
  public:
-  // Loads the whole file (episode metadata and all transitions of the requested parts).
+  // Loads the whole file (episode metadata and all transitions of the requested parts). The file
+  // is read in a child process first (dataset_guard.cpp): libhdf5 can crash or loop on a crafted
+  // file, and then that is an error naming the file instead of a dead runner.
   static Dataset load(const std::filesystem::path& path, const std::vector<std::string>& parts = {});
+  // The same without the child process: for the fuzz target, which wants libhdf5's crashes.
+  static Dataset load_in_process(const std::filesystem::path& path, const std::vector<std::string>& parts = {});
   const ObservationSpace& observation_space() const { return obs_; }  // the file's full space
   const ActionSpace& action_space() const { return act_; }
   const DatasetMeta& meta() const { return meta_; }
