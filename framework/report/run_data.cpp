@@ -84,7 +84,6 @@ RunData load_run_checked(const fs::path& dir_in) {
 
   fs::path mpath = run.dir / "metrics.jsonl";
   if (!entry_exists(mpath)) throw Error(mpath.string() + ": missing (" + need + ")");
-  check_input_file(mpath);  // read_metrics opens it with an ifstream, which blocks on a FIFO
   try {
     run.metrics = read_metrics(mpath);
   } catch (const Error&) {

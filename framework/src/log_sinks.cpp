@@ -165,7 +165,7 @@ CsvSink::File& CsvSink::open(const std::string& stage) {
   f.columns = {"step", "time"};
   // A resumed stage continues its file, as metrics.jsonl keeps the earlier attempt's records.
   if (fs::is_regular_file(f.path)) {
-    std::string text = read_file(f.path);
+    std::string text = read_file(f.path, kMaxMetricsBytes);
     if (auto nl = text.find('\n'); nl != std::string::npos) {
       f.columns = csv_split(text.substr(0, nl));
       if (text.back() != '\n')  // a row cut short by a crash
@@ -184,7 +184,7 @@ CsvSink::File& CsvSink::open(const std::string& stage) {
 // A new key: the header grows, so the file is rewritten (atomically) with every earlier row
 // padded by `added` empty cells; appending resumes on the new file.
 void CsvSink::rewrite(File& f, std::size_t added) {
-  std::string old = read_file(f.path), text = header(f.columns);
+  std::string old = read_file(f.path, kMaxMetricsBytes), text = header(f.columns);
   std::size_t pos = old.find('\n');
   pos = pos == std::string::npos ? old.size() : pos + 1;
   const std::string pad(added, ',');

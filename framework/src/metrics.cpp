@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "il/error.h"
+#include "il/files.h"
 #include "log_sinks.h"
 
 namespace il {
@@ -112,6 +113,7 @@ void MetricsWriter::rewind(const nlohmann::json& mark) {
 }
 
 std::vector<MetricRecord> read_metrics(const std::filesystem::path& path) {
+  check_input_file(path, kMaxMetricsBytes);  // an ifstream would block on a FIFO, never end on a device
   std::ifstream in(path);
   if (!in) throw Error(path.string() + ": cannot read metrics: " + std::strerror(errno));
   std::vector<MetricRecord> out;

@@ -25,6 +25,7 @@
 #include "il/threadpool.h"
 #include "log_sinks.h"
 #include "provenance.h"
+#include "run_state.h"
 
 namespace il {
 
@@ -271,11 +272,7 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
   json state = json::object();
   if (options.resume) {
     if (!entry_exists(run_dir / "state.json")) throw Error(run_dir.string() + ": not a run directory (no state.json)");
-    try {
-      state = json::parse(read_file(run_dir / "state.json"));
-    } catch (const json::exception& e) {
-      throw Error((run_dir / "state.json").string() + ": corrupt run state: " + e.what());
-    }
+    state = detail::read_run_state(run_dir / "state.json");
     std::string old_spec = read_file(run_dir / "spec.yaml");
     // spec.yaml is the resolved spec the run started with; state.json keeps its hash, so an edit of
     // spec.yaml after the start (which would change what the remaining stages do) is noticed.
@@ -362,16 +359,11 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
     write_file_atomic(run_dir / "state.json", state.dump(2) + "\n");
     write_file_atomic(run_dir / "summary.json", summary_of_state().dump(2) + "\n");
   };
-  if (!state.contains("stages") || !state["stages"].is_object())
-    throw Error((run_dir / "state.json").string() + ": expected an object 'stages'");
   for (const auto& st : spec.stages) {
     if (st.name == options.from_stage) rerun = true;
+    // read_run_state checked every record's shape. A stage that never started has none (null).
     json& rec = state["stages"][st.name];
-    if (!rec.is_null() && !rec.is_object())
-      throw Error((run_dir / "state.json").string() + ": stages." + st.name + ": expected an object");
-    // A stage that never started has no record yet (null).
-    const std::string status =
-        rec.is_object() && rec.contains("status") && rec["status"].is_string() ? rec["status"].get<std::string>() : "";
+    const std::string status = rec.is_object() ? rec["status"].get<std::string>() : "";
     bool skip_other = !options.only_stage.empty() && st.name != options.only_stage;
     if (skip_other && status != "done") {
       if (artifacts_needed_later(spec, st.name, options.only_stage))
@@ -379,12 +371,9 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
       continue;
     }
     if (options.resume && ((!rerun && status == "done" && st.name != options.only_stage) || skip_other)) {
-      if (!rec.contains("outputs") || !rec["outputs"].is_object())
+      if (!rec.is_object() || !rec.contains("outputs"))
         throw Error((run_dir / "state.json").string() + ": stages." + st.name + ".outputs: expected an object");
       for (auto it = rec["outputs"].begin(); it != rec["outputs"].end(); ++it) {
-        if (!it->is_string())
-          throw Error((run_dir / "state.json").string() + ": stages." + st.name + ".outputs." + printable(it.key()) +
-                      ": expected a path inside the run directory");
         // Read back from disk: the path must stay inside the run directory.
         artifacts.emplace_back(st.name + "/" + it.key(),
                                inside_dir(run_dir, it->get<std::string>(),
@@ -401,14 +390,7 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
       // The entry is read back from disk: anything malformed (or naming a path outside the entry)
       // is ignored with a warning and the stage runs again.
       try {
-        cached = json::parse(read_file(cache_dir / "stage.json"));
-        if (!cached.is_object() || !cached.contains("outputs") || !cached["outputs"].is_object() ||
-            !cached.contains("summary") || !cached["summary"].is_object())
-          throw Error("expected {outputs: {...}, summary: {...}}");
-        for (auto it = cached["outputs"].begin(); it != cached["outputs"].end(); ++it)
-          if (!it->is_string() || !is_plain_name(it->get<std::string>()) ||
-              !entry_exists(cache_dir / it->get<std::string>()))
-            throw Error("output '" + printable(it.key()) + "' is not a file name inside the entry");
+        cached = detail::read_cache_entry(cache_dir);
       } catch (const std::exception& e) {
         log->warn("stage {}: ignoring the malformed cache entry {}: {}", st.name, (cache_dir / "stage.json").string(),
                   error_message(e));
@@ -446,10 +428,7 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
     json journal;
     if (continuing && entry_exists(checkpoint)) {
       try {
-        journal = json::parse(read_file(checkpoint / kJournalFile));
-        if (!journal.is_object() || !journal.contains("metrics") || !journal.contains("summary") ||
-            !journal["summary"].is_object())
-          throw Error("expected {\"metrics\": {...}, \"summary\": {...}}");
+        journal = detail::read_checkpoint_journal(checkpoint / kJournalFile);
       } catch (const std::exception& e) {
         log->warn("stage {}: the checkpoint's journal {} is unusable ({}); the stage starts again", st.name,
                   (checkpoint / kJournalFile).string(), error_message(e));

@@ -90,9 +90,16 @@ class Ppo final : public il::Algorithm {
         throw il::Error((ckpt / "state.json").string() + ": not a valid PPO checkpoint state: " + il::error_message(e));
       }
       policy->load(ckpt);
+      // Adam keeps two moments per parameter; the return statistics are a few scalars. A file much
+      // larger than that is not this run's checkpoint (and would be read whole).
+      std::uintmax_t param_bytes = 0;
+      for (const auto& g : optimizer.param_groups())
+        for (const auto& t : g.params()) param_bytes += t.nbytes();
       for (const char* f : {"optimizer.pt", "ret_rms.pt"}) {
         try {
-          il::check_input_file(ckpt / f);  // torch::load would block on a FIFO
+          const bool opt = std::string(f) == "optimizer.pt";
+          // torch::load would block on a FIFO
+          il::check_input_file(ckpt / f, (opt ? 3 * param_bytes : 0) + (std::uintmax_t{16} << 20));
           if (std::string(f) == "optimizer.pt")
             torch::load(optimizer, (ckpt / f).string());
           else

@@ -30,7 +30,7 @@ static json run_ppo(il::PluginRegistry& reg, const std::string& name, const std:
   ro.run_dir = dir;
   il::run_experiment(s, reg, ro);
   double rollout = 0, train = 0, steps = 0;
-  std::istringstream lines(il::read_file(dir / "metrics.jsonl"));
+  std::istringstream lines(il::read_file(dir / "metrics.jsonl", il::kMaxMetricsBytes));
   for (std::string line; std::getline(lines, line);) {
     json j = json::parse(line);
     if (!j.contains("time/rollout_s")) continue;

@@ -307,6 +307,34 @@ TEST(HostileFiles, SummaryOrMetricsThatIsAFifoADeviceADirectoryOrALoopIsAnErrorO
   }
 }
 
+// Files read whole are limited (il::kMaxRunFileBytes, il::kMaxMetricsBytes): an oversized one
+// (sparse here: no disk is used) is refused by name before anything is read.
+TEST(HostileFiles, OversizedRunFilesAreRefusedByName) {
+  TempDir d;
+  write_text(d / "spec.yaml", kSpec);
+  const fs::path run = d / "run";
+  ASSERT_EQ(run_runner(shell_quote((d / "spec.yaml").string()) + " --run-dir " + shell_quote(run.string())).status, 0);
+  auto expect_over = [](const CommandResult& r, const std::string& file, std::uintmax_t limit) {
+    EXPECT_EQ(r.status, 1) << r.output;
+    EXPECT_TRUE(has(r.output, file + ": cannot read: ")) << r.output;
+    EXPECT_TRUE(has(r.output, "more than the limit of " + std::to_string(limit) + " bytes")) << r.output;
+  };
+  const std::string good = read_text(run / "state.json");
+  fs::resize_file(run / "state.json", il::kMaxRunFileBytes + 1);
+  expect_over(run_guarded("resume " + shell_quote(run.string()) + " --from trained"), "state.json",
+              il::kMaxRunFileBytes);
+  write_text(run / "state.json", good);
+  for (const auto& [file, limit] : {std::pair<const char*, std::uintmax_t>{"summary.json", il::kMaxRunFileBytes},
+                                    {"metrics.jsonl", il::kMaxMetricsBytes}}) {
+    SCOPED_TRACE(file);
+    const std::string kept = read_text(run / file);
+    fs::resize_file(run / file, limit + 1);
+    expect_over(run_guarded("report --no-video " + shell_quote(run.string())), file, limit);
+    write_text(run / file, kept);
+  }
+  EXPECT_EQ(run_runner("report --no-video " + shell_quote(run.string())).status, 0);
+}
+
 TEST(HostileFiles, EvalOutputOfStateJsonPointingOutsideTheRunIsAnErrorOfRunnerReport) {
   for (const char* eval : {"/etc/passwd", "../outside.json", "link/eval.json"}) {
     SCOPED_TRACE(eval);

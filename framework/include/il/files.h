@@ -20,8 +20,15 @@ void write_file_atomic(const fs::path& path, std::string_view content);
 // "<path>: cannot read: it is a FIFO, not a regular file". `max_size` (bytes, 0: no limit)
 // refuses a larger file the same way.
 
-// Reads a whole file through open_input_file; throws il::Error naming the file.
-std::string read_file(const fs::path& path, std::uintmax_t max_size = 0);
+// Size limits of files read back whole: a run file grown by accident or crafted to exhaust memory
+// is refused by name. Run files (state.json, summary.json, stage.json, journals, run.json,
+// checkpoints' JSON, sweep manifests) are kilobytes; metrics.jsonl grows with the run's records.
+inline constexpr std::uintmax_t kMaxRunFileBytes = std::uintmax_t{256} << 20;
+inline constexpr std::uintmax_t kMaxMetricsBytes = std::uintmax_t{1} << 30;
+
+// Reads a whole file through open_input_file; throws il::Error naming the file. The limit holds
+// for the bytes read too (a file that grows while it is read).
+std::string read_file(const fs::path& path, std::uintmax_t max_size = kMaxRunFileBytes);
 // Opens `path` with O_RDONLY | O_NONBLOCK | O_CLOEXEC (so that a FIFO never blocks), checks the
 // descriptor with fstat as above and returns it (O_NONBLOCK cleared); the caller closes it.
 int open_input_file(const fs::path& path, std::uintmax_t max_size = 0);

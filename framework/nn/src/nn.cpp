@@ -177,12 +177,21 @@ void TorchPolicy::save(const std::filesystem::path& dir) const {
 void TorchPolicy::load(const std::filesystem::path& dir) {
   auto path = dir / "model.pt";
   if (!entry_exists(path)) throw Error(path.string() + ": missing model weights");
-  check_input_file(path);  // torch::load would block on a FIFO and read a device without end
   // The network was built from policy.json's parameters; the weights must fit it exactly, or the
   // policy would run with a mix of loaded and freshly initialised shapes.
   std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
-  for (const auto& p : module().named_parameters()) shapes.emplace_back(p.key(), p.value().sizes().vec());
-  for (const auto& b : module().named_buffers()) shapes.emplace_back(b.key(), b.value().sizes().vec());
+  std::uintmax_t tensor_bytes = 0;
+  for (const auto& p : module().named_parameters()) {
+    shapes.emplace_back(p.key(), p.value().sizes().vec());
+    tensor_bytes += p.value().nbytes();
+  }
+  for (const auto& b : module().named_buffers()) {
+    shapes.emplace_back(b.key(), b.value().sizes().vec());
+    tensor_bytes += b.value().nbytes();
+  }
+  // torch::load would block on a FIFO and read a device without end; and a file much larger than
+  // the network's tensors (plus the archive's few kilobytes of records) is not its weights.
+  check_input_file(path, 2 * tensor_bytes + (std::uintmax_t{16} << 20));
   torch::serialize::InputArchive ar;
   try {
     ar.load_from(path.string());
