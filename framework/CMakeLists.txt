@@ -20,6 +20,7 @@ add_library(il_core SHARED
   src/error.cpp src/files.cpp src/spaces.cpp src/observation.cpp src/params.cpp src/env.cpp
   src/registry.cpp src/spec.cpp src/metrics.cpp src/progress.cpp src/stats.cpp src/threadpool.cpp
   src/checkpoint.cpp src/run.cpp src/rollout.cpp src/vec_env.cpp src/dataset.cpp src/dataset_guard.cpp src/isolate.cpp src/run_state.cpp
+  src/dataset_writer.cpp src/dataset_reader.cpp src/dataset_export.cpp src/hdf5_util.cpp src/minari_spaces.cpp
   src/sweep.cpp src/sweep_report.cpp src/log_sinks.cpp src/provenance.cpp)
 add_library(il::core ALIAS il_core)
 set_target_properties(il_core PROPERTIES OUTPUT_NAME il_core EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION 0
@@ -52,7 +53,7 @@ set_source_files_properties(src/provenance.cpp PROPERTIES
   COMPILE_DEFINITIONS "IL_VERSION=\"${PROJECT_VERSION}\";IL_GIT_COMMIT=\"${IL_GIT_COMMIT}\"")
 
 add_executable(runner runner/main.cpp runner/commands.cpp runner/cmd_evaluate.cpp runner/cmd_trace.cpp runner/trace_schedule.cpp runner/cmd_bench.cpp
-  runner/cmd_sweep.cpp)
+  runner/cmd_sweep.cpp runner/cmd_export.cpp)
 set_target_properties(runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 find_package(ZLIB REQUIRED)  # PNG frames of `runner trace`

@@ -11,12 +11,15 @@ CLI::App* add_sweep_command(CLI::App& app, std::vector<std::filesystem::path>& p
 int run_sweep_command();
 CLI::App* add_report_command(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs);
 int run_report_command();
+CLI::App* add_export_command(CLI::App& app);
+int run_export_command();
 
 namespace {
 CLI::App* g_trace = nullptr;
 CLI::App* g_bench = nullptr;
 CLI::App* g_sweep = nullptr;
 CLI::App* g_report = nullptr;
+CLI::App* g_export = nullptr;
 }  // namespace
 
 // evaluate is registered and dispatched in main.cpp (add_evaluate_command), not here.
@@ -25,6 +28,7 @@ void register_tool_commands(CLI::App& app, std::vector<std::filesystem::path>& p
   g_bench = add_bench_command(app, plugin_dirs);
   g_sweep = add_sweep_command(app, plugin_dirs);
   g_report = add_report_command(app, plugin_dirs);
+  g_export = add_export_command(app);
 }
 
 int run_tool_command(CLI::App& app) {
@@ -33,6 +37,7 @@ int run_tool_command(CLI::App& app) {
   if (g_bench && *g_bench) return run_bench_command();
   if (g_sweep && *g_sweep) return run_sweep_command();
   if (g_report && *g_report) return run_report_command();
+  if (g_export && *g_export) return run_export_command();
   throw il::Error("no command given; see runner --help");
 }
 

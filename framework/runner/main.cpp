@@ -131,8 +131,9 @@ int report_spec_errors(const SpecErrors& e) {
 
 int main(int argc, char** argv) {
   // `runner SPEC ...` is `runner run SPEC ...`.
-  static const std::set<std::string> commands = {"run",   "validate", "plugins", "resume", "evaluate", "trace",
-                                                 "bench", "report",   "sweep",   "-h",     "--help",   "--version"};
+  static const std::set<std::string> commands = {"run",   "validate", "plugins",  "resume", "evaluate",
+                                                 "trace", "bench",    "report",   "sweep",  "export-dataset",
+                                                 "-h",    "--help",   "--version"};
   std::vector<std::string> args(argv + 1, argv + argc);
   // Shared options may precede the command (`runner --plugin-path DIR validate SPEC`): they move
   // behind it, where every command declares them, so they never change which command runs.

@@ -1,5 +1,7 @@
 // collect: rolls a policy (usually the expert) out for N episodes and stores every transition
-// in an HDF5 dataset (il/dataset.h documents the layout). Stores all observation parts by
+// in a dataset (il/dataset.h documents the layout): by default a Minari dataset folder
+// `dataset/` (data/main_data.hdf5 + data/metadata.json), with `minari: false` the single file
+// `dataset.h5` of earlier versions. Stores all observation parts by
 // default, so a `state` expert's demonstrations can train a `pixels` learner. Also writes a
 // strip of sample frames (samples.png) when the env has a `pixels` part.
 #include <spdlog/spdlog.h>
@@ -47,7 +49,10 @@ class Collect final : public il::Algorithm {
     il::DatasetMeta meta;
     meta.env = il::component_to_yaml(p.get_component("env"));
     meta.source = il::component_to_yaml(policy->component());
-    auto out = ctx.output_path("dataset", "dataset.h5");
+    meta.algorithm = "collect";
+    meta.layout = p.get_bool("minari") ? il::DatasetLayout::Minari : il::DatasetLayout::SingleFile;
+    meta.dataset_id = il::default_dataset_id(p.get_string("dataset_id"), p.get_component("env").plugin, ctx.name());
+    auto out = ctx.output_path("dataset", meta.layout == il::DatasetLayout::Minari ? "dataset" : "dataset.h5");
     il::DatasetWriter writer(out, envs.observation_space(), envs.action_space(), meta, parts);
     il::RolloutOptions ro;
     ro.parallel_envs = static_cast<int>(p.get_int("parallel_envs"));
@@ -119,11 +124,16 @@ void describe(il::Schema& s) {
   s.add_string_list("parts", {}, "Observation parts to store (empty: all)");
   s.add_bool("deterministic", true, "Demonstrator acts with its mean/greedy action");
   s.add_int("parallel_envs", 8, "Environment copies stepped together").range(1, 1024);
+  s.add_bool("minari", true,
+             "Write a Minari dataset folder (dataset/data/main_data.hdf5 + metadata.json); false: the single file "
+             "dataset.h5 of earlier versions");
+  s.add_string("dataset_id", "", "Minari dataset id in metadata.json (default: <env plugin>/<stage>-v0)");
 }
 
 void validate(const il::Params& p) {
   if (p.has("policy") == p.has("checkpoint"))
     throw il::Error("give exactly one of 'policy' (a policy plugin) or 'checkpoint' (a saved policy)");
+  if (!p.get_string("dataset_id").empty()) il::check_dataset_id(p.get_string("dataset_id"));
 }
 
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Collect(); }
@@ -131,5 +141,5 @@ const char* const kOutputs[] = {"dataset", nullptr};
 
 }  // namespace
 
-IL_PLUGIN_V(il::PluginKind::Algorithm, "Records a demonstrator's episodes into an HDF5 dataset", nullptr, describe,
-            create, kOutputs, validate)
+IL_PLUGIN_V(il::PluginKind::Algorithm, "Records a demonstrator's episodes into a dataset (Minari layout, HDF5)",
+            nullptr, describe, create, kOutputs, validate)

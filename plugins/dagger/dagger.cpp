@@ -18,7 +18,10 @@
 //
 // Outputs: policy (the final learner), curve (curve.json: one record per round with beta, labels,
 // train/val loss, evaluation, shift), dataset (only with save_dataset: the DAgger-collected
-// episodes with labels and actions_taken; the aggregate is the demos plus this file).
+// episodes, a Minari dataset folder `dagger_dataset/` whose `actions` are the executed actions
+// and infos/expert_actions the expert's labels; with `minari: false` the single file
+// dagger_dataset.h5 with labels in `actions` and `actions_taken`; the aggregate is the demos
+// plus these episodes).
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -110,8 +113,13 @@ class Dagger final : public il::Algorithm {
       meta.source = "dagger labels by expert:\n" + il::component_to_yaml(expert->component());
       std::vector<int64_t> used(seeds.begin(), seeds.begin() + rounds * per_round);
       meta.seeds = used;
-      writer = std::make_unique<il::DatasetWriter>(ctx.output_path("dataset", "dagger_dataset.h5"), space, aspace, meta,
-                                                   writer_parts, true);
+      meta.algorithm = "dagger";
+      meta.layout = p.get_bool("minari") ? il::DatasetLayout::Minari : il::DatasetLayout::SingleFile;
+      meta.dataset_id = il::default_dataset_id(p.get_string("dataset_id"), p.get_component("env").plugin, ctx.name());
+      const bool minari = meta.layout == il::DatasetLayout::Minari;
+      writer = std::make_unique<il::DatasetWriter>(
+          ctx.output_path("dataset", minari ? "dagger_dataset" : "dagger_dataset.h5"), space, aspace, meta,
+          writer_parts, true);
     }
 
     json curve = json::array();
@@ -287,7 +295,11 @@ void describe(il::Schema& s) {
   s.add_bool("shift", true, "Run the distribution-shift diagnostic after each round");
   s.add_seeds("shift_seeds", "3000000:3000004", "Learner-driven episodes of the shift diagnostic");
   s.add_int("parallel_envs", 8, "Environment copies stepped together").range(1, 1024);
-  s.add_bool("save_dataset", false, "Write the DAgger-collected episodes as an HDF5 dataset (output 'dataset')");
+  s.add_bool("save_dataset", false, "Write the DAgger-collected episodes as a dataset (output 'dataset')");
+  s.add_bool("minari", true,
+             "save_dataset writes a Minari dataset folder (dagger_dataset/, expert labels in infos/expert_actions); "
+             "false: the single file dagger_dataset.h5 of earlier versions");
+  s.add_string("dataset_id", "", "Minari dataset id of the saved dataset (default: <env plugin>/<stage>-v0)");
   s.add_int("reserve_episode_steps", 1000,
             "Memory reserved per round episode (steps), to avoid re-copying the aggregate")
       .range(0, 1 << 20);
@@ -299,6 +311,7 @@ void validate(const il::Params& p) {
     throw il::Error("give exactly one of 'expert' (a policy plugin) or 'expert_checkpoint' (a saved policy)");
   if (!p.has("dataset") && !p.has("checkpoint"))
     throw il::Error("give 'dataset' (demonstrations for the initial BC) and/or 'checkpoint' (a BC warm start)");
+  if (!p.get_string("dataset_id").empty()) il::check_dataset_id(p.get_string("dataset_id"));
 }
 
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Dagger(); }

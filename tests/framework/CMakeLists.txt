@@ -10,6 +10,7 @@ endforeach()
 
 add_executable(framework_tests test_hostile.cpp test_hostile_files.cpp test_spec.cpp test_registry.cpp test_env.cpp test_metrics.cpp test_files.cpp test_run.cpp
                test_stats.cpp test_threadpool.cpp test_vec_env.cpp test_dataset.cpp test_dataset_guard.cpp test_log_sinks.cpp)
+target_sources(framework_tests PRIVATE test_dataset_minari.cpp)
 find_package(HDF5 REQUIRED COMPONENTS C)
 target_link_libraries(framework_tests PRIVATE il_core il_test_support hdf5::hdf5 GTest::gtest_main)
 target_link_libraries(framework_tests PRIVATE il::warnings)

@@ -1,5 +1,6 @@
-// HDF5 datasets: round trip, several episodes recorded at once, and clear errors for truncated,
-// foreign and non-HDF5 files.
+// HDF5 datasets in the single-file layout of earlier versions (still written with `minari: false`
+// and read from old runs): round trip, several episodes recorded at once, and clear errors for
+// truncated, foreign and non-HDF5 files. The Minari layout: test_dataset_minari.cpp.
 #include <gtest/gtest.h>
 
 #include <hdf5.h>
@@ -37,7 +38,11 @@ void write_sample(const fs::path& path) {
     auto s = o.part<float>(1);
     s[0] = static_cast<float>(ep), s[1] = static_cast<float>(t);
   };
-  il::DatasetWriter w(path, space(), actions(), {"plugin: point_mass\n", "plugin: expert\n", {}});
+  il::DatasetMeta meta;
+  meta.env = "plugin: point_mass\n";
+  meta.source = "plugin: expert\n";
+  meta.layout = il::DatasetLayout::SingleFile;
+  il::DatasetWriter w(path, space(), actions(), meta);
   int a = w.begin_episode(11), b = w.begin_episode(12);
   for (int t = 0; t < 5; ++t) {
     float la[3] = {0.1f * t, 0, 1}, lb[3] = {-0.1f * t, 1, 0};
@@ -123,7 +128,9 @@ TEST(Dataset, GatherCopiesTheRowsAndTheirLabelsInOrder) {
 TEST(Dataset, UncommittedWriterLeavesNothing) {
   TempDir d;
   {
-    il::DatasetWriter w(d.path / "x.h5", space(), actions(), {});
+    il::DatasetMeta meta;
+    meta.layout = il::DatasetLayout::SingleFile;
+    il::DatasetWriter w(d.path / "x.h5", space(), actions(), meta);
     w.begin_episode(0);
   }
   EXPECT_FALSE(fs::exists(d.path / "x.h5"));
@@ -153,6 +160,14 @@ TEST(Dataset, ForeignHdf5FileIsAClearError) {
   H5Fclose(f);
   std::string e = load_error(d.path / "foreign.h5");
   EXPECT_NE(e.find("not a dataset of this framework"), std::string::npos) << e;
+}
+
+TEST(Dataset, OldFilesOfEarlierRunsStillLoad) {
+  // Written by the single-file writer before the Minari layout (the fuzz corpus keeps them).
+  auto ds = il::Dataset::load(source_dir() / "tests/fuzz/corpus/fuzz_dataset/point_mass_2ep.h5");
+  EXPECT_EQ(ds.episodes().size(), 2u);
+  EXPECT_EQ(ds.meta().layout, il::DatasetLayout::SingleFile);
+  EXPECT_GT(ds.transitions().size(), 0);
 }
 
 TEST(Dataset, MissingFileIsAClearError) {

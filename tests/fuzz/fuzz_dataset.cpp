@@ -1,7 +1,9 @@
-// fuzz_dataset: the HDF5 dataset reader (il::Dataset::load). The input is written to a file and
-// loaded (all parts, then the first stored part alone); a loaded dataset is read through
-// (transitions, gather of every row). Expected outcomes: a dataset or il::Error. libhdf5 itself
-// is not instrumented: its crashes show up, its branches do not guide the fuzzer.
+// fuzz_dataset: the dataset reader (il::Dataset::load) of both layouts. An input starting with
+// "MINARI\n" is a Minari dataset: metadata.json, the separator "\n\0\n", then main_data.hdf5,
+// written into a dataset folder; any other input is a single-file dataset. It is loaded (all
+// parts, then the first stored part alone); a loaded dataset is read through (transitions, gather
+// of every row). Expected outcomes: a dataset or il::Error. libhdf5 itself is not instrumented:
+// its crashes show up, its branches do not guide the fuzzer.
 #include <cstdint>
 #include <numeric>
 
@@ -38,12 +40,24 @@ void read_through(const il::Dataset& d) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto dir = il_fuzz::fresh_scratch();
-  const auto file = dir / "dataset.h5";
-  il_fuzz::write(file, std::string_view(reinterpret_cast<const char*>(data), size));
+  const std::string_view in(reinterpret_cast<const char*>(data), size);
+  std::filesystem::path file = dir / "dataset.h5";
+  constexpr std::string_view kMinari = "MINARI\n", kSep{"\n\0\n", 3};
+  if (in.substr(0, kMinari.size()) == kMinari) {
+    const auto rest = in.substr(kMinari.size());
+    const auto cut = rest.find(kSep);
+    file = dir / "ds";
+    il_fuzz::write(file / "data" / "metadata.json", rest.substr(0, cut));
+    il_fuzz::write(file / "data" / "main_data.hdf5",
+                   cut == std::string_view::npos ? std::string_view() : rest.substr(cut + kSep.size()));
+  } else {
+    il_fuzz::write(file, in);
+  }
   try {
     auto d = il::Dataset::load_in_process(file);
     read_through(d);
-    if (!d.transitions().parts().empty()) read_through(il::Dataset::load_in_process(file, {d.transitions().parts()[0]}));
+    if (!d.transitions().parts().empty())
+      read_through(il::Dataset::load_in_process(file, {d.transitions().parts()[0]}));
   } catch (const il::Error&) {}
   return 0;
 }

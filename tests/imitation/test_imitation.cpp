@@ -274,8 +274,8 @@ dagger:
   ASSERT_EQ(rc, 0) << out;
   fs::path run = run_dir_of(d.path / "results", "dagger_pm");
   il::PluginRegistry reg({il::test::plugin_dir()});
-  il::Dataset demos = il::Dataset::load(run / "demos" / "dataset.h5");
-  il::Dataset agg = il::Dataset::load(run / "dagger" / "dagger_dataset.h5");
+  il::Dataset demos = il::Dataset::load(run / "demos" / "dataset");
+  il::Dataset agg = il::Dataset::load(run / "dagger" / "dagger_dataset");
   EXPECT_EQ(agg.episodes().size(), 6u);  // 2 rounds x 3 episodes
   std::vector<int64_t> seeds;
   for (const auto& e : agg.episodes()) seeds.push_back(e.seed);
@@ -385,7 +385,7 @@ TEST(Imitation, MiniStudyEndToEndFinishesEveryStageWithItsOutputs) {
          {"mean_reward", "std_reward", "ci95_low", "ci95_high", "lap_rate", "mean_tiles", "per_episode"})
       EXPECT_TRUE(e.contains(k)) << st << " " << k;
   }
-  il::Dataset demos = il::Dataset::load(run / "demos" / "dataset.h5");
+  il::Dataset demos = il::Dataset::load(run / "demos" / "dataset");
   EXPECT_EQ(demos.episodes().size(), 6u);
   EXPECT_TRUE(fs::is_regular_file(run / "demos" / "samples.png"));
   EXPECT_EQ(il::load_policy(run / "bc" / "policy", reg)->component().plugin, "cnn");
@@ -399,7 +399,7 @@ TEST(Imitation, MiniStudyEndToEndFinishesEveryStageWithItsOutputs) {
   EXPECT_TRUE(shift["learner_states_loss"].is_number());
   json curve = read_json(run / "dagger" / "curve.json");
   EXPECT_EQ(curve.size(), 2u);
-  il::Dataset agg = il::Dataset::load(run / "dagger" / "dagger_dataset.h5");
+  il::Dataset agg = il::Dataset::load(run / "dagger" / "dagger_dataset");
   EXPECT_EQ(agg.episodes().size(), 4u);
   EXPECT_FALSE(il::read_metrics(run / "metrics.jsonl").empty());
 }

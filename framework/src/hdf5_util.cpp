@@ -1,0 +1,246 @@
+#include "hdf5_util.h"
+
+#include <algorithm>
+
+#include "il/error.h"
+
+namespace il::h5 {
+
+void quiet() {
+  static bool done = [] {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    return true;
+  }();
+  (void)done;
+}
+
+hid_t check(hid_t id, const std::string& what) {
+  if (id < 0) throw Error(what);
+  return id;
+}
+
+H5 bool_type(hid_t base) {
+  H5 t(H5Tenum_create(base), H5Tclose);
+  uint8_t f = 0, tr = 1;
+  int8_t fs = 0, ts = 1;
+  const bool sign = H5Tget_sign(base) == H5T_SGN_2;
+  H5Tenum_insert(t, "FALSE", sign ? static_cast<void*>(&fs) : static_cast<void*>(&f));
+  H5Tenum_insert(t, "TRUE", sign ? static_cast<void*>(&ts) : static_cast<void*>(&tr));
+  return t;
+}
+
+std::string shape_str(const std::vector<hsize_t>& d) {
+  std::string s = "(";
+  for (std::size_t i = 0; i < d.size(); ++i) s += (i ? ", " : "") + std::to_string(d[i]);
+  return s + (d.size() == 1 ? ",)" : ")");
+}
+
+// --- writing -------------------------------------------------------------------------------------
+
+H5 create_group(hid_t loc, const char* name, const std::string& where) {
+  return H5(
+      check(H5Gcreate2(loc, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), where + ": cannot create group " + name),
+      H5Gclose);
+}
+
+namespace {
+void write_attr(hid_t obj, const char* name, hid_t file_type, hid_t mem_type, hid_t space, const void* value) {
+  H5 attr(check(H5Acreate2(obj, name, file_type, space, H5P_DEFAULT, H5P_DEFAULT),
+                std::string("cannot create attribute ") + name),
+          H5Aclose);
+  if (H5Awrite(attr, mem_type, value) < 0) throw Error(std::string("cannot write attribute ") + name);
+}
+}  // namespace
+
+void write_string_attr(hid_t obj, const char* name, const std::string& value) {
+  H5 type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose);
+  const char* p = value.c_str();
+  write_attr(obj, name, type, type, space, &p);
+}
+
+void write_int_attr(hid_t obj, const char* name, int64_t value) {
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose);
+  write_attr(obj, name, H5T_STD_I64LE, H5T_NATIVE_INT64, space, &value);
+}
+
+void write_double_attr(hid_t obj, const char* name, double value) {
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose);
+  write_attr(obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, space, &value);
+}
+
+void write_uint8_attr(hid_t obj, const char* name, uint8_t value) {
+  H5 space(H5Screate(H5S_SCALAR), H5Sclose);
+  write_attr(obj, name, H5T_STD_U8LE, H5T_NATIVE_UINT8, space, &value);
+}
+
+void write_int_array_attr(hid_t obj, const char* name, const std::vector<int64_t>& v) {
+  hsize_t n = v.size();
+  H5 space(n ? H5Screate_simple(1, &n, nullptr) : H5Screate(H5S_NULL), H5Sclose);
+  H5 attr(check(H5Acreate2(obj, name, H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT),
+                std::string("cannot create attribute ") + name),
+          H5Aclose);
+  if (n && H5Awrite(attr, H5T_NATIVE_INT64, v.data()) < 0) throw Error(std::string("cannot write attribute ") + name);
+}
+
+void write_dataset(hid_t loc, const char* name, hid_t mem_type, hid_t file_type, const std::vector<hsize_t>& dims,
+                   const void* data, bool compress) {
+  H5 space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
+  H5 dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  if (compress && dims[0] > 0) {
+    std::vector<hsize_t> chunk = dims;
+    chunk[0] = std::min<hsize_t>(dims[0], 16);  // 16 frames of 96x96x3: ~440 KB chunks
+    H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data());
+    H5Pset_shuffle(dcpl);
+    H5Pset_deflate(dcpl, 1);
+  }
+  H5 ds(check(H5Dcreate2(loc, name, file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
+              std::string("cannot create dataset ") + name),
+        H5Dclose);
+  if (dims[0] > 0 && H5Dwrite(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+    throw Error(std::string("cannot write dataset ") + name);
+}
+
+// --- reading -------------------------------------------------------------------------------------
+
+namespace {
+// An attribute holding exactly one value: a crafted array attribute would otherwise make H5Aread
+// write past the scalar it is given.
+H5 open_scalar_attr(const Reader& r, hid_t obj, const char* name, const std::string& where) {
+  if (H5Aexists(obj, name) <= 0) throw Error(r.file + ": " + where + "missing attribute '" + name + "'");
+  H5 attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  if (attr < 0) throw Error(r.file + ": " + where + "cannot open attribute '" + name + "'");
+  H5 space(H5Aget_space(attr), H5Sclose);
+  if (space < 0 || H5Sget_simple_extent_npoints(space) != 1)
+    throw Error(r.file + ": " + where + "attribute '" + name + "' is not a single value");
+  return attr;
+}
+}  // namespace
+
+std::string Reader::string_attr(hid_t obj, const char* name, const std::string& where) const {
+  H5 attr = open_scalar_attr(*this, obj, name, where);
+  H5 type(H5Aget_type(attr), H5Tclose);
+  if (H5Tget_class(type) != H5T_STRING || H5Tis_variable_str(type) <= 0)
+    throw Error(file + ": " + where + "attribute '" + name + "' is not a variable-length string");
+  H5 mem(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(mem, H5T_VARIABLE);
+  H5Tset_cset(mem, H5T_CSET_UTF8);
+  char* p = nullptr;
+  if (H5Aread(attr, mem, &p) < 0 || !p) throw Error(file + ": " + where + "cannot read attribute '" + name + "'");
+  std::string s(p);
+  H5free_memory(p);
+  return s;
+}
+
+void Reader::read_scalar_attr(hid_t obj, const char* name, hid_t type, void* out, std::size_t size,
+                              const std::string& where) const {
+  H5 attr = open_scalar_attr(*this, obj, name, where);
+  H5 ftype(H5Aget_type(attr), H5Tclose);
+  const auto cls = H5Tget_class(ftype);
+  if ((cls != H5T_INTEGER && cls != H5T_FLOAT) || H5Tget_size(type) != size)
+    throw Error(file + ": " + where + "attribute '" + name + "' is not a number");
+  if (H5Aread(attr, type, out) < 0) throw Error(file + ": " + where + "cannot read attribute '" + name + "'");
+}
+
+int64_t Reader::seed_attr(hid_t obj, const char* name, const std::string& where) const {
+  H5 attr = open_scalar_attr(*this, obj, name, where);
+  H5 ftype(H5Aget_type(attr), H5Tclose);
+  if (H5Tget_class(ftype) == H5T_INTEGER && H5Tget_sign(ftype) == H5T_SGN_NONE) {
+    const auto u = scalar_attr<uint64_t>(obj, name, H5T_NATIVE_UINT64, where);
+    return static_cast<int64_t>(u);  // the same 64 bits
+  }
+  return scalar_attr<int64_t>(obj, name, H5T_NATIVE_INT64, where);
+}
+
+std::vector<int64_t> Reader::int_array_attr(hid_t obj, const char* name, const std::string& where) const {
+  if (H5Aexists(obj, name) <= 0) throw Error(file + ": " + where + "missing attribute '" + name + "'");
+  H5 attr(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  H5 space(H5Aget_space(attr), H5Sclose);
+  H5 ftype(H5Aget_type(attr), H5Tclose);
+  if (attr < 0 || space < 0 || H5Tget_class(ftype) != H5T_INTEGER)
+    throw Error(file + ": " + where + "attribute '" + name + "' is not a list of integers");
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n < 0 || n > (hssize_t{1} << 24)) throw Error(file + ": " + where + "attribute '" + name + "' is too large");
+  std::vector<int64_t> v(static_cast<std::size_t>(n));
+  if (n > 0 && H5Aread(attr, H5T_NATIVE_INT64, v.data()) < 0)
+    throw Error(file + ": " + where + "cannot read attribute '" + name + "'");
+  return v;
+}
+
+bool Reader::is_group(hid_t loc, const char* name) const {
+  if (!has_link(loc, name)) return false;
+  H5O_info_t info;
+  if (H5Oget_info_by_name(loc, name, &info, H5P_DEFAULT) < 0) return false;
+  return info.type == H5O_TYPE_GROUP;
+}
+
+H5 Reader::open_group(hid_t loc, const char* name, const std::string& where) const {
+  if (!is_group(loc, name)) throw Error(file + ": " + where + "missing group '" + name + "'");
+  H5 g(H5Gopen2(loc, name, H5P_DEFAULT), H5Gclose);
+  if (g < 0) throw Error(file + ": " + where + "cannot open group '" + name + "'");
+  return g;
+}
+
+std::vector<hsize_t> Reader::extent(hid_t loc, const char* name, bool* vlen) const {
+  if (vlen) *vlen = false;
+  if (!has_link(loc, name) || is_group(loc, name)) return {};
+  H5 ds(H5Dopen2(loc, name, H5P_DEFAULT), H5Dclose);
+  if (ds < 0) return {};
+  H5 space(H5Dget_space(ds), H5Sclose);
+  H5 type(H5Dget_type(ds), H5Tclose);
+  if (vlen) *vlen = H5Tget_class(type) == H5T_VLEN;
+  const int rank = H5Sget_simple_extent_ndims(space);
+  std::vector<hsize_t> got(static_cast<std::size_t>(std::max(rank, 0)));
+  if (rank > 0) H5Sget_simple_extent_dims(space, got.data(), nullptr);
+  return got;
+}
+
+H5 Reader::open_checked(hid_t loc, const char* name, hid_t mem_type, const std::vector<hsize_t>& dims,
+                        std::size_t elem_bytes, const std::string& where, bool optional, std::size_t& bytes_out) const {
+  if (!has_link(loc, name)) {
+    if (optional) return H5();
+    throw Error(file + ": " + where + "missing dataset '" + name + "'");
+  }
+  if (is_group(loc, name)) throw Error(file + ": " + where + "'" + name + "' is a group, expected a dataset");
+  H5 ds(H5Dopen2(loc, name, H5P_DEFAULT), H5Dclose);
+  if (ds < 0) throw Error(file + ": " + where + "cannot open dataset '" + name + "'");
+  H5 space(H5Dget_space(ds), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space);
+  std::vector<hsize_t> got(static_cast<std::size_t>(std::max(rank, 0)));
+  if (rank > 0) H5Sget_simple_extent_dims(space, got.data(), nullptr);
+  if (got != dims)
+    throw Error(file + ": " + where + "dataset '" + name + "' has shape " + shape_str(got) + ", expected " +
+                shape_str(dims));
+  H5 ftype(H5Dget_type(ds), H5Tclose);
+  const auto cls = H5Tget_class(ftype);
+  const bool flags = H5Tequal(mem_type, H5T_NATIVE_UINT8) > 0;
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT && !(cls == H5T_ENUM && flags))
+    throw Error(file + ": " + where + "dataset '" + name + "' does not hold numbers");
+  if (H5Tget_size(mem_type) != elem_bytes) throw Error(file + ": internal: element size mismatch");
+  unsigned __int128 bytes = elem_bytes;
+  for (auto d : dims) bytes = std::min<unsigned __int128>(bytes * d, static_cast<unsigned __int128>(1) << 80);
+  const unsigned __int128 stored = H5Dget_storage_size(ds);
+  if (bytes > 0 && (bytes > (std::size_t{1} << 40) || stored * 4096 + 4096 < bytes))
+    throw Error(file + ": " + where + "dataset '" + name + "' of shape " + shape_str(dims) + " holds only " +
+                std::to_string(static_cast<uint64_t>(stored)) + " bytes (truncated or corrupt file?)");
+  bytes_out = static_cast<std::size_t>(bytes);
+  return ds;
+}
+
+void Reader::read_into(hid_t ds, const char* name, hid_t mem_type, const std::vector<hsize_t>& dims, void* out,
+                       const std::string& where) const {
+  if (dims.empty() || dims[0] == 0) return;
+  H5 ftype(H5Dget_type(ds), H5Tclose);
+  H5 mem;
+  hid_t m = mem_type;
+  if (H5Tget_class(ftype) == H5T_ENUM) {  // h5py booleans: converted by member name
+    mem = bool_type(H5T_NATIVE_UINT8);
+    m = mem;
+  }
+  if (H5Dread(ds, m, H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0)
+    throw Error(file + ": " + where + "cannot read dataset '" + name + "' (truncated or corrupt file?)");
+}
+
+}  // namespace il::h5
