@@ -13,6 +13,7 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-pytest   # the Python package il (python/, tests/python)
   python3-pandas python3-h5py python3-torch     # optional for il: DataFrames, il.Dataset, the TorchScript test
   slurm-wlm munge                               # the real single-node Slurm test of `runner sweep` (tests/sweep)
+  chromium                                      # test only: the report's video plays in a browser (tests/report; skipped without it; ~120 MB, ~35 s)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,7 +1,7 @@
 # il_report: result reports (plots via gnuplot, Markdown/HTML tables, the OpenCV video). Kept out
 # of il_core so the core stays free of OpenCV; used by `runner report` and the `report` plugin.
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc videoio)
-add_library(il_report SHARED report.cpp run_data.cpp video.cpp)
+add_library(il_report SHARED report.cpp run_data.cpp video.cpp mp4.cpp)
 add_library(il::report ALIAS il_report)
 set_target_properties(il_report PROPERTIES OUTPUT_NAME il_report VERSION ${PROJECT_VERSION} SOVERSION 0
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)

@@ -243,6 +243,7 @@ class Report {
   std::string answer_md_, answer_html_;
   std::string summary_md_, summary_html_, shift_md_, shift_html_, stages_md_, stages_html_;
   bool have_video_ = false;
+  std::string video_note_;  // why the video is not H.264 ("" when it is)
 };
 
 void Report::plot(const std::string& name, const std::string& title, const std::string& caption, int w, int h,
@@ -662,15 +663,23 @@ void Report::video() {
     return;
   }
   say("video: rendering one evaluation episode per policy");
-  std::string why;
+  VideoOutcome v;
   try {
-    why = write_video(runs_[0], opt_, img_ / "video.mp4", img_ / "video_poster.png");
+    v = write_video(runs_[0], opt_, img_ / "video.mp4", img_ / "video_poster.png");
   } catch (const std::exception& e) {
-    why = e.what();
+    v.error = e.what();
   }
+  const std::string& why = v.error;
   if (why.empty()) {
     have_video_ = true;
-    res_.notes.push_back("video: report/video.mp4");
+    res_.video_codec = v.codec;
+    res_.notes.push_back("video: report/video.mp4 (" + std::string(v.codec == "avc1" ? "H.264, " : "") + v.codec + ")");
+    if (!v.note.empty()) {
+      video_note_ = v.note;
+      res_.notes.push_back("video: " + v.note);
+    }
+    // Unlike progress lines, a missing encoder is worth a warning even when quiet.
+    if (v.fallback) std::cerr << "report: warning: " << v.note << "\n";
   } else {
     std::error_code ec;
     fs::remove(img_ / "video.mp4", ec);
@@ -1023,11 +1032,18 @@ void Report::write_files() {
           ")\n\nOne evaluation episode per policy on the same seed, "
           "side by side, with the step and the cumulative reward (" +
           v + ").\n\n";
-    html += "<figure id=\"video\">\n<h3>Video</h3>\n<video controls width=\"100%\" poster=\"" + p + "\" src=\"" + v +
-            "\"></video>\n<figcaption>One evaluation episode per policy on the same seed, side by side, with the step "
-            "and the "
-            "cumulative reward. <a href=\"" +
-            v + "\">MP4</a></figcaption>\n</figure>\n";
+    if (!video_note_.empty()) md += "Note: " + video_note_ + ".\n\n";
+    // muted + playsinline: allowed to play inline everywhere, also on phones; the poster shows
+    // before the first frame loads (and stays when the browser cannot decode the file).
+    html +=
+        "<figure id=\"video\">\n<h3>Video</h3>\n<video controls muted playsinline preload=\"metadata\" "
+        "width=\"100%\" poster=\"" +
+        p + "\" src=\"" + v +
+        "\"></video>\n<figcaption>One evaluation episode per policy on the same seed, side by side, with the step "
+        "and the cumulative reward. <a href=\"" +
+        v + "\">MP4</a>";
+    if (!video_note_.empty()) html += "<br><span class=\"note\">Note: " + html_escape(video_note_) + ".</span>";
+    html += "</figcaption>\n</figure>\n";
   }
   if (!res_.missing.empty()) {
     md += "### Not in this report\n\n";
@@ -1066,6 +1082,8 @@ void Report::write_files() {
 }
 
 ReportResult Report::make() {
+  if (opt_.video_codec != "h264" && opt_.video_codec != "mp4v")
+    throw Error("report: video_codec: expected h264 or mp4v, got '" + opt_.video_codec + "'");
   gnuplot_ = find_gnuplot(opt_);
   fs::create_directories(img_);
   res_.dir = out_;

@@ -59,8 +59,13 @@ struct RunData {
 // summary.json is missing or malformed.
 RunData load_run(const fs::path& dir);
 
-// The video (video.cpp): expert | BC | DAgger side by side. Returns "" on success, else why
-// there is no video.
-std::string write_video(const RunData& run, const ReportOptions& options, const fs::path& mp4, const fs::path& poster);
+// The video (video.cpp): expert | BC | DAgger side by side, and its poster frame.
+struct VideoOutcome {
+  std::string error;      // "" : written, else why there is no video
+  std::string codec;      // the sample entry in the file: "avc1" (H.264) or "mp4v" (MPEG-4 Part 2)
+  std::string note;       // why the video is not H.264 ("" when it is)
+  bool fallback = false;  // H.264 was asked for but its encoder is missing
+};
+VideoOutcome write_video(const RunData& run, const ReportOptions& options, const fs::path& mp4, const fs::path& poster);
 
 }  // namespace il::report

@@ -1,7 +1,9 @@
 // The report's video: one evaluation episode per policy (expert | BC | DAgger) on the same seed,
 // from the env's human rgb_array view, side by side, with the step and the reward overlaid.
 // Episodes run in lockstep and frames are written as they come, so memory stays small; a policy
-// whose episode ended holds its last frame, marked "done".
+// whose episode ended holds its last frame, marked "done". The file is H.264 when OpenCV's FFmpeg
+// backend has an H.264 encoder (Debian's has libx264), since browsers play nothing older in
+// MP4; MPEG-4 Part 2 otherwise.
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -13,6 +15,7 @@
 #include "il/policy.h"
 #include "il/registry.h"
 #include "il/spec.h"
+#include "mp4.h"
 #include "report_data.h"
 
 namespace il::report {
@@ -53,16 +56,44 @@ void overlay(cv::Mat& img, const std::vector<std::string>& lines) {
   }
 }
 
+// Opens the writer: H.264 first unless MPEG-4 Part 2 is asked for, through FFmpeg explicitly (the
+// backend that has the encoder); mp4v through whichever backend OpenCV has.
+VideoOutcome open_writer(cv::VideoWriter& vw, const ReportOptions& options, const fs::path& mp4, cv::Size size) {
+  VideoOutcome out;
+  if (options.video_codec == "h264") {
+    vw.open(mp4.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), options.video_fps, size);
+    if (vw.isOpened()) return out;
+    out.fallback = true;
+    out.note =
+        "OpenCV's FFmpeg backend has no H.264 encoder (libavcodec built without libx264 or openh264), so the "
+        "video is MPEG-4 Part 2 (mp4v), which browsers do not play inline: open report/video.mp4 in a desktop "
+        "player (VLC, mpv)";
+  } else {
+    out.note =
+        "MPEG-4 Part 2 (mp4v), as asked (video_codec mp4v); browsers do not play it inline: open "
+        "report/video.mp4 in a desktop player (VLC, mpv)";
+  }
+  vw.open(mp4.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), options.video_fps, size);
+  if (!vw.isOpened()) out.error = "OpenCV cannot write " + mp4.string() + " (neither avc1 nor mp4v)";
+  return out;
+}
+
 }  // namespace
 
-std::string write_video(const RunData& run, const ReportOptions& options, const fs::path& mp4, const fs::path& poster) {
+VideoOutcome write_video(const RunData& run, const ReportOptions& options, const fs::path& mp4,
+                         const fs::path& poster) {
+  auto fail = [](std::string why) {
+    VideoOutcome o;
+    o.error = std::move(why);
+    return o;
+  };
   PluginRegistry& reg = *options.registry;
   std::vector<Player> players;
   int64_t seed = options.video_seed;
   for (const char* role : {"expert", "bc", "dagger"}) {
     const EvalInfo* e = run.eval(role);
     if (!e) continue;
-    if (!e->env) return "no env component for stage " + e->stage + " (spec.yaml)";
+    if (!e->env) return fail("no env component for stage " + e->stage + " (spec.yaml)");
     Player p;
     p.label = e->label.substr(0, e->label.find(" ("));
     ComponentSpec env_spec =
@@ -70,7 +101,7 @@ std::string write_video(const RunData& run, const ReportOptions& options, const 
     p.env = reg.create_as<Env>(env_spec);
     if (!e->checkpoint.empty()) {
       if (!is_policy_checkpoint(e->checkpoint))
-        return e->stage + ": checkpoint " + e->checkpoint.string() + " is missing";
+        return fail(e->stage + ": checkpoint " + e->checkpoint.string() + " is missing");
       p.policy = load_policy(e->checkpoint, reg);
     } else if (e->policy) {
       ComponentSpec ps =
@@ -78,12 +109,12 @@ std::string write_video(const RunData& run, const ReportOptions& options, const 
       CreateContext c{&p.env->observation_space(), &p.env->action_space()};
       p.policy = reg.create_as<Policy>(ps, c);
     } else {
-      return e->stage + ": neither a checkpoint nor a policy component to load";
+      return fail(e->stage + ": neither a checkpoint nor a policy component to load");
     }
     if (seed < 0 && !e->seeds.empty()) seed = e->seeds.front();
     players.push_back(std::move(p));
   }
-  if (players.empty()) return "no expert, BC or DAgger evaluation in this run";
+  if (players.empty()) return fail("no expert, BC or DAgger evaluation in this run");
   if (seed < 0) seed = 1000000;
 
   for (auto& p : players) {
@@ -91,13 +122,16 @@ std::string write_video(const RunData& run, const ReportOptions& options, const 
     p.action.assign(static_cast<std::size_t>(p.env->action_space().dim()), 0.f);
     p.env->reset(static_cast<uint64_t>(seed), p.obs.at(0), p.info);
     p.frame = render(*p.env);
-    if (p.frame.empty()) return "the env (" + p.env->component().plugin + ") has no rgb_array view (Env::render)";
+    if (p.frame.empty()) return fail("the env (" + p.env->component().plugin + ") has no rgb_array view (Env::render)");
   }
   const int w = players[0].frame.cols, h = players[0].frame.rows;
-  cv::VideoWriter vw(mp4.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), options.video_fps,
-                     cv::Size(w * static_cast<int>(players.size()), h));
-  if (!vw.isOpened()) return "OpenCV cannot write " + mp4.string() + " (mp4v)";
-  cv::Mat canvas(h, w * static_cast<int>(players.size()), CV_8UC3);
+  // H.264 in 4:2:0 wants even sizes: an odd canvas gets a black last column / row.
+  const int n = static_cast<int>(players.size());
+  const cv::Size size((w * n + 1) / 2 * 2, (h + 1) / 2 * 2);
+  cv::VideoWriter vw;
+  VideoOutcome out = open_writer(vw, options, mp4, size);
+  if (!out.error.empty()) return out;
+  cv::Mat canvas(size, CV_8UC3, cv::Scalar(0, 0, 0));
   bool poster_written = false;
   const int64_t cap = options.video_max_steps > 0 ? options.video_max_steps : 1000;
   for (int64_t t = 0;; ++t) {
@@ -129,8 +163,13 @@ std::string write_video(const RunData& run, const ReportOptions& options, const 
     }
   }
   vw.release();
-  if (!poster_written && !cv::imwrite(poster.string(), canvas)) return "cannot write " + poster.string();
-  return "";
+  if (!poster_written && !cv::imwrite(poster.string(), canvas)) return fail("cannot write " + poster.string());
+  mp4_faststart(mp4);
+  out.codec = mp4_video_codec(mp4);  // what the file holds, not what was asked for
+  if (out.codec.empty()) return fail(mp4.string() + " has no video track");
+  if (out.note.empty() && out.codec != "avc1")
+    out.note = "OpenCV wrote '" + out.codec + "' where H.264 (avc1) was asked for; browsers may not play it";
+  return out;
 }
 
 }  // namespace il::report

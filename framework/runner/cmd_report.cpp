@@ -1,4 +1,5 @@
-// runner report RUN_DIR... [--out DIR] [--no-video] [--each]: result reports (il/report.h).
+// runner report RUN_DIR... [--out DIR] [--no-video] [--video-codec h264|mp4v] [--each]: result
+// reports (il/report.h).
 //   one RUN_DIR        RUN_DIR/report.md, RUN_DIR/report.html and RUN_DIR/report/ (plots, data,
 //                      gnuplot scripts, summary.csv, samples.png, video.mp4)
 //   several RUN_DIRs   an aggregate report (means with 95 % CIs across runs) in --out (default:
@@ -20,7 +21,7 @@ namespace {
 
 struct ReportArgs {
   std::vector<std::string> dirs;
-  std::string out, gnuplot;
+  std::string out, gnuplot, video_codec = "h264";
   bool no_video = false, video = false, each = false;
   int64_t video_seed = -1, video_steps = 1000;
   std::vector<fs::path>* plugin_dirs = nullptr;
@@ -39,6 +40,9 @@ CLI::App* add_report_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) 
   c->add_option("--video-seed", g_args.video_seed,
                 "Episode seed of the video (default: the expert's first evaluation seed)");
   c->add_option("--video-steps", g_args.video_steps, "Cap on the video episode length")->check(CLI::Range(1, 100000));
+  c->add_option("--video-codec", g_args.video_codec,
+                "h264 (browsers play it; mp4v with a note when the encoder is missing) or mp4v")
+      ->check(CLI::IsMember({"h264", "mp4v"}));
   c->add_flag("--each", g_args.each, "With several runs: also write each run's own report");
   c->add_option("--gnuplot", g_args.gnuplot, "The gnuplot executable (default: $IL_GNUPLOT or gnuplot on PATH)");
   add_plugin_path_option(c, plugin_dirs);
@@ -57,6 +61,7 @@ int run_report_command() {
   o.registry = &reg;
   o.video_seed = g_args.video_seed;
   o.video_max_steps = g_args.video_steps;
+  o.video_codec = g_args.video_codec;
   o.gnuplot = g_args.gnuplot;
   o.out = g_args.out;
   std::vector<fs::path> dirs(g_args.dirs.begin(), g_args.dirs.end());

@@ -17,6 +17,7 @@ class ReportStage final : public il::Algorithm {
     o.video = p.get_bool("video");
     o.video_seed = p.get_int("video_seed");
     o.video_max_steps = p.get_int("video_steps");
+    o.video_codec = p.get_string("video_codec");
     o.registry = &ctx.plugins();
     o.quiet = true;
     auto r = il::write_report(ctx.run_dir(), o);
@@ -27,6 +28,7 @@ class ReportStage final : public il::Algorithm {
     ctx.summary()["html"] = r.html.string();
     ctx.summary()["plots"] = r.plots;
     ctx.summary()["missing"] = r.missing;
+    if (!r.video_codec.empty()) ctx.summary()["video_codec"] = r.video_codec;
   }
 };
 
@@ -34,6 +36,10 @@ void describe(il::Schema& s) {
   s.add_bool("video", true, "Render the expert | BC | DAgger video (one evaluation episode each)");
   s.add_int("video_seed", -1, "Episode seed of the video (-1: the expert evaluation's first seed)").min(-1);
   s.add_int("video_steps", 1000, "Cap on the video episode length").range(1, 100000);
+  s.add_string("video_codec", "h264",
+               "h264: H.264, which browsers play (mp4v with a note when the encoder is missing); mp4v: MPEG-4 "
+               "Part 2 only")
+      .choices({"h264", "mp4v"});
 }
 
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new ReportStage(); }

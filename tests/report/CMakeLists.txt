@@ -1,9 +1,17 @@
 # Report generation on the committed fixture runs (fixtures/run_a, run_b; made by make_fixtures.py).
 if(TARGET il_report)
-  add_executable(report_tests test_report.cpp)
+  find_package(OpenCV REQUIRED COMPONENTS core imgcodecs videoio)  # to decode the report's video
+  add_executable(report_tests test_report.cpp test_video.cpp)
   target_link_libraries(report_tests PRIVATE il_report il_core il_test_support GTest::gtest_main)
+  target_include_directories(report_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(report_tests PRIVATE opencv_core opencv_imgcodecs opencv_videoio)
   target_link_libraries(report_tests PRIVATE il::warnings)
   add_dependencies(report_tests runner report point_mass reach_controller cem linear evaluator)
+  foreach(p car_racing car_racing_pilot)  # the video's env and policy (its tests skip without them)
+    if(TARGET ${p})
+      add_dependencies(report_tests ${p})
+    endif()
+  endforeach()
   target_compile_definitions(report_tests PRIVATE
     IL_REPORT_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
   gtest_discover_tests(report_tests DISCOVERY_TIMEOUT 30)

@@ -1,6 +1,6 @@
 // Reports on the committed fixture runs: every file produced, the Markdown table equals the
 // fixture's numbers, valid PNG (IHDR size) and SVG, the HTML refers only to existing files,
-// missing/malformed inputs are clear errors, the CLI, and (when the plugins are built) the video.
+// missing/malformed inputs are clear errors, the CLI (the video: test_video.cpp).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -412,38 +412,6 @@ TEST_F(Report, CommandLineReportOfASweepDirectoryIsNotTreatedAsARun) {
   if (rc != 0) {
     EXPECT_FALSE(err.empty());
   }
-}
-
-// The video needs rendering envs and policies: CarRacing with the scripted pilot as all three
-// "policies" of a synthetic run (skipped when those plugins are not built).
-TEST_F(Report, VideoShowsTheThreePoliciesSideBySide) {
-  fs::path plugins = il::test::plugin_dir();
-  if (!fs::exists(plugins / "libil_car_racing.so") || !fs::exists(plugins / "libil_car_racing_pilot.so"))
-    GTEST_SKIP() << "car_racing / car_racing_pilot plugins not built in " << plugins;
-  fs::path d = copy("run_b");
-  std::string spec = il::read_file(d / "spec.yaml");
-  for (const char* st : {"eval_expert", "eval_bc", "eval_dagger"}) {
-    std::string key = std::string(st) + ":\n  plugin: evaluator\n  checkpoint: ";
-    auto pos = spec.find(key);
-    ASSERT_NE(pos, std::string::npos);
-    auto eol = spec.find('\n', pos + key.size());
-    spec.replace(pos, eol - pos, std::string(st) + ":\n  plugin: evaluator\n  policy: {plugin: car_racing_pilot}");
-  }
-  il::write_file_atomic(d / "spec.yaml", spec);
-  il::PluginRegistry reg(il::PluginRegistry::default_search_path({plugins}));
-  auto o = quiet();
-  o.video = true;
-  o.registry = &reg;
-  o.video_max_steps = 40;
-  auto r = il::write_report(d, o);
-  ASSERT_TRUE(fs::is_regular_file(d / "report" / "video.mp4")) << (r.notes.empty() ? "" : r.notes.back());
-  EXPECT_GT(fs::file_size(d / "report" / "video.mp4"), 1000u);
-  EXPECT_EQ(il::read_file(d / "report" / "video.mp4").substr(4, 4), "ftyp");  // an MP4 (ISO BMFF) file
-  auto [w, h] = png_size(d / "report" / "video_poster.png");
-  EXPECT_EQ(h, 400u);
-  EXPECT_EQ(w, 3 * 600u);
-  check_html_refs(d / "report.html");
-  EXPECT_NE(il::read_file(d / "report.html").find("<video"), std::string::npos);
 }
 
 // A study ending with the `report` stage (example env: no rgb_array view, so no video).

@@ -7,7 +7,8 @@
 //   RUN/report.md      the summary table, the distribution-shift table, the plots
 //   RUN/report.html    the same, self-contained (PNG plots embedded as base64)
 //   RUN/report/        NAME.dat (data), NAME.gp (gnuplot script), NAME.png, NAME.svg per plot,
-//                      summary.csv, samples.png (copied), video.mp4 (expert | BC | DAgger)
+//                      summary.csv, samples.png (copied), video.mp4 (expert | BC | DAgger) and
+//                      video_poster.png (its poster frame); report.html plays the video inline
 //
 // Stages are recognised by their plugin (summary.json stages.<name>.plugin, else state.json)
 // and by the metric keys present; a plot whose data is absent is listed as "not in this run".
@@ -30,6 +31,9 @@ struct ReportOptions {
   int64_t video_seed = -1;             // -1: the first seed of the expert's evaluation
   int64_t video_max_steps = 1000;      // cap on the episode length of the video
   int video_fps = 50;
+  // "h264": H.264 (avc1, through OpenCV's FFmpeg backend), which browsers play; MPEG-4 Part 2
+  // (mp4v), with a note and a warning, when that encoder is missing. "mp4v": MPEG-4 Part 2 only.
+  std::string video_codec = "h264";
   std::filesystem::path out;  // several runs: the aggregate folder (default: parent/report-<n>)
   std::string gnuplot;        // the gnuplot executable (default: $IL_GNUPLOT, else `gnuplot`)
   bool quiet = false;         // no progress lines on stderr
@@ -41,6 +45,7 @@ struct ReportResult {
   std::vector<std::string> plots;    // plot names produced (report/NAME.png/.svg)
   std::vector<std::string> missing;  // plots skipped: "NAME: why"
   std::vector<std::string> notes;    // other remarks (e.g. why there is no video)
+  std::string video_codec;           // the video's codec as found in the file ("avc1", "mp4v"); "": no video
 };
 
 // One run directory: the report is written into it.
