@@ -125,8 +125,8 @@ class ReportVideo : public ::testing::Test {
     if (!fs::exists(plugins_ / "libil_car_racing.so") || !fs::exists(plugins_ / "libil_car_racing_pilot.so"))
       GTEST_SKIP() << "car_racing / car_racing_pilot plugins not built in " << plugins_;
   }
-  // fixtures/run_b with the scripted pilot as the expert, BC and DAgger policies, and its report.
-  il::ReportResult report(const std::string& name, const std::string& codec) {
+  // fixtures/run_b with the scripted pilot as the expert, BC and DAgger policies.
+  fs::path pilot_run(const std::string& name) {
     const fs::path d = tmp_ / name;
     fs::copy(kFixtures / "run_b", d, fs::copy_options::recursive);
     std::string spec = il::read_file(d / "spec.yaml");
@@ -138,6 +138,11 @@ class ReportVideo : public ::testing::Test {
       spec.replace(pos, eol - pos, std::string(st) + ":\n  plugin: evaluator\n  policy: {plugin: car_racing_pilot}");
     }
     il::write_file_atomic(d / "spec.yaml", spec);
+    return d;
+  }
+  // Its report.
+  il::ReportResult report(const std::string& name, const std::string& codec) {
+    const fs::path d = pilot_run(name);
     il::ReportOptions o;
     o.quiet = true;
     o.registry = &reg_;
@@ -263,6 +268,26 @@ TEST_F(ReportVideo, Mp4vWhenAskedCarriesTheNote) {
   EXPECT_NE(md.find("video: report/video.mp4 (mp4v)"), std::string::npos) << md;
   EXPECT_NE(md.find("browsers do not play it inline"), std::string::npos) << md;
   EXPECT_NE(html.find("<span class=\"note\">Note: MPEG-4 Part 2 (mp4v), as asked"), std::string::npos);
+}
+
+// The fallback itself: `runner report` with FFmpeg's H.264 encoder hidden (tests/report/
+// hide_h264.cpp through LD_PRELOAD) writes mp4v, warns, and says why in the report.
+TEST_F(ReportVideo, FallsBackToMp4vWithAWarningWhenTheEncoderIsMissing) {
+  const fs::path d = pilot_run("run");
+  auto c = il::test::run_command("LD_PRELOAD=" + il::test::shell_quote(IL_TEST_HIDE_H264) + " " +
+                                 il::test::shell_quote(il::test::runner()) + " report --video-steps " +
+                                 std::to_string(kSteps) + " " + il::test::shell_quote(d.string()));
+  ASSERT_EQ(c.status, 0) << c.output;
+  if (c.output.find("Could not find encoder") == std::string::npos &&
+      mp4_info(d / "report" / "video.mp4").entry == "avc1")
+    GTEST_SKIP() << "the shim did not hide H.264 from this OpenCV: " << c.output;
+  EXPECT_EQ(mp4_info(d / "report" / "video.mp4").entry, "mp4v");
+  EXPECT_NE(c.output.find("report: warning: OpenCV's FFmpeg backend has no H.264 encoder"), std::string::npos)
+      << c.output;
+  const std::string md = il::read_file(d / "report.md"), html = il::read_file(d / "report.html");
+  EXPECT_NE(md.find("- video: report/video.mp4 (mp4v)"), std::string::npos) << md;
+  EXPECT_NE(md.find("Note: OpenCV's FFmpeg backend has no H.264 encoder"), std::string::npos) << md;
+  EXPECT_NE(html.find("<span class=\"note\">Note: OpenCV's FFmpeg backend has no H.264 encoder"), std::string::npos);
 }
 
 TEST_F(ReportVideo, UnknownCodecIsAnErrorNamingTheOption) {
