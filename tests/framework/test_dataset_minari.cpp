@@ -335,7 +335,8 @@ TEST(DatasetMinari, UncommittedWriterLeavesNothing) {
 
 TEST(DatasetMinari, DatasetIdsAreChecked) {
   for (const char* ok : {"car_racing/pilot-v0", "pilot-v12", "a/b/c-d_e-v3"}) EXPECT_NO_THROW(il::check_dataset_id(ok));
-  for (const char* bad : {"pilot", "pilot-v", "../x-v0", "/abs-v0", "a//b-v0", "spa ce-v0", ""})
+  // Minari's DATASET_ID_RE wants at least two characters in a namespace: "a/b-v0" is refused there too.
+  for (const char* bad : {"pilot", "pilot-v", "../x-v0", "/abs-v0", "a//b-v0", "spa ce-v0", "", "a/b-v0"})
     EXPECT_THROW(il::check_dataset_id(bad), il::Error) << bad;
   EXPECT_EQ(il::default_dataset_id("", "car_racing", "demos"), "car_racing/demos-v0");
   EXPECT_EQ(il::default_dataset_id("x/y-v1", "car_racing", "demos"), "x/y-v1");

@@ -6,6 +6,7 @@ pytest tests/python/test_minari_load.py."""
 import json
 import os
 import subprocess
+import warnings
 
 import numpy as np
 import pytest
@@ -82,3 +83,45 @@ def test_minari_reads_car_racing_pixels(tmp_path):
         pytest.skip(f"minari {minari.__version__} JPEG-decodes every uint8 image space (no jpeg_encoding option): "
                     "raw pixel observations need a Minari newer than 0.5.3")
     check_against_ours(minari.MinariDataset(str(run / "demos" / "dataset" / "data")), run / "demos" / "dataset")
+
+
+def test_our_reader_reads_datasets_minari_wrote(tmp_path, monkeypatch):
+    """Minari's own writer (create_dataset_from_buffers): a Dict of float64 and uint8 Boxes with
+    infinite bounds, and a plain Box with Discrete actions. runner export-dataset reads them with
+    the C++ loader and writes them again; Minari reads both and they agree."""
+    from minari.data_collector import EpisodeBuffer
+    monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "made"))
+    spaces = gymnasium.spaces
+    rng = np.random.default_rng(0)
+    obs_space = spaces.Dict({"state": spaces.Box(-np.inf, np.inf, (3,), np.float64),
+                             "cam": spaces.Box(0, 255, (4, 4), np.uint8)})
+    bufs = [EpisodeBuffer(seed=e, observations={"state": rng.normal(size=(6 + e, 3)),
+                                                "cam": rng.integers(0, 255, (6 + e, 4, 4), dtype=np.uint8)},
+                          actions=rng.uniform(-1, 1, (5 + e, 2)).astype(np.float32), rewards=list(rng.normal(size=5 + e)),
+                          terminations=[False] * (4 + e) + [True], truncations=[False] * (5 + e)) for e in range(3)]
+    plain = [EpisodeBuffer(seed=7, observations=rng.uniform(-2, 2, (4, 2)).astype(np.float32), actions=[0, 2, 1],
+                           rewards=[1.0, 0.0, 1.0], terminations=[False, False, True], truncations=[False] * 3)]
+    info = dict(algorithm_name="random", author="t", author_email="t", code_permalink="t", description="t")
+    with warnings.catch_warnings():  # Minari warns about the optional metadata it lacks
+        warnings.simplefilter("ignore")
+        minari.create_dataset_from_buffers("made/dict-v0", bufs, observation_space=obs_space,
+                                           action_space=spaces.Box(-1, 1, (2,), np.float32), **info)
+        minari.create_dataset_from_buffers("made/plain-v0", plain, observation_space=spaces.Box(-2, 2, (2,), np.float32),
+                                           action_space=spaces.Discrete(3), **info)
+    for name in ("dict", "plain"):
+        r = subprocess.run([il._paths.runner_path(), "export-dataset", str(tmp_path / "made" / "made" / f"{name}-v0"),
+                            "--id", f"again/{name}-v0", "--out", str(tmp_path / "again")], stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True)
+        assert r.returncode == 0, r.stdout
+        a = minari.load_dataset(f"made/{name}-v0")
+        b = minari.MinariDataset(str(tmp_path / "again" / "again" / f"{name}-v0" / "data"))
+        assert b.total_episodes == a.total_episodes and b.total_steps == a.total_steps
+        for x, y in zip(a.iterate_episodes(), b.iterate_episodes()):
+            if name == "dict":
+                np.testing.assert_allclose(x.observations["state"], y.observations["state"], rtol=1e-6)  # as float32
+                np.testing.assert_array_equal(x.observations["cam"], y.observations["cam"])
+            else:  # a plain Box becomes the part "observation"
+                np.testing.assert_array_equal(x.observations, y.observations["observation"])
+            np.testing.assert_array_equal(x.actions, y.actions)
+            np.testing.assert_array_equal(x.rewards, y.rewards)
+            np.testing.assert_array_equal(x.terminations, y.terminations)
