@@ -1,9 +1,11 @@
-// A minimal ISO BMFF (MP4) box walk on the whole file in memory (a report's video is a few MB):
+// A minimal ISO BMFF (MP4) box walk (moov in memory; the top level read box header by box header):
 // each box is a 32-bit big-endian size (1: a 64-bit size follows; 0: to the end of its container)
 // and a four-character type; containers hold boxes, "full boxes" start with version and flags.
 #include "mp4.h"
 
+#include <algorithm>
 #include <cstdint>
+#include <fstream>
 #include <limits>
 #include <vector>
 
@@ -31,35 +33,76 @@ void put_be(std::string& s, std::size_t at, int bytes, uint64_t v) {
   for (int i = bytes - 1; i >= 0; --i, v >>= 8) s[at + static_cast<std::size_t>(i)] = static_cast<char>(v & 0xff);
 }
 
-// The boxes in [begin, end) of `s`; il::Error naming the file when a size runs past `end`.
+// The box whose header `h` (its first up to 16 bytes) starts at byte `p` of a container ending
+// at `end`; il::Error naming the file when its size runs past `end`.
+Box header(const std::string& h, std::size_t p, std::size_t end, const fs::path& file) {
+  auto bad = [&](const std::string& what) {
+    return Error(file.string() + ": malformed MP4: box at byte " + std::to_string(p) + ": " + what);
+  };
+  if (h.size() < 8) throw bad("truncated header");
+  Box b;
+  b.begin = p;
+  b.header = 8;
+  b.type = h.substr(4, 4);
+  uint64_t size = be(h, 0, 4);
+  if (size == 1) {
+    if (h.size() < 16) throw bad("truncated 64-bit size");
+    size = be(h, 8, 8);
+    b.header = 16;
+  } else if (size == 0) {
+    size = end - p;
+  }
+  if (size < b.header || size > end - p)
+    throw bad("'" + b.type + "' of " + std::to_string(size) + " bytes does not fit its container (" +
+              std::to_string(end - p) + " bytes left)");
+  b.end = p + static_cast<std::size_t>(size);
+  return b;
+}
+
+// The boxes in [begin, end) of `s`.
 std::vector<Box> boxes(const std::string& s, std::size_t begin, std::size_t end, const fs::path& file) {
   std::vector<Box> out;
-  for (std::size_t p = begin; p < end;) {
-    auto bad = [&](const std::string& what) {
-      return Error(file.string() + ": malformed MP4: box at byte " + std::to_string(p) + ": " + what);
-    };
-    if (end - p < 8) throw bad("truncated header");
-    Box b;
-    b.begin = p;
-    b.header = 8;
-    b.type = s.substr(p + 4, 4);
-    uint64_t size = be(s, p, 4);
-    if (size == 1) {
-      if (end - p < 16) throw bad("truncated 64-bit size");
-      size = be(s, p + 8, 8);
-      b.header = 16;
-    } else if (size == 0) {
-      size = end - p;
-    }
-    if (size < b.header || size > end - p)
-      throw bad("'" + b.type + "' of " + std::to_string(size) + " bytes does not fit its container (" +
-                std::to_string(end - p) + " bytes left)");
-    b.end = p + static_cast<std::size_t>(size);
-    out.push_back(b);
-    p = b.end;
+  for (std::size_t p = begin; p < end; p = out.back().end)
+    out.push_back(header(s.substr(p, std::min<std::size_t>(16, end - p)), p, end, file));
+  return out;
+}
+
+// The top-level boxes of a file of `size` bytes, from their headers alone (the media data may be
+// large).
+std::vector<Box> top_boxes(std::ifstream& in, std::size_t size, const fs::path& file) {
+  std::vector<Box> out;
+  for (std::size_t p = 0; p < size; p = out.back().end) {
+    std::string h(std::min<std::size_t>(16, size - p), '\0');
+    in.seekg(static_cast<std::streamoff>(p));
+    if (!in.read(h.data(), static_cast<std::streamsize>(h.size()))) throw Error(file.string() + ": cannot read");
+    out.push_back(header(h, p, size, file));
   }
   return out;
 }
+
+// Bytes [b.begin, b.end) of the file.
+std::string read_box(std::ifstream& in, const Box& b, const fs::path& file) {
+  std::string s(b.end - b.begin, '\0');
+  in.seekg(static_cast<std::streamoff>(b.begin));
+  if (!in.read(s.data(), static_cast<std::streamsize>(s.size()))) throw Error(file.string() + ": cannot read");
+  return s;
+}
+
+// A box moved to offset 0 (read on its own by read_box).
+Box at_zero(Box b) {
+  b.end -= b.begin;
+  b.begin = 0;
+  return b;
+}
+
+std::ifstream open_mp4(const fs::path& file, std::size_t& size) {
+  std::error_code ec;
+  size = static_cast<std::size_t>(fs::file_size(file, ec));
+  std::ifstream in(file, std::ios::binary);
+  if (ec || !in) throw Error(file.string() + ": cannot open");
+  return in;
+}
+
 std::vector<Box> children(const std::string& s, const Box& b, const fs::path& file) {
   return boxes(s, b.payload(), b.end, file);
 }
@@ -108,10 +151,11 @@ bool shift_offsets(std::string& s, const Box& b, uint64_t lo, uint64_t hi, uint6
 }  // namespace
 
 std::string mp4_video_codec(const fs::path& mp4) {
-  const std::string s = read_file(mp4);
-  const auto top = boxes(s, 0, s.size(), mp4);
-  const Box moov = need(top, "moov", "the file", mp4);
-  for (const auto& trak : children(s, moov, mp4)) {
+  std::size_t size = 0;
+  std::ifstream in = open_mp4(mp4, size);
+  const Box moov_in_file = need(top_boxes(in, size, mp4), "moov", "the file", mp4);
+  const std::string s = read_box(in, moov_in_file, mp4);
+  for (const auto& trak : children(s, at_zero(moov_in_file), mp4)) {
     if (trak.type != "trak") continue;
     const auto t = children(s, trak, mp4);
     const Box* mdia = find(t, "mdia");
@@ -130,19 +174,22 @@ std::string mp4_video_codec(const fs::path& mp4) {
 }
 
 bool mp4_faststart(const fs::path& mp4) {
-  const std::string s = read_file(mp4);
-  const auto top = boxes(s, 0, s.size(), mp4);
+  std::size_t size = 0;
+  std::ifstream in = open_mp4(mp4, size);
+  const auto top = top_boxes(in, size, mp4);
   const Box moov = need(top, "moov", "the file", mp4);
   const Box* mdat = find(top, "mdat");
   if (!mdat || moov.begin < mdat->begin) return false;
+  // The rewrite holds the file in memory twice: a video past 1 GiB stays as it is (browsers
+  // still play it, fetching moov from the end first).
+  if (size > (std::size_t{1} << 30)) return false;
   // moov goes where the first mdat begins; everything from there up to moov moves by moov's size.
-  std::string head = s.substr(moov.begin, moov.end - moov.begin);
-  Box moved = moov;
-  moved.end -= moved.begin;
-  moved.begin = 0;
-  if (!shift_offsets(head, moved, mdat->begin, moov.begin, head.size(), mp4)) return false;
+  std::string head = read_box(in, moov, mp4);
+  if (!shift_offsets(head, at_zero(moov), mdat->begin, moov.begin, head.size(), mp4)) return false;
+  const std::string s = read_box(in, Box{0, 0, size, ""}, mp4);
+  in.close();
   std::string out;
-  out.reserve(s.size());
+  out.reserve(size);
   out.append(s, 0, mdat->begin).append(head).append(s, mdat->begin, moov.begin - mdat->begin).append(s, moov.end);
   write_file_atomic(mp4, out);
   return true;

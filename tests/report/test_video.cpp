@@ -4,7 +4,7 @@
 // decode the H.264 video of report.html and must refuse the mp4v one, which shows that the
 // browser check can fail.
 #include <gtest/gtest.h>
-#include <unistd.h>
+#include <unistd.h>  // access
 
 #include <cstdlib>
 #include <opencv2/core.hpp>
@@ -17,6 +17,7 @@
 #include "il/registry.h"
 #include "il/report.h"
 #include "il_test/support.h"
+#include "mp4.h"  // framework/report's own box walk, for its error cases
 
 namespace fs = std::filesystem;
 
@@ -158,7 +159,9 @@ class ReportVideo : public ::testing::Test {
     if (b == std::string::npos || e == std::string::npos) return "no <video> in report.html";
     std::string tag = html.substr(b, e + 8 - b);
     tag.insert(6, " id=\"v\"");
-    // Beside report.html, so that the element's relative src/poster resolve the same way.
+    // Beside report.html, so that the element's relative src/poster resolve the same way. (No
+    // sandbox: the page is our own file, and root or a container without user namespaces could
+    // not start one.)
     il::write_file_atomic(run / "probe.html", "<!DOCTYPE html><html><body>" + tag + R"(
 <pre id="out">pending</pre>
 <script>
@@ -183,7 +186,7 @@ v.load();
                       " --headless --disable-gpu --no-first-run --mute-audio --autoplay-policy=no-user-gesture-required"
                       " --virtual-time-budget=30000 --user-data-dir=" +
                       il::test::shell_quote((tmp_ / ("profile-" + run.filename().string())).string()) +
-                      (geteuid() == 0 ? " --no-sandbox" : "") + " --dump-dom " +
+                      " --no-sandbox --dump-dom " +
                       il::test::shell_quote("file://" + fs::absolute(run / "probe.html").string());
     auto r = il::test::run_command(cmd);
     const std::string mark = "<pre id=\"out\">";
@@ -274,9 +277,11 @@ TEST_F(ReportVideo, Mp4vWhenAskedCarriesTheNote) {
 // hide_h264.cpp through LD_PRELOAD) writes mp4v, warns, and says why in the report.
 TEST_F(ReportVideo, FallsBackToMp4vWithAWarningWhenTheEncoderIsMissing) {
   const fs::path d = pilot_run("run");
-  auto c = il::test::run_command("LD_PRELOAD=" + il::test::shell_quote(IL_TEST_HIDE_H264) + " " +
-                                 il::test::shell_quote(il::test::runner()) + " report --video-steps " +
-                                 std::to_string(kSteps) + " " + il::test::shell_quote(d.string()));
+  // (An ASan runner would refuse a preloaded library ahead of its runtime without the option.)
+  auto c = il::test::run_command(
+      "ASAN_OPTIONS=\"$ASAN_OPTIONS:verify_asan_link_order=0\" LD_PRELOAD=" + il::test::shell_quote(IL_TEST_HIDE_H264) +
+      " " + il::test::shell_quote(il::test::runner()) + " report --video-steps " + std::to_string(kSteps) + " " +
+      il::test::shell_quote(d.string()));
   ASSERT_EQ(c.status, 0) << c.output;
   if (c.output.find("Could not find encoder") == std::string::npos &&
       mp4_info(d / "report" / "video.mp4").entry == "avc1")
@@ -325,6 +330,49 @@ TEST_F(ReportVideo, HeadlessChromiumRefusesTheMp4vVideo) {
                     "is skipped";
   report("run", "mp4v");
   EXPECT_EQ(play_in_chromium(chromium, tmp_ / "run"), "error 4");
+}
+
+// The report's box walk on broken files: il::Error naming the file (the report then says "video:
+// not made: ..."), never a crash; faststart twice is a no-op the second time.
+TEST(Mp4Boxes, BrokenFilesAreErrorsNamingTheFileAndFaststartIsIdempotent) {
+  il::test::TempDir tmp("il_mp4");
+  const fs::path good = tmp / "good.mp4";
+  {
+    cv::VideoWriter w(good.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), 10, cv::Size(64, 48));
+    ASSERT_TRUE(w.isOpened());
+    for (int i = 0; i < 5; ++i) w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(40 * i, 0, 0)));
+  }
+  const std::string bytes = il::read_file(good);
+  Mp4Info m = mp4_info(good);
+  ASSERT_LT(index_of(m.top, "mdat"), index_of(m.top, "moov")) << "OpenCV now writes moov first?";
+  EXPECT_EQ(il::report::mp4_video_codec(good), "mp4v");
+  EXPECT_TRUE(il::report::mp4_faststart(good));
+  EXPECT_FALSE(il::report::mp4_faststart(good));
+  m = mp4_info(good);
+  EXPECT_LT(index_of(m.top, "moov"), index_of(m.top, "mdat"));
+  EXPECT_EQ(fs::file_size(good), bytes.size());
+  cv::VideoCapture cap(good.string(), cv::CAP_FFMPEG);
+  int frames = 0;
+  for (cv::Mat f; cap.read(f);) ++frames;
+  EXPECT_EQ(frames, 5) << "chunk offsets not shifted with moov";
+
+  auto error_of = [&](const std::string& name, const std::string& content) {
+    il::write_file_atomic(tmp / name, content);
+    try {
+      il::report::mp4_video_codec(tmp / name);
+    } catch (const il::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of("empty.mp4", "").find("empty.mp4: malformed MP4: no 'moov' box"), std::string::npos);
+  EXPECT_NE(error_of("text.mp4", "garbage").find("text.mp4: malformed MP4: box at byte 0: truncated header"),
+            std::string::npos);
+  EXPECT_NE(error_of("cut.mp4", bytes.substr(0, bytes.size() - 100)).find("cut.mp4: malformed MP4: box at byte "),
+            std::string::npos);
+  std::string huge = bytes;
+  huge[0] = '\x7f';  // ftyp's size now runs past the end of the file
+  EXPECT_NE(error_of("huge.mp4", huge).find("'ftyp' of "), std::string::npos);
 }
 
 }  // namespace
