@@ -179,7 +179,9 @@ ObservationSpace parse_observation_space(const std::string& text, bool& dict) {
     if (!subs.is_object()) bad(where, "'subspaces' is not an object");
     for (auto it = subs.begin(); it != subs.end(); ++it) {
       const std::string sub = where + " '" + printable(it.key()) + "'";
-      if (it.key().empty() || it.key().find('/') != std::string::npos || it.key() == "." || it.key() == "..")
+      // The name is an HDF5 link name: no '/', no NUL (it would name another key), not . or ..
+      if (it.key().empty() || it.key().find_first_of(std::string("/\0", 2)) != std::string::npos || it.key() == "." ||
+          it.key() == "..")
         bad(sub, "not a usable part name");
       if (it.value().is_object() && type_of(it.value(), sub) != "Box")
         bad(sub, "only Box subspaces are supported, not " + type_of(it.value(), sub));
