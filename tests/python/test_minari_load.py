@@ -1,8 +1,10 @@
 """Minari itself reads what our runs write: minari.load_dataset on an exported dataset and
 minari.MinariDataset on a stage's own folder, episodes iterated, spaces compared. Needs the
 minari package (pure Python, not in Debian; with gymnasium, numpy, h5py): skipped without it.
-By hand with a source checkout: PYTHONPATH=build/python:<Minari>:<Gymnasium> /usr/bin/python3 -m
-pytest tests/python/test_minari_load.py."""
+By hand with source checkouts: PYTHONPATH=build/python:<Minari>:<Gymnasium>:<dir> /usr/bin/python3
+-m pytest tests/python/test_minari_load.py, where <dir> holds minari-<version>.dist-info/METADATA
+(Minari asks importlib.metadata for its own version at import) and python3-pil, python3-cloudpickle
+are installed (Debian packages Minari's HDF5 storage and Gymnasium import)."""
 import json
 import os
 import subprocess
