@@ -161,7 +161,7 @@ class ReportVideo : public ::testing::Test {
     tag.insert(6, " id=\"v\"");
     // Beside report.html, so that the element's relative src/poster resolve the same way. (No
     // sandbox: the page is our own file, and root or a container without user namespaces could
-    // not start one.)
+    // not start one; no /dev/shm: a container's is often too small.)
     il::write_file_atomic(run / "probe.html", "<!DOCTYPE html><html><body>" + tag + R"(
 <pre id="out">pending</pre>
 <script>
@@ -186,7 +186,7 @@ v.load();
                       " --headless --disable-gpu --no-first-run --mute-audio --autoplay-policy=no-user-gesture-required"
                       " --virtual-time-budget=30000 --user-data-dir=" +
                       il::test::shell_quote((tmp_ / ("profile-" + run.filename().string())).string()) +
-                      " --no-sandbox --dump-dom " +
+                      " --no-sandbox --disable-dev-shm-usage --dump-dom " +
                       il::test::shell_quote("file://" + fs::absolute(run / "probe.html").string());
     auto r = il::test::run_command(cmd);
     const std::string mark = "<pre id=\"out\">";
