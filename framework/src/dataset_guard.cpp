@@ -1,22 +1,247 @@
-// Dataset::load reads the file in a child process first. libhdf5 (1.10.8 in Debian 12) crashes,
-// asks for absurd allocations or loops on crafted files (docs/reliability.md, finding F3), and none
-// of that can be detected before libhdf5 parses the file. Only a file the child read completely is
-// read again here; the second read finds the file in the page cache (decompression is its cost).
+// Dataset::load reads the file in a child process. libhdf5 (1.10.8 in Debian 12) crashes, asks
+// for absurd allocations or loops on crafted files (docs/reliability.md, finding F3), and none of
+// that can be detected before libhdf5 parses the file. The child hands the loaded dataset back
+// through an in-memory file in the plain binary form below (same machine, same build: no
+// portability concerns), so the file is parsed and decompressed once.
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <type_traits>
 
 #include "il/dataset.h"
+#include "il/error.h"
 #include "isolate.h"
 
 namespace il {
+
+namespace {
+
+// Buffered writes to the child's result file.
+class Out {
+ public:
+  explicit Out(int fd) : fd_(fd) {}
+  ~Out() = default;
+  void bytes(const void* p, std::size_t n) {
+    if (buf_.size() + n > kBuffer) flush();
+    if (n >= kBuffer) {
+      write_all(p, n);
+      return;
+    }
+    const auto* c = static_cast<const char*>(p);
+    buf_.insert(buf_.end(), c, c + n);
+  }
+  template <class T>
+  void pod(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    bytes(&v, sizeof v);
+  }
+  void str(const std::string& s) {
+    pod<uint64_t>(s.size());
+    bytes(s.data(), s.size());
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    pod<uint64_t>(v.size());
+    bytes(v.data(), v.size() * sizeof(T));
+  }
+  void flush() {
+    write_all(buf_.data(), buf_.size());
+    buf_.clear();
+  }
+
+ private:
+  static constexpr std::size_t kBuffer = 1 << 20;
+  void write_all(const void* p, std::size_t n) {
+    const auto* c = static_cast<const char*>(p);
+    while (n > 0) {
+      const ssize_t w = ::write(fd_, c, n);
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) throw Error(std::string("cannot hand the dataset to the runner: ") + std::strerror(errno));
+      c += w, n -= static_cast<std::size_t>(w);
+    }
+  }
+  int fd_;
+  std::vector<char> buf_;
+};
+
+// Reads what Out wrote; every length is checked against what is left (the child is ours, but a
+// short result must not be read past its end).
+class In {
+ public:
+  In(const char* p, std::size_t n) : p_(p), end_(p + n) {}
+  const char* bytes(std::size_t n) {
+    if (n > static_cast<std::size_t>(end_ - p_)) throw Error("the dataset handed back by the child is incomplete");
+    const char* at = p_;
+    p_ += n;
+    return at;
+  }
+  template <class T>
+  T pod() {
+    T v;
+    std::memcpy(&v, bytes(sizeof v), sizeof v);
+    return v;
+  }
+  std::string str() {
+    const auto n = pod<uint64_t>();
+    return std::string(bytes(n), n);
+  }
+  template <class T>
+  std::vector<T> vec() {
+    const auto n = pod<uint64_t>();
+    if (n > static_cast<std::size_t>(end_ - p_) / sizeof(T))
+      throw Error("the dataset handed back by the child is incomplete");
+    std::vector<T> v(n);
+    std::memcpy(v.data(), bytes(n * sizeof(T)), n * sizeof(T));
+    return v;
+  }
+
+ private:
+  const char* p_;
+  const char* end_;
+};
+
+void put(Out& o, const Box& b) {
+  o.vec(b.shape);
+  o.pod(static_cast<uint8_t>(b.dtype));
+  o.vec(b.low);
+  o.vec(b.high);
+}
+Box get_box(In& in) {
+  Box b;
+  b.shape = in.vec<int64_t>();
+  b.dtype = static_cast<DType>(in.pod<uint8_t>());
+  b.low = in.vec<float>();
+  b.high = in.vec<float>();
+  return b;
+}
+void put(Out& o, const ObservationSpace& s) {
+  o.pod<uint64_t>(s.parts.size());
+  for (const auto& p : s.parts) {
+    o.str(p.name);
+    put(o, p.box);
+  }
+}
+ObservationSpace get_space(In& in) {
+  ObservationSpace s;
+  const auto n = in.pod<uint64_t>();
+  for (uint64_t i = 0; i < n; ++i) {
+    std::string name = in.str();
+    s.parts.push_back({std::move(name), get_box(in)});
+  }
+  return s;
+}
+void put(Out& o, const std::vector<std::string>& v) {
+  o.pod<uint64_t>(v.size());
+  for (const auto& s : v) o.str(s);
+}
+
+}  // namespace
 
 Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::string>& parts) {
   // Generous for any real file (gzip inflates well over 100 MB/s); what stops libhdf5's loops.
   std::error_code ec;
   const auto bytes = std::filesystem::file_size(path, ec);
-  const unsigned cpu_seconds = 60 + (ec ? 0 : static_cast<unsigned>(std::min<std::uintmax_t>(bytes >> 22, 1u << 20)));
-  detail::run_isolated(path.string(), "libhdf5 reading the dataset", cpu_seconds,
-                       [&] { (void)load_in_process(path, parts); });
-  return load_in_process(path, parts);
+  const unsigned cpu_seconds =
+      60 + (ec ? 0 : static_cast<unsigned>(std::min<std::uintmax_t>(bytes >> 22, std::uintmax_t{1} << 20)));
+  const int fd =
+      detail::run_isolated_with_result(path.string(), "libhdf5 reading the dataset", cpu_seconds, [&](int out_fd) {
+        const Dataset d = load_in_process(path, parts);
+        const Transitions& t = d.transitions_;
+        Out o(out_fd);
+        put(o, d.obs_);
+        o.pod<uint8_t>(d.act_.discrete);
+        put(o, d.act_.box);
+        o.pod(d.act_.n);
+        o.str(d.meta_.env);
+        o.str(d.meta_.source);
+        o.vec(d.meta_.seeds);
+        o.pod(static_cast<uint8_t>(d.meta_.layout));
+        o.str(d.meta_.dataset_id);
+        o.str(d.meta_.algorithm);
+        o.pod<uint64_t>(d.episodes_.size());
+        for (const auto& e : d.episodes_) {
+          o.pod(e.seed), o.pod(e.length), o.pod(e.ret);
+          o.pod<uint8_t>(e.terminated), o.pod<uint8_t>(e.truncated);
+        }
+        o.pod<uint64_t>(d.rows_.size());
+        for (const auto& [b, e] : d.rows_) o.pod(b), o.pod(e);
+        put(o, t.space());
+        put(o, t.parts());
+        o.pod(t.action_dim());
+        o.pod(t.size());
+        for (const auto& name : t.parts()) o.bytes(t.part(name), t.part_bytes(name) * t.size());
+        o.bytes(t.actions(), sizeof(float) * t.action_dim() * t.size());
+        o.flush();
+      });
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || st.st_size <= 0) {
+    ::close(fd);
+    throw Error(path.string() + ": the child that read the dataset handed nothing back");
+  }
+  const auto size = static_cast<std::size_t>(st.st_size);
+  void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+  ::close(fd);
+  if (map == MAP_FAILED) throw Error(path.string() + ": cannot map the dataset handed back: " + std::strerror(errno));
+  struct Unmap {
+    void* p;
+    std::size_t n;
+    ~Unmap() { ::munmap(p, n); }
+  } unmap{map, size};
+  try {
+    In in(static_cast<const char*>(map), size);
+    Dataset d;
+    d.obs_ = get_space(in);
+    d.act_.discrete = in.pod<uint8_t>() != 0;
+    d.act_.box = get_box(in);
+    d.act_.n = in.pod<int64_t>();
+    d.meta_.env = in.str();
+    d.meta_.source = in.str();
+    d.meta_.seeds = in.vec<int64_t>();
+    d.meta_.layout = static_cast<DatasetLayout>(in.pod<uint8_t>());
+    d.meta_.dataset_id = in.str();
+    d.meta_.algorithm = in.str();
+    const auto n_ep = in.pod<uint64_t>();
+    for (uint64_t i = 0; i < n_ep; ++i) {
+      DatasetEpisode e;
+      e.seed = in.pod<int64_t>(), e.length = in.pod<int64_t>(), e.ret = in.pod<double>();
+      e.terminated = in.pod<uint8_t>() != 0, e.truncated = in.pod<uint8_t>() != 0;
+      d.episodes_.push_back(e);
+    }
+    for (auto n = in.pod<uint64_t>(); n > 0; --n) {
+      const auto b = in.pod<int64_t>();
+      d.rows_.emplace_back(b, in.pod<int64_t>());
+    }
+    ObservationSpace space = get_space(in);
+    std::vector<std::string> names;
+    for (auto n = in.pod<uint64_t>(); n > 0; --n) names.push_back(in.str());
+    const auto dim = in.pod<int64_t>();
+    const auto rows = in.pod<int64_t>();
+    d.transitions_ = Transitions(space, names, dim);
+    std::vector<const char*> data;
+    for (const auto& name : names)
+      data.push_back(in.bytes(space.at(name).box.bytes() * static_cast<std::size_t>(rows)));
+    const char* labels = in.bytes(sizeof(float) * static_cast<std::size_t>(dim * rows));  // not aligned: memcpy
+    std::vector<float> label(static_cast<std::size_t>(dim));
+    d.transitions_.reserve(rows);
+    ObservationBatch one(space, 1);
+    Observation view = one.at(0);
+    for (int64_t r = 0; r < rows; ++r) {
+      for (std::size_t i = 0; i < names.size(); ++i) {
+        const std::size_t b = space.at(names[i]).box.bytes();
+        std::memcpy(view.bytes(view.index(names[i])), data[i] + static_cast<std::size_t>(r) * b, b);
+      }
+      std::memcpy(label.data(), labels + sizeof(float) * static_cast<std::size_t>(r * dim),
+                  sizeof(float) * label.size());
+      d.transitions_.add(view, label);
+    }
+    return d;
+  } catch (const Error& e) {
+    throw Error(path.string() + ": " + e.what());
+  }
 }
 
 }  // namespace il

@@ -1,6 +1,7 @@
 #include "isolate.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -21,7 +22,7 @@ std::string signal_name(int sig) {
   return abbrev ? std::string("SIG") + abbrev : "signal " + std::to_string(sig);
 }
 
-[[noreturn]] void child(int fd, unsigned cpu_seconds, const std::function<void()>& fn) {
+[[noreturn]] void child(int fd, int out_fd, unsigned cpu_seconds, const std::function<void(int)>& fn) {
   // Ctrl-C must end the child too (the runner's handler only sets a flag).
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
@@ -30,7 +31,7 @@ std::string signal_name(int sig) {
   ::alarm(cpu_seconds * 4);  // wall clock: a call that blocks instead of spinning
   std::string msg;
   try {
-    fn();
+    fn(out_fd);
     ::_exit(0);
   } catch (const std::exception& e) {
     msg = e.what();
@@ -50,6 +51,21 @@ std::string signal_name(int sig) {
 
 void run_isolated(const std::string& subject, const std::string& task, unsigned cpu_seconds,
                   const std::function<void()>& fn) {
+  ::close(run_isolated_with_result(subject, task, cpu_seconds, [&](int) { fn(); }));
+}
+
+int run_isolated_with_result(const std::string& subject, const std::string& task, unsigned cpu_seconds,
+                             const std::function<void(int out_fd)>& fn) {
+  const int out = ::memfd_create("il-isolated-result", MFD_CLOEXEC);
+  if (out < 0)
+    throw Error(subject + ": cannot create an in-memory file for " + task +
+                " in a child process: " + std::strerror(errno));
+  struct Guard {
+    int fd;
+    ~Guard() {
+      if (fd >= 0) ::close(fd);
+    }
+  } out_guard{out};
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0)
     throw Error(subject + ": cannot create a pipe for " + task + " in a child process: " + std::strerror(errno));
@@ -63,7 +79,7 @@ void run_isolated(const std::string& subject, const std::string& task, unsigned 
   }
   if (pid == 0) {
     ::close(fds[0]);
-    child(fds[1], cpu_seconds, fn);
+    child(fds[1], out, cpu_seconds, fn);
   }
   ::close(fds[1]);
   std::string msg;
@@ -77,7 +93,10 @@ void run_isolated(const std::string& subject, const std::string& task, unsigned 
   int st = 0;
   while (::waitpid(pid, &st, 0) < 0)
     if (errno != EINTR) throw Error(subject + ": lost the child process of " + task);
-  if (WIFEXITED(st) && WEXITSTATUS(st) == 0) return;
+  if (WIFEXITED(st) && WEXITSTATUS(st) == 0) {
+    out_guard.fd = -1;
+    return out;
+  }
   if (WIFEXITED(st) && !msg.empty()) throw Error(msg);
   const std::string limit = std::to_string(cpu_seconds) + " s of CPU time";
   if (WIFSIGNALED(st)) {

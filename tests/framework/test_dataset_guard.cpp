@@ -29,7 +29,9 @@ std::string isolated_error(unsigned cpu_seconds, const std::function<void()>& fn
 
 }  // namespace
 
-TEST(Isolated, ReturnsWhenTheCallReturns) { EXPECT_EQ(isolated_error(5, [] {}), ""); }
+TEST(Isolated, ReturnsWhenTheCallReturns) {
+  EXPECT_EQ(isolated_error(5, [] {}), "");
+}
 
 TEST(Isolated, PassesTheChildsErrorMessageOn) {
   EXPECT_EQ(isolated_error(5, [] { throw il::Error("subject.h5: missing attribute 'x'"); }),
@@ -84,8 +86,39 @@ TEST(DatasetGuard, AHeapObjectLongerThanItsCollectionIsAnErrorNamingTheFile) {
   EXPECT_EQ(error.rfind(file.string() + ": ", 0), 0u) << error;
 }
 
-TEST(DatasetGuard, AGoodFileLoadsThroughTheChild) {
-  auto ds = il::Dataset::load(source_dir() / "tests/fuzz/corpus/fuzz_dataset/point_mass_2ep.h5");
-  EXPECT_EQ(ds.episodes().size(), 2u);
-  EXPECT_GT(ds.transitions().size(), 0);
+// The child hands the loaded dataset back in a binary form: everything must arrive as loaded.
+TEST(DatasetGuard, TheDatasetHandedBackEqualsAnInProcessLoad) {
+  for (const char* name : {"point_mass_2ep.h5", "car_racing_pixels_1step.h5"}) {
+    SCOPED_TRACE(name);
+    const fs::path file = source_dir() / "tests/fuzz/corpus/fuzz_dataset" / name;
+    const auto a = il::Dataset::load(file), b = il::Dataset::load_in_process(file);
+    ASSERT_GT(b.transitions().size(), 0);
+    EXPECT_EQ(a.observation_space().str(), b.observation_space().str());
+    EXPECT_EQ(a.action_space().str(), b.action_space().str());
+    EXPECT_EQ(a.meta().env, b.meta().env);
+    EXPECT_EQ(a.meta().source, b.meta().source);
+    EXPECT_EQ(a.meta().seeds, b.meta().seeds);
+    EXPECT_EQ(a.meta().layout, b.meta().layout);
+    EXPECT_EQ(a.meta().dataset_id, b.meta().dataset_id);
+    EXPECT_EQ(a.meta().algorithm, b.meta().algorithm);
+    ASSERT_EQ(a.episodes().size(), b.episodes().size());
+    for (std::size_t e = 0; e < a.episodes().size(); ++e) {
+      EXPECT_EQ(a.episodes()[e].seed, b.episodes()[e].seed);
+      EXPECT_EQ(a.episodes()[e].length, b.episodes()[e].length);
+      EXPECT_EQ(a.episodes()[e].ret, b.episodes()[e].ret);
+      EXPECT_EQ(a.episodes()[e].terminated, b.episodes()[e].terminated);
+      EXPECT_EQ(a.episodes()[e].truncated, b.episodes()[e].truncated);
+    }
+    EXPECT_EQ(a.episode_rows(), b.episode_rows());
+    const auto &ta = a.transitions(), &tb = b.transitions();
+    ASSERT_EQ(ta.size(), tb.size());
+    ASSERT_EQ(ta.parts(), tb.parts());
+    ASSERT_EQ(ta.action_dim(), tb.action_dim());
+    EXPECT_EQ(ta.space().str(), tb.space().str());
+    for (const auto& p : ta.parts())
+      EXPECT_EQ(std::memcmp(ta.part(p), tb.part(p), ta.part_bytes(p) * static_cast<std::size_t>(ta.size())), 0) << p;
+    EXPECT_EQ(
+        std::memcmp(ta.actions(), tb.actions(), sizeof(float) * static_cast<std::size_t>(ta.size() * ta.action_dim())),
+        0);
+  }
 }

@@ -139,8 +139,8 @@ class Dataset {
  public:
   // Loads the whole dataset (episode metadata and all transitions of the requested parts).
   // `path`: a Minari dataset folder (holding data/), its data/ folder, or a single-file dataset.
-  // The file is read in a child process first (dataset_guard.cpp): libhdf5 can crash or loop on a crafted
-  // file, and then that is an error naming the file instead of a dead runner.
+  // The file is read in a child process that hands the data back (dataset_guard.cpp): libhdf5 can
+  // crash or loop on a crafted file, and then that is an error naming the file, not a dead runner.
   static Dataset load(const std::filesystem::path& path, const std::vector<std::string>& parts = {});
   // The same without the child process: for the fuzz target, which wants libhdf5's crashes.
   static Dataset load_in_process(const std::filesystem::path& path, const std::vector<std::string>& parts = {});
