@@ -35,6 +35,12 @@ if(IL_SANITIZE)
   add_link_options(-fsanitize=${_il_san})
 endif()
 
+# One install layout for every prefix (docs/install.md): on Debian, libraries, plugins and the CMake
+# package go to lib/<multiarch> (lib/x86_64-linux-gnu), which GNUInstallDirs chooses for /usr only,
+# so `cmake --install --prefix P` and the .deb give the same tree. -DCMAKE_INSTALL_LIBDIR=lib overrides.
+if(CMAKE_LIBRARY_ARCHITECTURE AND EXISTS /etc/debian_version AND NOT DEFINED CACHE{CMAKE_INSTALL_LIBDIR})
+  set(CMAKE_INSTALL_LIBDIR lib/${CMAKE_LIBRARY_ARCHITECTURE} CACHE PATH "Object code libraries (LIBDIR)")
+endif()
 include(GNUInstallDirs)
 # Every built plugin lands in one folder so the runner finds it by name without installing.
 set(IL_PLUGIN_BUILD_DIR ${CMAKE_BINARY_DIR}/plugins)
@@ -59,3 +65,4 @@ endif()
 if(IL_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+include(packaging/ILPackage.cmake)  # install rules for configs/docs, and `--target package` (.deb)

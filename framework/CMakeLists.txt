@@ -52,6 +52,11 @@ endif()
 set_source_files_properties(src/provenance.cpp PROPERTIES
   COMPILE_DEFINITIONS "IL_VERSION=\"${PROJECT_VERSION}\";IL_GIT_COMMIT=\"${IL_GIT_COMMIT}\"")
 
+# The installed runner finds its plugins relative to its own folder (bin/../<libdir>/il/plugins), so
+# a prefix can be moved and a `dpkg -x` root works; the relative path is fixed here, at configure time.
+file(RELATIVE_PATH IL_PLUGIN_DIR_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_PREFIX}/${IL_PLUGIN_INSTALL_DIR})
+set_source_files_properties(src/registry.cpp PROPERTIES COMPILE_DEFINITIONS "IL_PLUGIN_DIR_FROM_BIN=\"${IL_PLUGIN_DIR_FROM_BIN}\"")
+
 add_executable(runner runner/main.cpp runner/commands.cpp runner/cmd_evaluate.cpp runner/cmd_trace.cpp runner/trace_schedule.cpp runner/cmd_bench.cpp
   runner/cmd_sweep.cpp runner/cmd_export.cpp)
 set_target_properties(runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
@@ -75,5 +80,6 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ILFrameworkConfig.cmake ${CMAKE_CURREN
   cmake/ILPlugin.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ILFramework)
 if(IL_WITH_TORCH)
   add_subdirectory(nn)
+  add_subdirectory(imitation)  # il_imitation (needs il_nn)
 endif()
 add_subdirectory(report)  # il_report and `runner report`

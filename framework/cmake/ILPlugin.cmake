@@ -12,7 +12,7 @@ function(il_add_plugin name)
     set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${IL_PLUGIN_BUILD_DIR})
   endif()
   if(DEFINED IL_PLUGIN_INSTALL_DIR)
-    # lib/il/plugins -> lib: the framework's libraries (il_nn, il_report) beside the runner's.
+    # <libdir>/il/plugins -> <libdir>: the framework's libraries (il_nn, il_imitation, il_report).
     set_target_properties(${name} PROPERTIES INSTALL_RPATH "$ORIGIN/../..")
     install(TARGETS ${name} LIBRARY DESTINATION ${IL_PLUGIN_INSTALL_DIR})
   endif()

@@ -20,7 +20,7 @@ target_link_libraries(torchscript_export PRIVATE il::warnings)
 
 # Installed and exported (il::nn) so the installed torch plugins load and out-of-tree plugins can
 # use the nn layer: a separate export set, loaded by ILFrameworkConfig.cmake only when Torch is found.
-set_target_properties(il_nn PROPERTIES EXPORT_NAME nn)
+set_target_properties(il_nn PROPERTIES EXPORT_NAME nn INSTALL_RPATH "$ORIGIN")
 install(TARGETS il_nn EXPORT ILFrameworkNNTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/il/nn DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/il)
 install(EXPORT ILFrameworkNNTargets NAMESPACE il:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ILFramework)

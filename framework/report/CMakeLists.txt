@@ -10,7 +10,9 @@ target_include_directories(il_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SO
 target_include_directories(il_report PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(il_report PUBLIC il_core PRIVATE yaml-cpp opencv_core opencv_imgcodecs opencv_imgproc opencv_videoio)
 target_link_libraries(il_report PRIVATE il::warnings)
-install(TARGETS il_report LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+# Exported (il::report) for out-of-tree report plugins; OpenCV stays private, so not needed there.
+set_target_properties(il_report PROPERTIES EXPORT_NAME report INSTALL_RPATH "$ORIGIN")
+install(TARGETS il_report EXPORT ILFrameworkTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES include/il/report.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/il)
 
 # `runner report`: its command file lives with the runner's, but is added to the runner here, where

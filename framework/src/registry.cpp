@@ -137,6 +137,10 @@ std::shared_ptr<const LoadedPlugin> load_plugin_file(const fs::path& file) {
 
 PluginRegistry::PluginRegistry(std::vector<fs::path> search_path) : search_path_(std::move(search_path)) {}
 
+#ifndef IL_PLUGIN_DIR_FROM_BIN  // set by framework/CMakeLists.txt from GNUInstallDirs
+#define IL_PLUGIN_DIR_FROM_BIN "../lib/il/plugins"
+#endif
+
 static fs::path executable_dir() {
   std::error_code ec;
   auto p = fs::read_symlink("/proc/self/exe", ec);
@@ -152,9 +156,11 @@ std::vector<fs::path> PluginRegistry::default_search_path(const std::vector<fs::
       if (!item.empty()) path.emplace_back(item);
   }
   fs::path exe = executable_dir();
-  // Build tree: build/bin/runner and build/plugins; install tree: bin/runner and lib/il/plugins.
-  for (auto p :
-       {exe / ".." / "plugins", exe / ".." / "lib" / "il" / "plugins", exe / ".." / "lib64" / "il" / "plugins"}) {
+  // Build tree: build/bin/runner and build/plugins. Install tree: bin/runner and the plugin folder
+  // of this build's layout (docs/install.md), e.g. lib/x86_64-linux-gnu/il/plugins (Debian's
+  // multiarch folder). Both relative to the executable: a moved prefix or a `dpkg -x` root works,
+  // and no absolute system folder mixes another install's plugins in.
+  for (auto p : {exe / ".." / "plugins", exe / IL_PLUGIN_DIR_FROM_BIN}) {
     std::error_code ec;
     if (fs::is_directory(p, ec)) path.push_back(fs::weakly_canonical(p));
   }

@@ -14,8 +14,8 @@
 #include <cmath>
 
 #include "il/checkpoint.h"
+#include "il/imitation.h"
 #include "il/progress.h"
-#include "imitation.h"
 
 namespace {
 

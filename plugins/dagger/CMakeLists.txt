@@ -1,3 +1,3 @@
-if(TARGET il_nn)
-  il_add_plugin(dagger SOURCES dagger.cpp LIBRARIES il_imitation)
+if(TARGET il_imitation)
+  il_add_plugin(dagger SOURCES dagger.cpp LIBRARIES il::imitation)
 endif()

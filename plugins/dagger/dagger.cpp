@@ -29,10 +29,10 @@
 
 #include "il/checkpoint.h"
 #include "il/files.h"
+#include "il/imitation.h"
 #include "il/registry.h"
 #include "il/rollout.h"
 #include "il/spec.h"
-#include "imitation.h"
 
 namespace {
 

@@ -10,7 +10,7 @@
 #include <cmath>
 
 #include "il/files.h"
-#include "imitation.h"
+#include "il/imitation.h"
 
 namespace {
 

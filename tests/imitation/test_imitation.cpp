@@ -18,11 +18,11 @@
 #include "il/checkpoint.h"
 #include "il/dataset.h"
 #include "il/files.h"
+#include "il/imitation.h"
 #include "il/metrics.h"
 #include "il/registry.h"
 #include "il/spec.h"
 #include "il_test/support.h"
-#include "imitation.h"
 
 namespace fs = std::filesystem;
 namespace im = il::imitation;

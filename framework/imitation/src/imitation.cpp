@@ -1,4 +1,4 @@
-#include "imitation.h"
+#include "il/imitation.h"
 
 #include <algorithm>
 #include <chrono>

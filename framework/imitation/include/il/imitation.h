@@ -1,7 +1,8 @@
-// Shared imitation-learning code of the `bc`, `dagger` and `shift` plugins (a static library,
-// il_imitation, linked into each): supervised regression of an il::nn::ActionRegressor on
-// expert-labelled transitions, expert-labelled rollouts of a learner/expert mixture (DAgger's data
-// collection), the distribution-shift diagnostic, and DAgger's beta schedules.
+// Shared imitation-learning code of the `bc`, `dagger` and `shift` plugins and of out-of-tree
+// imitation plugins (the shared library il_imitation, CMake target il::imitation): supervised
+// regression of an il::nn::ActionRegressor on expert-labelled transitions, expert-labelled
+// rollouts of a learner/expert mixture (DAgger's data collection), the distribution-shift
+// diagnostic, and DAgger's beta schedules.
 // Includes torch: include it only from torch translation units.
 #pragma once
 #include <cstdint>
