@@ -72,8 +72,9 @@ def run_spec(tmp_path, text, name):
     run = tmp_path / name
     r = subprocess.run([il._paths.runner_path(), str(spec), "--run-dir", str(run)], stdout=subprocess.PIPE,
                        stderr=subprocess.STDOUT, text=True)
-    if r.returncode != 0 and "no plugin" in r.stdout:
-        pytest.skip(f"the build lacks a plugin of this run: {r.stdout.strip().splitlines()[-1]}")
+    if r.returncode != 0 and "unknown plugin" in r.stdout:
+        why = next(line for line in r.stdout.splitlines() if "unknown plugin" in line)
+        pytest.skip(f"the build lacks a plugin of this run: {why.split(': error: ')[-1][:120]}")
     assert r.returncode == 0, r.stdout
     return run
 
