@@ -143,10 +143,20 @@ void put(Out& o, const std::vector<std::string>& v) {
 
 Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::string>& parts) {
   // Generous for any real file (gzip inflates well over 100 MB/s); what stops libhdf5's loops.
+  // A Minari dataset is a folder: its bytes are those of the regular files in it (a few), not
+  // following symlinks (the reader checks what it opens).
+  std::uintmax_t bytes = 0;
   std::error_code ec;
-  const auto bytes = std::filesystem::file_size(path, ec);
+  if (std::filesystem::is_directory(path, ec)) {
+    for (auto it = std::filesystem::recursive_directory_iterator(path, ec);
+         !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec))
+      if (it->is_regular_file(ec) && !it->is_symlink(ec)) bytes += it->file_size(ec);
+  } else {
+    bytes = std::filesystem::file_size(path, ec);
+    if (ec) bytes = 0;
+  }
   const unsigned cpu_seconds =
-      60 + (ec ? 0 : static_cast<unsigned>(std::min<std::uintmax_t>(bytes >> 22, std::uintmax_t{1} << 20)));
+      60 + static_cast<unsigned>(std::min<std::uintmax_t>(bytes >> 22, std::uintmax_t{1} << 20));
   const int fd =
       detail::run_isolated_with_result(path.string(), "libhdf5 reading the dataset", cpu_seconds, [&](int out_fd) {
         const Dataset d = load_in_process(path, parts);
