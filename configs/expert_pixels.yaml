@@ -11,17 +11,7 @@ threads: 2
 env:
   plugin: car_racing
 stages: [train, eval]
-train:
-  plugin: ppo
-  policy: {plugin: cnn_actor_critic, observation: pixels}
-  total_timesteps: 200000
-  n_envs: 8
-  n_steps: 512
-  batch_size: 256
-  n_epochs: 10
-  learning_rate: 0.0003
-  torch_threads: 2   # measured: the CNN trains faster on 2 threads (ppo_bench)
-  checkpoint_every: 5
+train: {include: parts/ppo_pixels.yaml}   # the expert's training, shared with dagger_pixels_expert.yaml
 eval:
   plugin: evaluator
   checkpoint: "@train/policy"

@@ -10,25 +10,7 @@ threads: 2
 env:
   plugin: car_racing
 stages: [train, eval]
-train:
-  plugin: ppo
-  policy:
-    plugin: mlp_actor_critic
-    observation: state
-    pi_layers: [128, 128]
-    vf_layers: [128, 128]
-    log_std_init: -1.0
-    normalize_observations: true
-  total_timesteps: 2200000
-  n_envs: 16
-  n_steps: 256
-  batch_size: 512
-  n_epochs: 10
-  learning_rate: 0.0003
-  lr_schedule: linear
-  normalize_reward: true
-  torch_threads: 1
-  checkpoint_every: 10
+train: {include: parts/ppo_state.yaml}   # the expert's training, shared with dagger_ppo_expert.yaml
 eval:
   plugin: evaluator
   checkpoint: "@train/policy"

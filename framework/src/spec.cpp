@@ -12,6 +12,7 @@
 #include "il/files.h"
 #include "il/registry.h"
 #include "log_sinks.h"
+#include "spec_compose.h"
 
 namespace il {
 
@@ -29,7 +30,8 @@ struct Validator {
   // Stages seen so far (name -> outputs), for "@stage/output" references.
   std::vector<std::pair<std::string, std::vector<std::string>>> earlier_stages;
   std::vector<std::string> all_stages;
-  std::vector<std::string> invalid_stages;  // stages whose own section had errors
+  std::vector<std::string> invalid_stages;                   // stages whose own section had errors
+  const std::map<std::string, SourceLoc>* origin = nullptr;  // key path -> file, with includes
 
   SourceLoc loc(const YAML::Node& n, const std::string& key_path) const {
     for (std::string p = key_path;;) {
@@ -40,9 +42,15 @@ struct Validator {
       p = p.substr(0, dot);
     }
     SourceLoc l{file, -1, -1};
+    bool exact = false;
+    const SourceLoc* o = origin ? detail::origin_of(*origin, key_path, &exact) : nullptr;
+    if (o && !o->file.empty()) l.file = o->file;  // the included file that holds the value
     if (n.IsDefined() && n.Mark().line >= 0) {
       l.line = n.Mark().line + 1;
       l.column = n.Mark().column + 1;
+    } else if (o && exact) {  // a mapping copied while merging: its position in its file
+      l.line = o->line;
+      l.column = o->column;
     }
     return l;
   }
@@ -306,15 +314,6 @@ struct Validator {
   }
 };
 
-YAML::Node parse_yaml(const std::string& text, const std::string& label) {
-  try {
-    YAML::Node root = YAML::Load(text);
-    return root;
-  } catch (const YAML::Exception& e) {
-    throw SpecErrors({SpecError(SourceLoc{label, e.mark.line + 1, e.mark.column + 1}, "", "malformed YAML: " + e.msg)});
-  }
-}
-
 void apply_override(YAML::Node& root, const Override& o) {
   YAML::Node cur = root;
   for (std::size_t i = 0; i + 1 < o.path.size(); ++i) {
@@ -467,13 +466,10 @@ const StageSpec* ExperimentSpec::stage(const std::string& name) const {
   return nullptr;
 }
 
-// A spec is a page of YAML; anything this large is not one (and would only be parsed slowly).
-static constexpr std::uintmax_t kMaxSpecBytes = 16u << 20;
-
 ExperimentSpec load_spec(const fs::path& file, const std::vector<std::string>& overrides, PluginRegistry& registry) {
   std::string text;
   try {
-    text = read_file(file, kMaxSpecBytes);
+    text = read_file(file, detail::kMaxSpecBytes);
   } catch (const std::exception& e) {
     throw SpecErrors(
         {SpecError(SourceLoc{file.string(), -1, -1}, "", std::string("cannot read the spec: ") + e.what())});
@@ -481,60 +477,19 @@ ExperimentSpec load_spec(const fs::path& file, const std::vector<std::string>& o
   return parse_spec(text, file.string(), overrides, registry);
 }
 
-// yaml-cpp keeps both entries of a repeated key and lookups see only the first: a repeated key
-// is almost always an editing mistake that would silently ignore a value, so it is an error.
-// The walk also bounds the spec's expanded size: an alias inside its own anchor (`env: &e {env:
-// *e}`) makes a cyclic node graph, and aliases of aliases an exponentially large one, which every
-// later pass (validation, the resolved spec) would walk without end.
-static constexpr int kMaxSpecDepth = 64;
-static constexpr std::size_t kMaxSpecNodes = 100000;
-static void check_duplicate_keys(const YAML::Node& n, const std::string& label, std::vector<SpecError>& errors,
-                                 int depth = 0) {
-  static thread_local std::size_t visits = 0;
-  if (depth == 0) visits = 0;
-  if (visits > kMaxSpecNodes) return;  // reported already
-  if (++visits > kMaxSpecNodes || depth > kMaxSpecDepth) {
-    errors.emplace_back(SourceLoc{label, n.Mark().line + 1, n.Mark().column + 1}, "",
-                        "the spec nests deeper than " + std::to_string(kMaxSpecDepth) +
-                            " levels or expands to more than " + std::to_string(kMaxSpecNodes) +
-                            " values (an alias inside its own anchor, or aliases of aliases?)");
-    visits = kMaxSpecNodes + 1;  // stops the whole walk
-    return;
-  }
-  if (n.IsMap()) {
-    std::vector<std::string> seen;
-    for (auto it = n.begin(); it != n.end(); ++it) {
-      const std::string k = it->first.IsScalar() ? it->first.Scalar() : std::string();
-      if (it->first.IsScalar() && std::find(seen.begin(), seen.end(), k) != seen.end())
-        errors.emplace_back(SourceLoc{label, it->first.Mark().line + 1, it->first.Mark().column + 1}, k,
-                            "duplicate key '" + k + "': each key may appear once in a mapping");
-      seen.push_back(k);
-      check_duplicate_keys(it->second, label, errors, depth + 1);
-      if (visits > kMaxSpecNodes) return;
-    }
-  } else if (n.IsSequence()) {
-    for (const auto& e : n) {
-      check_duplicate_keys(e, label, errors, depth + 1);
-      if (visits > kMaxSpecNodes) return;
-    }
-  }
-}
-
 ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label,
                           const std::vector<std::string>& overrides, PluginRegistry& registry) {
-  YAML::Node root = parse_yaml(yaml, file_label);
-  {
-    std::vector<SpecError> dup;
-    check_duplicate_keys(root, file_label, dup);
-    if (!dup.empty()) throw SpecErrors(std::move(dup));
-  }
+  // Includes resolve against the folder of the file that names them.
+  detail::ComposedSpec composed = detail::compose_spec(yaml, file_label, fs::path(file_label).parent_path());
+  YAML::Node root = composed.root;
   if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
   if (!root.IsMap())
     throw SpecErrors(
         {SpecError(SourceLoc{file_label, 1, 1}, "", "the spec must be a mapping (experiment:, env:, stages:, ...)")});
-  Validator v{file_label, {}, {}, registry, {}, {}, {}};
+  Validator v{file_label, {}, {}, registry, {}, {}, {}, &composed.origin};
   ExperimentSpec spec;
   spec.file = file_label;
+  spec.includes = composed.includes;
   spec.overrides = overrides;
   for (const auto& text : overrides) {
     Override o;
@@ -729,8 +684,8 @@ std::string component_to_yaml(const ComponentSpec& c) {
 
 ComponentSpec component_from_yaml(const std::string& yaml, PluginKind kind, const std::string& file_label,
                                   PluginRegistry& registry) {
-  YAML::Node n = parse_yaml(yaml, file_label);
-  Validator v{file_label, {}, {}, registry, {}, {}, {}};
+  YAML::Node n = detail::parse_yaml(yaml, file_label);
+  Validator v{file_label, {}, {}, registry, {}, {}, {}, nullptr};
   auto c = v.component(n, kind, "");
   if (!v.errors.empty() || !c) throw SpecErrors(std::move(v.errors));
   return *c;

@@ -730,6 +730,7 @@ Sweep prepare_sweep(const SweepSpec& spec, PluginRegistry& registry, const Sweep
   // Validate every trial; remember the problems (an invalid trial is failed, never launched).
   std::map<int, std::string> invalid;
   std::string hash_text = read_file(spec.base) + "\n";
+  for (const auto& inc : base.includes) hash_text += read_file(inc) + "\n";  // an edited include is another sweep
   for (const auto& f : spec.fixed) hash_text += f + "\n";
   for (const auto& t : spec.trials) {
     std::vector<std::string> ov = spec.fixed;

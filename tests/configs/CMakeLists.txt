@@ -8,3 +8,8 @@ endif()
 add_test(NAME shipped_configs_validate
   COMMAND sh -c "status=0; for f in '${PROJECT_SOURCE_DIR}'/configs/*.yaml; do '$<TARGET_FILE:runner>' validate \"$f\" || status=1; done; exit $status")
 set_tests_properties(shipped_configs_validate PROPERTIES TIMEOUT 120)
+
+# The composed studies are dagger.yaml with exactly their documented differences (docs/specs.md).
+add_test(NAME shipped_configs_composed_as_documented
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/composed_as_overrides.sh $<TARGET_FILE:runner> ${PROJECT_SOURCE_DIR}/configs)
+set_tests_properties(shipped_configs_composed_as_documented PROPERTIES TIMEOUT 120)

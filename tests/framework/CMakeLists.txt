@@ -8,7 +8,7 @@ foreach(bad bad_abi no_entry wrong_name)
   target_link_libraries(${bad} PRIVATE il::core)
 endforeach()
 
-add_executable(framework_tests test_hostile.cpp test_hostile_files.cpp test_spec.cpp test_registry.cpp test_env.cpp test_metrics.cpp test_files.cpp test_run.cpp
+add_executable(framework_tests test_hostile.cpp test_hostile_files.cpp test_spec.cpp test_spec_include.cpp test_registry.cpp test_env.cpp test_metrics.cpp test_files.cpp test_run.cpp
                test_stats.cpp test_threadpool.cpp test_vec_env.cpp test_dataset.cpp test_dataset_guard.cpp test_log_sinks.cpp)
 target_sources(framework_tests PRIVATE test_dataset_minari.cpp)
 find_package(HDF5 REQUIRED COMPONENTS C)

@@ -204,6 +204,28 @@ TEST(HostileFiles, SpecThatIsAFifoADeviceADirectoryOrALoopIsASpecErrorNotAHang) 
   }
 }
 
+TEST(HostileFiles, AnIncludeThatIsAFifoADeviceADirectoryOrALoopIsASpecErrorNotAHang) {
+  for (const auto& s : specials()) {
+    SCOPED_TRACE(s.kind);
+    TempDir d;
+    s.make(d / "part.yaml");
+    write_text(d / "spec.yaml", std::string("include: part.yaml\n") + kSpec);
+    auto r = run_guarded("validate " + shell_quote((d / "spec.yaml").string()));
+    expect_refused(r, 2, "part.yaml", s.kind);
+    EXPECT_TRUE(has(r.output, "spec.yaml:1:10") && has(r.output, "include")) << r.output;
+  }
+}
+
+TEST(HostileFiles, IncludesOverTheSpecSizeLimitTogetherAreASpecError) {
+  TempDir d;
+  write_text(d / "part.yaml", "seed: 1\n");
+  fs::resize_file(d / "part.yaml", 9u << 20);  // each below 16 MiB, together above
+  write_text(d / "spec.yaml", std::string("include: [part.yaml, part.yaml]\n") + kSpec);
+  auto r = run_guarded("validate " + shell_quote((d / "spec.yaml").string()));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_TRUE(has(r.output, "part.yaml") && has(r.output, "more than the limit")) << r.output;
+}
+
 TEST(HostileFiles, SpecOverItsSizeLimitIsASpecError) {
   TempDir d;
   write_text(d / "spec.yaml", kSpec);

@@ -3,14 +3,32 @@
 // to a line "%%", then the spec's YAML (no "%%" line: all YAML, no overrides).
 // Expected outcomes: a spec, or il::Error (SpecErrors). Invariant: the resolved spec (what a run
 // writes as spec.yaml and `runner resume` loads again) validates again and resolves to itself.
+// The spec sits in a scratch folder holding files it may include (`include: base.yaml`, a stage
+// section `cem.yaml`, `self.yaml` which includes itself), so that composition is reached too.
 #include <cstdint>
 #include <string>
 
 #include "fuzz_support.h"
 #include "il/spec.h"
 
+namespace {
+const std::filesystem::path& spec_dir() {
+  static const std::filesystem::path d = [] {
+    auto dir = il_fuzz::scratch() / "spec";
+    il_fuzz::write(dir / "base.yaml",
+                   "experiment: base\nenv: {plugin: point_mass, max_steps: 20}\nstages: [train]\n"
+                   "train: {plugin: cem, iterations: 1, population: 4, episodes: 1}\n");
+    il_fuzz::write(dir / "cem.yaml", "plugin: cem\niterations: 2\n");
+    il_fuzz::write(dir / "self.yaml", "include: self.yaml\n");
+    return dir;
+  }();
+  return d;
+}
+}  // namespace
+
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   il_fuzz::registry();
+  spec_dir();
   return 0;
 }
 
@@ -31,7 +49,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   auto& reg = il_fuzz::registry();
   il::ExperimentSpec spec;
   try {
-    spec = il::parse_spec(yaml, "fuzz.yaml", overrides, reg);
+    spec = il::parse_spec(yaml, (spec_dir() / "fuzz.yaml").string(), overrides, reg);
   } catch (const il::Error&) {
     return 0;
   }

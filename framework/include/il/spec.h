@@ -12,6 +12,10 @@
 // Everything is validated against the plugins' schemas before anything runs; every error names
 // the file, line and column, the key path and what was expected. Overrides use the same dotted
 // keys as the file (Hydra style): `train.iterations=5 seed=3`, `~key` deletes a key.
+// A mapping may say `include: FILE` or `include: [FILE, ...]`: those files (relative to the
+// including file's folder) are merged in order, then the mapping's own keys on top; mappings
+// merge key by key, anything else replaces, `key: null` removes an included key; command-line
+// overrides apply last (docs/specs.md).
 #pragma once
 #include <filesystem>
 #include <memory>
@@ -51,7 +55,8 @@ struct StageSpec {
 };
 
 struct ExperimentSpec {
-  std::string file;  // the spec file as given
+  std::string file;                   // the spec file as given
+  std::vector<std::string> includes;  // the files its `include:` entries read, in reading order
   std::string experiment;
   std::string description;
   int64_t seed = 0;

@@ -1,0 +1,3 @@
+include: base.yaml
+experiment: composed
+train: {iterations: 3}

@@ -1,0 +1,1 @@
+include: [base.yaml, self.yaml]
