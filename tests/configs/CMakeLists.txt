@@ -13,3 +13,8 @@ set_tests_properties(shipped_configs_validate PROPERTIES TIMEOUT 120)
 add_test(NAME shipped_configs_composed_as_documented
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/composed_as_overrides.sh $<TARGET_FILE:runner> ${PROJECT_SOURCE_DIR}/configs)
 set_tests_properties(shipped_configs_composed_as_documented PROPERTIES TIMEOUT 120)
+
+# The label-budget study's composed spec, with run.sh's overrides for a subset of its budgets.
+add_test(NAME label_budget_spec_validates
+  COMMAND sh -c "VALIDATE=1 RUNNER='$<TARGET_FILE:runner>' sh '${PROJECT_SOURCE_DIR}/experiments/label_budget/run.sh' 2,10 0,1 5 >/dev/null")
+set_tests_properties(label_budget_spec_validates PROPERTIES TIMEOUT 120)
