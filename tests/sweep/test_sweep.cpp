@@ -649,3 +649,20 @@ TEST(SweepSlurm, RealSlurmClusterRunsEveryTrialAndResubmitsNothingWhenDone) {
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("nothing to submit"), std::string::npos) << r.output;
 }
+
+TEST(SweepExpand, EditingAFileTheBaseIncludesMakesAnotherSweep) {
+  TempDir tmp;
+  il::test::write_text(tmp / "part.yaml", "iterations: 2\n");
+  il::test::write_text(tmp / "base.yaml", "include: " + kBase + "\ntrain: {include: part.yaml}\n");
+  auto id = [&] {
+    il::SweepSpec s = il::parse_sweep_spec(
+        "base: " + (tmp / "base.yaml").string() + "\nsweep:\n  train.population: [8]\n", "s.yaml", *tmp, {});
+    il::SweepOptions opt;
+    opt.dry_run = true;
+    return il::prepare_sweep(s, il::test::registry(), opt).id;
+  };
+  const std::string first = id();
+  EXPECT_EQ(id(), first);  // the same files: the same sweep (a re-run resumes it)
+  il::test::write_text(tmp / "part.yaml", "iterations: 3\n");
+  EXPECT_NE(id(), first);
+}
