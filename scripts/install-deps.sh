@@ -10,6 +10,7 @@ packages=(
   libtorch-dev libopenblas0-openmp
   libhdf5-dev
   gnuplot-nox
+  dpkg-dev                                      # dpkg-shlibdeps: the .deb's Depends (--target package, tests/package)
   pybind11-dev python3-dev python3-numpy python3-pytest   # the Python package il (python/, tests/python)
   python3-pandas python3-h5py python3-torch     # optional for il: DataFrames, il.Dataset, the TorchScript test
   slurm-wlm munge                               # the real single-node Slurm test of `runner sweep` (tests/sweep)

@@ -1,7 +1,7 @@
 """Where the package finds the framework's plugins and the runner.
 
 Plugins: the directories in $IL_PLUGIN_PATH (colon-separated), then the plugin folder of the
-install this module belongs to (lib/il/plugins, found relative to the module's file), or, when
+install this module belongs to (<libdir>/il/plugins, found relative to the module's file), or, when
 the module runs from a build tree (PYTHONPATH=build/python), that build's plugins/ folder.
 The runner: $IL_RUNNER, else the install's bin/runner, else the build tree's.
 """

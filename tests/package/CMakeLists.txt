@@ -20,3 +20,12 @@ add_test(NAME package_deb_depends
           -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DVERSION=${PROJECT_VERSION} "-DTORCH_PLUGINS=${_torch_plugins}"
           -DSHLIBDEPS=ON -DEXPECT_TORCH=$<TARGET_EXISTS:il_nn> -P ${CMAKE_CURRENT_SOURCE_DIR}/package_deb.cmake)
 set_tests_properties(package_deb_depends PROPERTIES TIMEOUT 600 LABELS long)
+
+# A torch plugin built out of tree against the installed il::imitation / il::nn and run by the
+# installed runner. Compiling one torch translation unit takes ~70 s here, so `long`.
+if(TARGET il_imitation)
+  add_test(NAME out_of_tree_torch_plugin
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${CMAKE_BINARY_DIR}
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/out_of_tree_torch -P ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree_torch.cmake)
+  set_tests_properties(out_of_tree_torch_plugin PROPERTIES TIMEOUT 900 LABELS long)
+endif()
