@@ -2,8 +2,9 @@
 # by the same evaluator on the same 50 held-out seeds (1000000:1000050, disjoint from every demo,
 # DAgger and diagnostic seed). `runner configs/dagger.yaml`, ~15 min on the 2-core machine;
 # results/dagger/<run-id>/summary.json has per stage: mean_reward, std_reward, ci95_low/high,
-# mean_tiles, lap_rate (eval stages), the shift diagnostic (shift_bc, and per DAgger round in
-# dagger/curve.json) and wall times; report.md / report.html answer the question.
+# episode_metrics (eval stages: tiles visited, lap completion), the shift diagnostic (shift_bc,
+# and per DAgger round in dagger/curve.json) and wall times; report.md / report.html answer the
+# question.
 #
 # EXPERT: the scripted privileged controller `car_racing_pilot` (reads `state`: minimum-curvature
 # line, pure pursuit, speed profile from curvature and braking distance): 935.7 +/- 5.7 on the 50
@@ -22,6 +23,8 @@ threads: 2
 env:
   plugin: car_racing
 stages: [eval_expert, demos, bc, eval_bc, shift_bc, dagger, eval_dagger, report]
+# The roles the report compares (its answer, tables, plots and video); docs/report.md.
+compare: {expert: eval_expert, bc: eval_bc, dagger: eval_dagger}
 
 eval_expert:
   plugin: evaluator

@@ -9,6 +9,7 @@ env:
   plugin: car_racing
   max_episode_steps: 60
 stages: [eval_expert, demos, bc, eval_bc, shift_bc, dagger, eval_dagger]
+compare: {expert: eval_expert, bc: eval_bc, dagger: eval_dagger}  # the roles `runner report` compares
 eval_expert:
   plugin: evaluator
   policy: {plugin: car_racing_pilot}

@@ -30,7 +30,8 @@ for path in sorted(p for d in res_dir.split(",") for p in glob.glob(os.path.join
         if method == "dagger":  # the aggregate holds all demo transitions; count the used ones
             labels = train.get("rounds", [{}])[-1].get("train_transitions", labels)
         rows.setdefault((method, e), []).append(
-            dict(seed=seed, mean=s["mean_reward"], std=s["std_reward"], lap=s.get("lap_rate"), tiles=s.get("mean_tiles"),
+            dict(seed=seed, mean=s["mean_reward"], std=s["std_reward"], lap=s.get("final_info_mean", {}).get("lap_finished"),
+                 tiles=s.get("final_info_mean", {}).get("tiles_visited"),
                  n=s["episodes"], labels=labels))
 
 def ci(xs):

@@ -449,13 +449,13 @@ void Report::samples() {
 
 void Report::boxplot() {
   std::vector<std::pair<std::string, std::vector<double>>> groups;
-  for (const char* role : {"expert", "bc", "dagger", "other"}) {
+  {  // in the runs' evaluation order: the declared roles first (RunData::evals)
     std::map<std::string, std::vector<double>> by_label;
     std::vector<std::string> order;
     for (const auto& r : runs_)
       for (const auto& e : r.evals)
-        if (e.role == role && !e.rewards.empty()) {
-          std::string l = e.role == "other" ? e.label : e.label.substr(0, e.label.find(" ("));
+        if (!e.rewards.empty()) {
+          std::string l = e.role.empty() ? e.label : e.label.substr(0, e.label.find(" ("));
           if (!by_label.count(l)) order.push_back(l);
           auto& v = by_label[l];
           v.insert(v.end(), e.rewards.begin(), e.rewards.end());
@@ -747,16 +747,47 @@ ShiftNumbers shift_at(const RunData& r, bool last) {
   return s;
 }
 
+// The episode-metric columns: every metric the runs' envs declare, in the order first seen.
+struct MetricColumn {
+  std::string key, label;
+  bool rate = false;
+};
+std::vector<MetricColumn> metric_columns(const std::vector<RunData>& runs) {
+  std::vector<MetricColumn> cols;
+  for (const auto& r : runs)
+    for (const auto& e : r.evals)
+      for (const auto& m : e.metrics)
+        if (std::none_of(cols.begin(), cols.end(), [&](const MetricColumn& c) { return c.key == m.key; }))
+          cols.push_back({m.key, m.label, m.rate});
+  return cols;
+}
+std::optional<double> metric_of(const EvalInfo& e, const std::string& key) {
+  for (const auto& m : e.metrics)
+    if (m.key == key) return m.mean;
+  return std::nullopt;
+}
+// A rate as a percentage; a mean with one decimal (tiles: 291.7), three significant digits below 1.
+std::string metric_str(const MetricColumn& c, const std::optional<double>& v) {
+  if (c.rate) return pct(v);
+  return fmt_opt(v && std::fabs(*v) < 1 ? "%.3g" : "%.1f", v);
+}
+
 void Report::tables() {
-  // Summary table.
-  const std::vector<std::string> head = {"Policy",        "Training method", "Mean reward ± std", "95 % CI",
-                                         "Tiles visited", "Lap completion",  "Expert labels",     "Training wall time"};
+  // Summary table: reward, the env's declared episode metrics, episode length, labels, time.
+  const auto cols = metric_columns(runs_);
+  std::vector<std::string> head = {"Policy", "Training method", "Mean reward ± std", "95 % CI"};
+  for (const auto& c : cols) head.push_back(c.label);
+  for (const char* h : {"Episode length", "Expert labels", "Training wall time"}) head.push_back(h);
   std::vector<Row> rows;
   if (!multi()) {
-    for (const auto& e : runs_[0].evals)
-      rows.push_back({{e.label, e.method, fmt("%.2f", e.mean) + " ± " + fmt("%.2f", e.std),
-                       "[" + fmt("%.2f", e.ci_lo) + ", " + fmt("%.2f", e.ci_hi) + "]", fmt_opt("%.1f", e.tiles),
-                       pct(e.lap_rate), labels_str(e.labels), wall_str(e.wall)}});
+    for (const auto& e : runs_[0].evals) {
+      Row row{{e.label, e.method, fmt("%.2f", e.mean) + " ± " + fmt("%.2f", e.std),
+               "[" + fmt("%.2f", e.ci_lo) + ", " + fmt("%.2f", e.ci_hi) + "]"}};
+      for (const auto& c : cols) row.cells.push_back(metric_str(c, metric_of(e, c.key)));
+      for (const auto& x : {fmt_opt("%.1f", e.mean_length), labels_str(e.labels), wall_str(e.wall)})
+        row.cells.push_back(x);
+      rows.push_back(row);
+    }
   } else {
     std::vector<std::string> order;
     std::map<std::string, std::vector<const EvalInfo*>> by;
@@ -768,16 +799,24 @@ void Report::tables() {
     for (const auto& l : order) {
       const auto& es = by[l];
       std::vector<double> means;
-      std::vector<std::optional<double>> tiles, laps, labels, walls;
+      std::vector<std::optional<double>> lengths, labels, walls;
       for (const auto* e : es) {
-        means.push_back(e->mean), tiles.push_back(e->tiles), laps.push_back(e->lap_rate);
+        means.push_back(e->mean), lengths.push_back(e->mean_length);
         labels.push_back(e->labels), walls.push_back(e->wall);
       }
       Summary s = summarize(means);
       std::string ci = s.n > 1 ? "[" + fmt("%.2f", s.ci95_low) + ", " + fmt("%.2f", s.ci95_high) + "]" : "—";
-      rows.push_back({{l + " (" + std::to_string(s.n) + " run" + (s.n > 1 ? "s" : "") + ")", es[0]->method,
-                       fmt("%.2f", s.mean) + " ± " + fmt("%.2f", s.std), ci, fmt_opt("%.1f", mean_opt(tiles)),
-                       pct(mean_opt(laps)), labels_str(mean_opt(labels)), wall_str(mean_opt(walls))}});
+      Row row{{l + " (" + std::to_string(s.n) + " run" + (s.n > 1 ? "s" : "") + ")", es[0]->method,
+               fmt("%.2f", s.mean) + " ± " + fmt("%.2f", s.std), ci}};
+      for (const auto& c : cols) {
+        std::vector<std::optional<double>> v;
+        for (const auto* e : es) v.push_back(metric_of(*e, c.key));
+        row.cells.push_back(metric_str(c, mean_opt(v)));
+      }
+      for (const auto& x :
+           {fmt_opt("%.1f", mean_opt(lengths)), labels_str(mean_opt(labels)), wall_str(mean_opt(walls))})
+        row.cells.push_back(x);
+      rows.push_back(row);
     }
   }
   if (rows.empty()) {
@@ -790,13 +829,19 @@ void Report::tables() {
                            : "Mean ± std over evaluation episodes; 95 % CI: Student-t interval of the mean.\n";
     summary_md_ = md_table(head, rows, 2) + "\n" + note;
     summary_html_ = html_table(head, rows, 2) + "<p class=\"note\">" + html_escape(note) + "</p>\n";
-    std::string csv = "policy,method,mean,std,ci95_low,ci95_high,tiles,lap_rate,labels,wall_time_s\n";
-    if (!multi())
-      for (const auto& e : runs_[0].evals)
-        csv += e.label + "," + e.method + "," + num(e.mean) + "," + num(e.std) + "," + num(e.ci_lo) + "," +
-               num(e.ci_hi) + "," + (e.tiles ? num(*e.tiles) : "") + "," + (e.lap_rate ? num(*e.lap_rate) : "") + "," +
-               (e.labels ? num(*e.labels) : "") + "," + (e.wall ? num(*e.wall) : "") + "\n";
-    if (!multi()) write_file_atomic(img_ / "summary.csv", csv);
+    std::string csv = "policy,method,mean,std,ci95_low,ci95_high";
+    for (const auto& c : cols) csv += "," + c.key;
+    csv += ",mean_length,labels,wall_time_s\n";
+    auto opt = [](const std::optional<double>& v) { return v ? num(*v) : std::string(); };
+    if (!multi()) {
+      for (const auto& e : runs_[0].evals) {
+        csv +=
+            e.label + "," + e.method + "," + num(e.mean) + "," + num(e.std) + "," + num(e.ci_lo) + "," + num(e.ci_hi);
+        for (const auto& c : cols) csv += "," + opt(metric_of(e, c.key));
+        csv += "," + opt(e.mean_length) + "," + opt(e.labels) + "," + opt(e.wall) + "\n";
+      }
+      write_file_atomic(img_ / "summary.csv", csv);
+    }
   }
 
   // The tutorial's qualitative table, with measured numbers.

@@ -17,17 +17,25 @@ namespace il::report {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-// One evaluator stage of a run.
+// One episode metric of an evaluation, as the env declared it (eval.json "episode_metrics").
+struct MetricValue {
+  std::string key, label;
+  bool rate = false;           // a 0/1 flag: shown as a percentage
+  std::optional<double> mean;  // absent: no episode reported the key
+};
+
+// One evaluation stage of a run.
 struct EvalInfo {
   std::string stage;
-  std::string role;   // "expert", "bc", "dagger" or "other"
-  std::string label;  // "Expert", "BC", "DAgger" or the stage name
-  std::string method;
+  std::string role;          // as declared by the spec's `compare: {role: stage}`; "" when undeclared
+  std::string label;         // the role's title (role_label) or, undeclared, the stage name
+  std::string method;        // the plugin of the stage that trained the policy, or "scripted (POLICY)"
   std::string source_stage;  // the stage that trained the evaluated policy ("" : a plugin policy)
   double mean = 0, std = 0, ci_lo = 0, ci_hi = 0;
   int64_t episodes = 0;
-  std::optional<double> tiles, lap_rate, labels, wall;
-  std::vector<double> rewards;  // per episode (eval.json)
+  std::optional<double> mean_length, labels, wall;
+  std::vector<MetricValue> metrics;  // the env's declared episode metrics
+  std::vector<double> rewards;       // per episode (eval.json)
   std::vector<int64_t> seeds;
   fs::path eval_json;   // empty when absent
   fs::path checkpoint;  // the evaluated checkpoint (absolute), empty for a plugin policy
@@ -42,9 +50,12 @@ struct RunData {
   std::vector<MetricRecord> metrics;
   std::vector<std::string> stages;  // in run order when known
   std::map<std::string, std::string> plugin;
-  std::string ppo, bc, dagger, collect;  // detected stage names ("" : none)
+  // Stages found by what they wrote ("" : none): train/approx_kl metrics (the PPO grid),
+  // val/loss (the BC loss), dagger/round (the DAgger curve), a samples.png (sample frames).
+  std::string ppo, bc, dagger, collect;
+  std::map<std::string, std::string> roles;  // stage -> role, from the spec's `compare:`
   std::optional<double> target_kl;
-  std::vector<EvalInfo> evals;  // expert, bc, dagger, then others
+  std::vector<EvalInfo> evals;  // the declared roles in their `compare:` order, then the others
   std::vector<std::string> notes;
 
   const EvalInfo* eval(const std::string& role) const {
@@ -54,6 +65,10 @@ struct RunData {
   }
   std::optional<double> stage_number(const std::string& stage, const std::string& key) const;
 };
+
+// The title of a role in tables and plots: the study's roles by their usual spelling ("expert" ->
+// "Expert", "bc" -> "BC", "dagger" -> "DAgger"), any other role as written.
+std::string role_label(const std::string& role);
 
 // Reads and checks a run directory; throws il::Error naming the file when metrics.jsonl or
 // summary.json is missing or malformed.

@@ -1,5 +1,7 @@
-// Reading a run directory for a report: which stage is what (by plugin and by the metric keys
-// present), the evaluations with their per-episode rewards, what trained each evaluated policy.
+// Reading a run directory for a report: which stage is what (by the metric keys and files it
+// wrote, and the roles the spec declares with `compare:`), the evaluations with their per-episode
+// rewards and the env's episode metrics, what trained each evaluated policy. No plugin, stage or
+// info key is known by name here.
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -36,13 +38,6 @@ bool has_key(const std::vector<MetricRecord>& m, const std::string& stage, const
       for (const auto& [k, v] : r.values)
         if (k == key) return true;
   return false;
-}
-
-bool contains(const std::string& s, const std::string& sub) { return s.find(sub) != std::string::npos; }
-
-std::string lower(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
 }
 
 // "@stage/output" -> stage ("" if not a reference).
@@ -133,27 +128,34 @@ RunData load_run_checked(const fs::path& dir_in) {
       if (pred(s)) return s;
     return "";
   };
-  run.dagger =
-      first([&](const std::string& s) { return run.plugin[s] == "dagger" || has_key(run.metrics, s, "dagger/round"); });
-  run.ppo =
-      first([&](const std::string& s) { return run.plugin[s] == "ppo" || has_key(run.metrics, s, "train/approx_kl"); });
-  run.bc = first([&](const std::string& s) {
-    return s != run.dagger && s != run.ppo && (run.plugin[s] == "bc" || has_key(run.metrics, s, "val/loss"));
-  });
-  run.collect = first([&](const std::string& s) {
-    return run.plugin[s] == "collect" || (run.plugin[s].empty() && fs::exists(run.dir / s / "samples.png"));
-  });
+  run.dagger = first([&](const std::string& s) { return has_key(run.metrics, s, "dagger/round"); });
+  run.ppo = first([&](const std::string& s) { return has_key(run.metrics, s, "train/approx_kl"); });
+  run.bc = first(
+      [&](const std::string& s) { return s != run.dagger && s != run.ppo && has_key(run.metrics, s, "val/loss"); });
+  run.collect = first([&](const std::string& s) { return entry_exists(run.dir / s / "samples.png"); });
   if (!run.ppo.empty() && run.spec && run.spec[run.ppo] && run.spec[run.ppo]["target_kl"]) {
     double t = run.spec[run.ppo]["target_kl"].as<double>(0.0);
     if (t > 0) run.target_kl = t;
   }
 
+  // Declared roles: the spec's `compare: {role: stage, ...}`, in its order.
+  std::vector<std::string> role_order;
+  if (run.spec && run.spec["compare"] && run.spec["compare"].IsMap())
+    for (const auto& kv : run.spec["compare"]) {
+      const std::string role = kv.first.as<std::string>(""), stage = kv.second.as<std::string>("");
+      if (role.empty() || stage.empty() || run.roles.count(stage)) continue;
+      run.roles[stage] = role;
+      role_order.push_back(role);
+    }
+
   // Evaluations.
   std::vector<EvalInfo> evals;
   for (const auto& s : run.stages) {
     const json& ss = run.summary["stages"].value(s, json::object());
-    bool is_eval = run.plugin[s] == "evaluator" ||
-                   (run.plugin[s].empty() && ss.is_object() && ss.contains("mean_reward") && ss.contains("ci95_low"));
+    // An evaluation: a stage with an 'eval' output, or whose summary has the evaluation figures.
+    const bool eval_output = run.state.is_object() && run.state.contains("stages") && run.state["stages"].contains(s) &&
+                             run.state["stages"][s].value("outputs", json::object()).contains("eval");
+    const bool is_eval = eval_output || (ss.is_object() && ss.contains("mean_reward") && ss.contains("ci95_low"));
     if (!is_eval || s == run.dagger) continue;
     EvalInfo e;
     e.stage = s;
@@ -187,8 +189,17 @@ RunData load_run_checked(const fs::path& dir_in) {
     e.ci_lo = number(src, "ci95_low").value_or(std::nan(""));
     e.ci_hi = number(src, "ci95_high").value_or(std::nan(""));
     e.episodes = static_cast<int64_t>(number(src, "episodes").value_or(0));
-    e.tiles = number(src, "mean_tiles");
-    e.lap_rate = number(src, "lap_rate");
+    e.mean_length = number(src, "mean_length");
+    if (src.contains("episode_metrics") && src["episode_metrics"].is_array())
+      for (const auto& m : src["episode_metrics"]) {
+        if (!m.is_object() || !m.contains("key") || !m["key"].is_string()) continue;
+        MetricValue v;
+        v.key = m["key"];
+        v.label = m.contains("label") && m["label"].is_string() ? m["label"].get<std::string>() : v.key;
+        v.rate = m.contains("kind") && m["kind"] == "rate";
+        v.mean = number(m, "mean");
+        e.metrics.push_back(std::move(v));
+      }
     if (ej.is_object() && ej.contains("per_episode") && ej["per_episode"].is_array())
       for (const auto& ep : ej["per_episode"]) {
         if (auto r = number(ep, "reward")) e.rewards.push_back(*r);
@@ -225,63 +236,56 @@ RunData load_run_checked(const fs::path& dir_in) {
       e.env = run.spec["env"];
 
     const std::string src_plugin = e.source_stage.empty() ? "" : run.plugin[e.source_stage];
-    const std::string n = lower(s);
-    if (contains(n, "expert"))
-      e.role = "expert";
-    else if (contains(n, "dagger"))
-      e.role = "dagger";
-    else if (contains(n, "bc"))
-      e.role = "bc";
-    else if (src_plugin == "ppo")
-      e.role = "expert";
-    else if (src_plugin == "dagger")
-      e.role = "dagger";
-    else if (src_plugin == "bc")
-      e.role = "bc";
-    else
-      e.role = "other";
-    e.label = e.role == "expert" ? "Expert" : e.role == "bc" ? "BC" : e.role == "dagger" ? "DAgger" : s;
+    e.role = run.roles.count(s) ? run.roles[s] : "";
+    e.label = e.role.empty() ? s : role_label(e.role);
     std::string pol = ej.is_object() ? ej.value("policy", "") : "";
     if (pol.empty() && e.policy && e.policy["plugin"]) pol = e.policy["plugin"].as<std::string>("");
-    if (src_plugin == "ppo")
-      e.method = "PPO (reinforcement learning)";
-    else if (src_plugin == "bc")
-      e.method = "behavioral cloning";
-    else if (src_plugin == "dagger")
-      e.method = "DAgger";
-    else if (!src_plugin.empty())
+    if (!src_plugin.empty())
       e.method = src_plugin;
     else if (!pol.empty())
       e.method = "scripted (" + pol + ")";
     else
       e.method = "unknown";
-    if (!pol.empty() && e.role != "other") e.label += " (" + pol + ")";
+    if (!pol.empty() && !e.role.empty()) e.label += " (" + pol + ")";
     e.wall = run.stage_number(e.source_stage, "wall_time_s");
 
-    // Expert labels used by the training: BC = the demonstrations' transitions, DAgger = its
-    // aggregated labels as it reports them.
-    if (src_plugin == "bc" || e.role == "bc") {
-      for (const char* k : {"labels", "transitions", "samples", "train_samples"})
-        if (!e.labels) e.labels = run.stage_number(e.source_stage.empty() ? run.bc : e.source_stage, k);
-      if (!e.labels) e.labels = run.stage_number(run.collect, "transitions");
-    } else if (src_plugin == "dagger" || e.role == "dagger") {
-      std::string ds = e.source_stage.empty() ? run.dagger : e.source_stage;
-      for (const char* k : {"labels", "expert_labels", "total_labels"})
-        if (!e.labels) e.labels = run.stage_number(ds, k);
+    // Expert labels the training used: what the training stage reports ('labels' in its
+    // summary, else its last */labels metric), else the transitions of the datasets it read
+    // ('@stage/...' inputs whose stage reports 'transitions'), else none (e.g. reinforcement
+    // learning); 0 for a policy plugin; unknown ("—") for a checkpoint this run did not train.
+    if (!e.source_stage.empty()) {
+      const std::string& t = e.source_stage;
+      e.labels = run.stage_number(t, "labels");
       if (!e.labels)
         for (const auto& r : run.metrics)
-          if (r.stage == ds)
+          if (r.stage == t)
             for (const auto& [k, v] : r.values)
-              if (k == "dagger/labels") e.labels = v;
-    } else if (src_plugin == "ppo" || e.role == "expert") {
-      e.labels = 0;
+              if (k.size() > 7 && k.compare(k.size() - 7, 7, "/labels") == 0) e.labels = v;
+      YAML::Node ts = run.spec && run.spec[t] && run.spec[t].IsMap() ? run.spec[t] : YAML::Node();
+      if (!e.labels && ts)
+        for (const auto& kv : ts) {
+          if (!kv.second.IsScalar()) continue;
+          const std::string in = ref_stage(kv.second.Scalar());
+          if (auto n = run.stage_number(in, "transitions")) e.labels = e.labels.value_or(0) + *n;
+        }
+      if (!e.labels) e.labels = 0;  // trained without expert labels (e.g. reinforcement learning)
+    } else if (plugin_policy) {
+      e.labels = 0;  // a policy plugin (a scripted expert) learns from no labels
     }
     evals.push_back(std::move(e));
   }
-  for (const char* role : {"expert", "bc", "dagger", "other"})
+  role_order.push_back("");  // then the evaluations without a role
+  for (const auto& role : role_order)
     for (auto& e : evals)
       if (e.role == role) run.evals.push_back(e);
   return run;
+}
+
+std::string role_label(const std::string& role) {
+  if (role == "expert") return "Expert";
+  if (role == "bc") return "BC";
+  if (role == "dagger") return "DAgger";
+  return role;
 }
 
 }  // namespace il::report

@@ -58,7 +58,7 @@ int run_evaluate(const EvaluateArgs& a, PluginRegistry& reg) {
   ro.parallel_envs = a.parallel;
   ro.threads = a.threads > 0 ? a.threads : hardware_threads();
   ro.deterministic = !a.stochastic;
-  auto result = make_eval_result(run_episodes(*policy, envs, seeds, ro));
+  auto result = evaluate_episodes(*policy, envs, seeds, ro);
   auto j = eval_result_to_json(result);
   j["policy"] = a.policy;
   j["env"] = a.env;

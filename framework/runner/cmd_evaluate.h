@@ -1,5 +1,6 @@
 // runner evaluate --policy POLICY --env ENV --seeds A:B: one deterministic episode per seed,
-// one JSON object on stdout (mean_reward, std_reward, ci95, episodes, lap_rate, per_episode).
+// one JSON object on stdout (il::eval_result_to_json: mean_reward, std_reward, ci95, episodes,
+// the env's episode_metrics, per_episode).
 #pragma once
 #include <CLI/CLI.hpp>
 #include <string>

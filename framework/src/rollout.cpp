@@ -8,8 +8,12 @@
 
 namespace il {
 
-std::vector<EpisodeResult> run_episodes(Policy& policy, const EnvFactory& factory, const std::vector<int64_t>& seeds,
-                                        const RolloutOptions& opt, const RolloutHooks& hooks) {
+namespace {
+
+// metrics (when not null): the first env copy's declared episode metrics.
+std::vector<EpisodeResult> rollout(Policy& policy, const EnvFactory& factory, const std::vector<int64_t>& seeds,
+                                   const RolloutOptions& opt, const RolloutHooks& hooks,
+                                   std::vector<EpisodeMetric>* metrics) {
   std::vector<EpisodeResult> results(seeds.size());
   if (seeds.empty()) return results;
   const int slots = static_cast<int>(std::min<std::size_t>(std::max(1, opt.parallel_envs), seeds.size()));
@@ -20,6 +24,7 @@ std::vector<EpisodeResult> run_episodes(Policy& policy, const EnvFactory& factor
     envs.push_back(factory.make());
     envs.back()->request_parts(parts);
   }
+  if (metrics) *metrics = envs[0]->episode_metrics();
   const ActionSpace& as = envs[0]->action_space();
   const auto dim = static_cast<std::size_t>(as.dim());
   ObservationBatch obs(envs[0]->observation_space(), slots);
@@ -84,7 +89,21 @@ std::vector<EpisodeResult> run_episodes(Policy& policy, const EnvFactory& factor
   return results;
 }
 
-EvalResult make_eval_result(std::vector<EpisodeResult> episodes) {
+}  // namespace
+
+std::vector<EpisodeResult> run_episodes(Policy& policy, const EnvFactory& factory, const std::vector<int64_t>& seeds,
+                                        const RolloutOptions& opt, const RolloutHooks& hooks) {
+  return rollout(policy, factory, seeds, opt, hooks, nullptr);
+}
+
+EvalResult evaluate_episodes(Policy& policy, const EnvFactory& factory, const std::vector<int64_t>& seeds,
+                             const RolloutOptions& opt) {
+  std::vector<EpisodeMetric> metrics;
+  auto episodes = rollout(policy, factory, seeds, opt, {}, &metrics);
+  return make_eval_result(std::move(episodes), std::move(metrics));
+}
+
+EvalResult make_eval_result(std::vector<EpisodeResult> episodes, std::vector<EpisodeMetric> metrics) {
   if (episodes.empty()) throw Error("an evaluation needs at least one episode (no seeds were given)");
   EvalResult r;
   std::vector<double> rewards, lengths;
@@ -96,6 +115,7 @@ EvalResult make_eval_result(std::vector<EpisodeResult> episodes) {
   r.ci95_high = s.ci95_high;
   r.mean_length = summarize(lengths).mean;
   r.episodes = std::move(episodes);
+  r.metrics = std::move(metrics);
   return r;
 }
 
@@ -110,21 +130,31 @@ nlohmann::json eval_result_to_json(const EvalResult& r) {
   for (const auto& e : r.episodes) {
     json f = json::object();
     for (const auto& [k, v] : e.final_info) f[k] = v, info[k].push_back(v);
-    json ep = {{"seed", e.seed},           {"reward", e.reward}, {"length", e.length}, {"terminated", e.terminated},
-               {"truncated", e.truncated}, {"info", f}};
-    if (f.contains("tiles_visited")) ep["tiles"] = f["tiles_visited"];
-    if (f.contains("lap_finished")) ep["lap_finished"] = f["lap_finished"].get<double>() > 0.5;
-    eps.push_back(ep);
+    eps.push_back({{"seed", e.seed},
+                   {"reward", e.reward},
+                   {"length", e.length},
+                   {"terminated", e.terminated},
+                   {"truncated", e.truncated},
+                   {"info", f}});
   }
   json means = json::object();
   for (const auto& [k, v] : info) means[k] = summarize(v).mean;
-  json j = {{"episodes", r.episodes.size()}, {"mean_reward", r.mean_reward}, {"std_reward", r.std_reward},
-            {"ci95_low", r.ci95_low},        {"ci95_high", r.ci95_high},     {"mean_length", r.mean_length},
-            {"final_info_mean", means}};
-  if (means.contains("lap_finished")) j["lap_rate"] = means["lap_finished"];
-  if (means.contains("tiles_visited")) j["mean_tiles"] = means["tiles_visited"];
-  j["per_episode"] = eps;
-  return j;
+  // The env's declared metrics, in its order (an array: a JSON object would sort them). A key
+  // absent from every episode's final info is still listed, with episodes 0 and no numbers.
+  json declared = json::array();
+  for (const auto& m : r.metrics) {
+    json d = {{"key", m.key}, {"label", m.label}, {"kind", m.kind == MetricKind::Rate ? "rate" : "mean"}};
+    auto it = info.find(m.key);
+    d["episodes"] = it == info.end() ? 0 : it->second.size();
+    if (it != info.end()) {
+      Summary s = summarize(it->second);
+      d["mean"] = s.mean, d["std"] = s.std, d["ci95_low"] = s.ci95_low, d["ci95_high"] = s.ci95_high;
+    }
+    declared.push_back(d);
+  }
+  return {{"episodes", r.episodes.size()}, {"mean_reward", r.mean_reward}, {"std_reward", r.std_reward},
+          {"ci95_low", r.ci95_low},        {"ci95_high", r.ci95_high},     {"mean_length", r.mean_length},
+          {"final_info_mean", means},      {"episode_metrics", declared},  {"per_episode", eps}};
 }
 
 }  // namespace il

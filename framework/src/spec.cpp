@@ -18,8 +18,8 @@ namespace il {
 
 namespace {
 
-const std::vector<std::string> kTopLevel = {"experiment",  "description", "seed", "threads",
-                                            "results_dir", "logging",     "env",  "stages"};
+const std::vector<std::string> kTopLevel = {"experiment", "description", "seed",   "threads", "results_dir",
+                                            "logging",    "env",         "stages", "compare"};
 
 // Validation state for one spec: the file label, the override provenance and collected errors.
 struct Validator {
@@ -647,6 +647,28 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
       v.invalid_stages.push_back(name);
     }
   }
+  if (YAML::Node cn = root["compare"]) {
+    // The roles of a comparison (e.g. {expert: eval_expert, bc: eval_bc}): stages of this spec.
+    if (!cn.IsMap()) v.error(cn, "compare", "expected a map {role: stage, ...}, got " + Validator::shown(cn));
+    for (auto it = cn.begin(); cn.IsMap() && it != cn.end(); ++it) {
+      const std::string kp = "compare" + (it->first.IsScalar() ? "." + it->first.Scalar() : "");
+      if (!it->first.IsScalar() || !is_plain_name(it->first.Scalar())) {
+        v.error(it->first, "compare", "a role must be a plain name, got " + Validator::shown(it->first));
+      } else if (!it->second.IsScalar()) {
+        v.error(it->second, kp, "expected the name of a stage, got " + Validator::shown(it->second));
+      } else if (std::find(stage_names.begin(), stage_names.end(), it->second.Scalar()) == stage_names.end()) {
+        std::string near = closest_match(it->second.Scalar(), stage_names);
+        v.error(it->second, kp,
+                "names no stage listed in 'stages'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+      } else if (auto dup = std::find_if(spec.compare.begin(), spec.compare.end(),
+                                         [&](const auto& rs) { return rs.second == it->second.Scalar(); });
+                 dup != spec.compare.end()) {
+        v.error(it->second, kp, "stage '" + it->second.Scalar() + "' already has the role '" + dup->first + "'");
+      } else {
+        spec.compare.emplace_back(it->first.Scalar(), it->second.Scalar());
+      }
+    }
+  }
   if (!v.errors.empty()) throw SpecErrors(std::move(v.errors));
 
   YAML::Emitter out;
@@ -667,6 +689,11 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
   out << YAML::Key << "stages" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (const auto& s : spec.stages) out << s.name;
   out << YAML::EndSeq;
+  if (!spec.compare.empty()) {  // only when given: older runs' spec.yaml resolve to the same text
+    out << YAML::Key << "compare" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    for (const auto& [role, stage] : spec.compare) out << YAML::Key << role << YAML::Value << stage;
+    out << YAML::EndMap;
+  }
   for (const auto& s : spec.stages) {
     out << YAML::Key << s.name << YAML::Value;
     emit_component(out, s.component, s.cache);

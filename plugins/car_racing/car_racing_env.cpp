@@ -70,6 +70,12 @@ class CarRacingEnv final : public il::Env {
     return {r.reward, r.terminated, r.truncated};
   }
 
+  // What evaluations summarise and reports show per policy (from the final info above).
+  std::vector<il::EpisodeMetric> episode_metrics() const override {
+    return {{"tiles_visited", "Tiles visited", il::MetricKind::Mean},
+            {"lap_finished", "Lap completion", il::MetricKind::Rate}};
+  }
+
   bool render(std::vector<uint8_t>& rgb, int& width, int& height) override {
     if (!sim_.has_episode()) return false;
     width = car_racing::VIDEO_W, height = car_racing::VIDEO_H;

@@ -176,8 +176,9 @@ class Dagger final : public il::Algorithm {
                            {"eval/std_reward", r.std_reward},
                            {"eval/ci95_low", r.ci95_low},
                            {"eval/ci95_high", r.ci95_high}});
-        if (j.contains("lap_rate")) m.emplace_back("eval/lap_rate", j["lap_rate"].get<double>());
-        if (j.contains("mean_tiles")) m.emplace_back("eval/mean_tiles", j["mean_tiles"].get<double>());
+        for (const auto& em : j["episode_metrics"])  // the env's declared metrics, e.g. eval/lap_finished
+          if (em.contains("mean") && em["mean"].is_number())
+            m.emplace_back("eval/" + em["key"].get<std::string>(), em["mean"].get<double>());
         ctx.log().info("{}: round {} eval mean reward {:.1f} +/- {:.1f} (95% CI [{:.1f}, {:.1f}]) in {:.0f} s",
                        ctx.name(), round, r.mean_reward, r.std_reward, r.ci95_low, r.ci95_high,
                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

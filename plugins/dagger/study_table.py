@@ -19,7 +19,7 @@ for name, label in [("eval_expert", "expert"), ("eval_bc", "BC"), ("eval_dagger"
         out.append(f"| {label} | (not run) | | | | |")
         continue
     out.append(f"| {label} | {e['mean_reward']:.1f} ± {e['std_reward']:.1f} | [{e['ci95_low']:.1f}, {e['ci95_high']:.1f}] | "
-               f"{e.get('lap_rate', float('nan')):.2f} | {e.get('mean_tiles', float('nan')):.1f} | {e['episodes']} |")
+               f"{e.get('final_info_mean', {}).get('lap_finished', float('nan')):.2f} | {e.get('final_info_mean', {}).get('tiles_visited', float('nan')):.1f} | {e['episodes']} |")
 out += ["", "| distribution shift (MSE to the expert action, env space) | expert states | learner's own states | ratio | learner reward (diag. episodes) |",
         "|---|---|---|---|---|"]
 sb = s.get("shift_bc")
@@ -40,7 +40,7 @@ if curve:
         ci = f"[{ev['ci95_low']:.1f}, {ev['ci95_high']:.1f}]" if ev else ""
         evs = f"{ev['mean_reward']:.1f} ± {ev['std_reward']:.1f} ({ev['episodes']})" if ev else ""
         out.append(f"| {r['round']} | {r['beta']:.2f} | {r['labels']} | {r.get('new_labels', '')} | {r.get('train_loss', float('nan')):.4f} | "
-                   f"{r.get('val_loss', float('nan')):.4f} | {evs} | {ci} | {ev.get('lap_rate', float('nan')):.2f} |")
+                   f"{r.get('val_loss', float('nan')):.4f} | {evs} | {ci} | {ev.get('final_info_mean', {}).get('lap_finished', float('nan')):.2f} |")
 out += ["", "| stage | wall time (s) |", "|---|---|"]
 total = 0
 for name, st in s.items():

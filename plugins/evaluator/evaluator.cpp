@@ -1,6 +1,7 @@
 // evaluator: N episodes of a policy on evaluation seeds, deterministic actions by default.
-// Reports per-episode reward, length and the env's final info (e.g. tiles visited, lap
-// completed), and mean, std and a Student-t 95 % confidence interval of the mean. The same
+// Reports per-episode reward, length and the env's final info, the episode metrics the env
+// declares (Env::episode_metrics, e.g. CarRacing's tiles visited and lap completion) and mean,
+// std and a Student-t 95 % confidence interval of the mean. The same
 // evaluator scores experts, BC and DAgger, so their numbers are comparable.
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
@@ -27,7 +28,7 @@ class Evaluator final : public il::Evaluator {
     ro.parallel_envs = static_cast<int>(params_.get_int("parallel_envs"));
     ro.threads = ctx ? ctx->threads() : 1;
     ro.deterministic = params_.get_bool("deterministic");
-    return il::make_eval_result(il::run_episodes(policy, envs, seeds, ro));
+    return il::evaluate_episodes(policy, envs, seeds, ro);
   }
 
   void run(il::StageContext& ctx) override {

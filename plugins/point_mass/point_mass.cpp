@@ -69,6 +69,10 @@ class PointMass final : public il::Env {
     return r;
   }
 
+  std::vector<il::EpisodeMetric> episode_metrics() const override {
+    return {{"success", "Success rate", il::MetricKind::Rate}, {"distance", "Final distance", il::MetricKind::Mean}};
+  }
+
  private:
   void write(il::Observation& obs) const {
     auto s = obs.part<float>(0);

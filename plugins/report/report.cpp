@@ -1,6 +1,7 @@
 // report: the last stage of a study: writes the run's report (il/report.h) into the run
 // directory — report.md, report.html and report/ (plots with their data and gnuplot scripts,
-// summary.csv, the expert | BC | DAgger video). Same as `runner report RUN_DIR` afterwards.
+// summary.csv, the expert | BC | DAgger video). Same as `runner report RUN_DIR` afterwards. The
+// roles it compares come from the spec's top-level `compare: {expert: STAGE, bc: STAGE, ...}`.
 #include <spdlog/spdlog.h>
 
 #include "il/algorithm.h"

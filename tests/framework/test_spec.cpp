@@ -152,6 +152,33 @@ TEST(Spec, UnknownTopLevelKeySuggestsTheClosest) {
   EXPECT_NE(errs[0].message().find("did you mean 'evaluate'"), std::string::npos) << errs[0].what();
 }
 
+// `compare:` declares the roles of a comparison (docs/report.md): kept in order, resolved back.
+TEST(Spec, CompareDeclaresRolesOfStagesInOrder) {
+  il::PluginRegistry reg({plugin_dir()});
+  auto spec = parse_spec(std::string(kGood) + "compare: {trained: evaluate, baseline: train}\n", "spec.yaml", {}, reg);
+  EXPECT_EQ(spec.compare,
+            (std::vector<std::pair<std::string, std::string>>{{"trained", "evaluate"}, {"baseline", "train"}}));
+  EXPECT_NE(spec.resolved_yaml.find("compare: {trained: evaluate, baseline: train}"), std::string::npos)
+      << spec.resolved_yaml;
+  EXPECT_EQ(parse_spec(spec.resolved_yaml, "resolved.yaml", {}, reg).resolved_yaml, spec.resolved_yaml);
+  // Without it the resolved text has no compare key (older runs' spec.yaml resolve unchanged).
+  EXPECT_EQ(parse_spec(kGood, "spec.yaml", {}, reg).resolved_yaml.find("compare"), std::string::npos);
+}
+
+TEST(Spec, CompareOfAnUnknownStageOrNotAMapIsAnErrorAtItsValue) {
+  auto errs = errors_of(std::string(kGood) + "compare: {trained: evalute}\n");
+  ASSERT_EQ(errs.size(), 1u);
+  EXPECT_EQ(errs[0].key(), "compare.trained");
+  EXPECT_NE(errs[0].message().find("did you mean 'evaluate'"), std::string::npos) << errs[0].what();
+  EXPECT_EQ(errs[0].loc().line, 14);
+  errs = errors_of(std::string(kGood) + "compare: [evaluate]\n");
+  ASSERT_EQ(errs.size(), 1u);
+  EXPECT_NE(errs[0].message().find("expected a map {role: stage, ...}"), std::string::npos) << errs[0].what();
+  errs = errors_of(std::string(kGood) + "compare: {a: evaluate, b: evaluate}\n");
+  ASSERT_EQ(errs.size(), 1u);
+  EXPECT_NE(errs[0].message().find("already has the role 'a'"), std::string::npos) << errs[0].what();
+}
+
 TEST(Spec, StageWithoutASectionIsAnError) {
   auto errs = errors_of(replace(kGood, "stages: [train, evaluate]", "stages: [train, evaluate, report]"));
   ASSERT_EQ(errs.size(), 1u);

@@ -381,9 +381,14 @@ TEST(Imitation, MiniStudyEndToEndFinishesEveryStageWithItsOutputs) {
   for (const char* st : {"eval_expert", "eval_bc", "eval_dagger"}) {
     json e = read_json(run / st / "eval.json");
     EXPECT_EQ(e["episodes"].get<int>(), 3) << st;
-    for (const char* k :
-         {"mean_reward", "std_reward", "ci95_low", "ci95_high", "lap_rate", "mean_tiles", "per_episode"})
+    for (const char* k : {"mean_reward", "std_reward", "ci95_low", "ci95_high", "episode_metrics", "per_episode"})
       EXPECT_TRUE(e.contains(k)) << st << " " << k;
+    // CarRacing's declared metrics, summarised over the 3 episodes.
+    ASSERT_EQ(e["episode_metrics"].size(), 2u) << st;
+    EXPECT_EQ(e["episode_metrics"][0]["key"], "tiles_visited") << st;
+    EXPECT_EQ(e["episode_metrics"][1]["key"], "lap_finished") << st;
+    EXPECT_EQ(e["episode_metrics"][1]["kind"], "rate") << st;
+    EXPECT_EQ(e["episode_metrics"][1]["episodes"], 3) << st;
   }
   il::Dataset demos = il::Dataset::load(run / "demos" / "dataset");
   EXPECT_EQ(demos.episodes().size(), 6u);

@@ -191,9 +191,9 @@ TEST_F(Report, MarkdownTableHasTheFixtureNumbers) {
     for (const char* p : {"| Expert", "| BC", "| DAgger"})
       if (l.rfind(p, 0) == 0 && !row.count(p)) row[p] = l;
   const std::vector<std::tuple<std::string, std::string, std::string, std::string>> want = {
-      {"| Expert", "eval_expert", "PPO (reinforcement learning)", "expert"},
-      {"| BC", "eval_bc", "behavioral cloning", "bc"},
-      {"| DAgger", "eval_dagger", "DAgger", "dagger"}};
+      {"| Expert", "eval_expert", "ppo", "expert"},
+      {"| BC", "eval_bc", "bc", "bc"},
+      {"| DAgger", "eval_dagger", "dagger", "dagger"}};
   for (const auto& [prefix, stage, method, train] : want) {
     ASSERT_TRUE(row.count(prefix)) << prefix << "\n" << md;
     const std::string& l = row[prefix];
@@ -201,14 +201,24 @@ TEST_F(Report, MarkdownTableHasTheFixtureNumbers) {
     EXPECT_NE(l.find("| " + method + " |"), std::string::npos) << l;
     EXPECT_NE(l.find("| " + f2(e["mean_reward"]) + " ± " + f2(e["std_reward"]) + " |"), std::string::npos) << l;
     EXPECT_NE(l.find("| [" + f2(e["ci95_low"]) + ", " + f2(e["ci95_high"]) + "] |"), std::string::npos) << l;
-    char b[64];
-    std::snprintf(b, sizeof b, "| %.1f | %.0f %% |", e["mean_tiles"].get<double>(), 100 * e["lap_rate"].get<double>());
+    // The env's declared metrics (tiles visited, lap completion), then the episode length.
+    char b[96];
+    const json& m = e["episode_metrics"];
+    ASSERT_EQ(m.size(), 2u);
+    std::snprintf(b, sizeof b, "| %.1f | %.0f %% | %.1f |", m[0]["mean"].get<double>(),
+                  100 * m[1]["mean"].get<double>(), e["mean_length"].get<double>());
     EXPECT_NE(l.find(b), std::string::npos) << l << " wants " << b;
     double wall = s[train]["wall_time_s"];
     std::snprintf(b, sizeof b, wall < 120 ? "%.1f s |" : "%.1f min |", wall < 120 ? wall : wall / 60);
     EXPECT_NE(l.find(b), std::string::npos) << l << " wants " << b;
   }
-  // Expert labels: BC = the demonstrations' transitions, DAgger = its aggregated labels.
+  EXPECT_NE(md.find("| Policy | Training method | Mean reward ± std | 95 % CI | Tiles visited | Lap completion | "
+                    "Episode length | Expert labels | Training wall time |"),
+            std::string::npos)
+      << md;
+  // Expert labels: BC = the demonstrations' transitions, DAgger = its aggregated labels, the PPO
+  // expert none.
+  EXPECT_NE(row["| Expert"].find("| 0 |"), std::string::npos) << row["| Expert"];
   EXPECT_NE(row["| BC"].find("| " + std::to_string(s["collect"]["transitions"].get<int64_t>()) + " |"),
             std::string::npos);
   EXPECT_NE(row["| DAgger"].find("| " + std::to_string(s["dagger"]["labels"].get<int64_t>()) + " |"),
@@ -221,6 +231,34 @@ TEST_F(Report, MarkdownTableHasTheFixtureNumbers) {
   EXPECT_NE(html.find("<td class=\"n\">" + f2(s["eval_bc"]["mean_reward"]) + " ± " + f2(s["eval_bc"]["std_reward"]) +
                       "</td>"),
             std::string::npos);
+}
+
+// Roles come from the spec's `compare:` only: without it every evaluation is shown under its
+// stage name, with its numbers, and the comparison is not answered (no role is guessed).
+TEST_F(Report, EvaluationsWithoutDeclaredRolesKeepTheirStageNames) {
+  fs::path d = copy("run_a");
+  std::string spec = il::read_file(d / "spec.yaml"), kept;
+  std::istringstream in(spec);
+  for (std::string l; std::getline(in, l);)
+    if (l.rfind("compare:", 0) != 0) kept += l + "\n";
+  ASSERT_NE(kept, spec);
+  il::write_file_atomic(d / "spec.yaml", kept);
+  il::write_report(d, quiet());
+  std::string md = il::read_file(d / "report.md");
+  json s = json::parse(il::read_file(d / "summary.json"))["stages"];
+  // Each row: the stage name and the plugin that trained the policy.
+  for (const auto& [stage, trainer] : std::vector<std::pair<std::string, std::string>>{
+           {"eval_expert", "ppo"}, {"eval_bc", "bc"}, {"eval_dagger", "dagger"}})
+    EXPECT_NE(md.find("| " + stage + " | " + trainer + " | " + f2(s[stage]["mean_reward"])), std::string::npos)
+        << stage << "\n"
+        << md;
+  EXPECT_EQ(md.find("\n| Expert"), std::string::npos) << md;  // no row titled by a role
+  EXPECT_NE(md.find("**Not answered:**"), std::string::npos) << md;
+  // Declared under other names, the same stages take those roles' places in the table.
+  il::write_file_atomic(d / "spec.yaml", kept + "compare: {expert: eval_dagger}\n");
+  il::write_report(d, quiet());
+  md = il::read_file(d / "report.md");
+  EXPECT_NE(md.find("| Expert (cnn) | dagger | " + f2(s["eval_dagger"]["mean_reward"])), std::string::npos) << md;
 }
 
 TEST_F(Report, AbsentDataIsListedNotFatal) {
@@ -294,7 +332,7 @@ TEST_F(Report, SeveralRunsAggregateWithCIs) {
   json sa = json::parse(il::read_file(a / "summary.json"))["stages"],
        sb = json::parse(il::read_file(b / "summary.json"))["stages"];
   double ma = sa["eval_dagger"]["mean_reward"], mb = sb["eval_dagger"]["mean_reward"];
-  EXPECT_NE(md.find("(2 runs) | DAgger | " + f2((ma + mb) / 2) + " ± " + f2(std::abs(ma - mb) / 2) + " |"),
+  EXPECT_NE(md.find("(2 runs) | dagger | " + f2((ma + mb) / 2) + " ± " + f2(std::abs(ma - mb) / 2) + " |"),
             std::string::npos)
       << md;
   // The curve's data: per round, the mean over runs and a CI that contains it.
@@ -423,6 +461,7 @@ TEST_F(Report, ReportStageAtTheEndOfAStudyWritesItsReport) {
 seed: 0
 env: {plugin: point_mass, max_steps: 50}
 stages: [eval_expert, train, eval_trained, report]
+compare: {expert: eval_expert}
 eval_expert: {plugin: evaluator, policy: {plugin: reach_controller}, seeds: "1000:1010"}
 train: {plugin: cem, policy: {plugin: linear}, iterations: 3, population: 8, episodes: 2}
 eval_trained: {plugin: evaluator, checkpoint: "@train/policy", seeds: "1000:1010"}
@@ -442,6 +481,28 @@ report: {plugin: report}
             std::string::npos)
       << md;
   EXPECT_NE(md.find("| eval_trained | cem | " + f2(s["eval_trained"]["mean_reward"])), std::string::npos) << md;
+  // point_mass's own metrics as columns (none of another env's), from what its evaluations wrote.
+  EXPECT_NE(md.find("| 95 % CI | Success rate | Final distance | Episode length | Expert labels |"), std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("Tiles visited"), std::string::npos) << md;
+  EXPECT_EQ(md.find("Lap completion"), std::string::npos) << md;
+  for (const char* stage : {"eval_expert", "eval_trained"}) {
+    const json& m = s[stage]["episode_metrics"];
+    ASSERT_EQ(m.size(), 2u) << stage;
+    EXPECT_EQ(m[0]["key"], "success");
+    EXPECT_EQ(m[0]["kind"], "rate");
+    EXPECT_EQ(m[0]["episodes"], 10);
+    char b[96];
+    const double dist = m[1]["mean"].get<double>();
+    std::snprintf(b, sizeof b, dist < 1 ? " | %.0f %% | %.3g | %.1f |" : " | %.0f %% | %.1f | %.1f |",
+                  100 * m[0]["mean"].get<double>(), dist, s[stage]["mean_length"].get<double>());
+    EXPECT_NE(md.find(b), std::string::npos) << stage << " wants " << b << "\n" << md;
+  }
+  // The scripted controller reaches the goal: its success rate is from the episodes' final info.
+  const json ej = json::parse(il::read_file(tmp_ / "run" / "eval_expert" / "eval.json"));
+  double wins = 0;
+  for (const auto& e : ej["per_episode"]) wins += e["info"]["success"].get<double>();
+  EXPECT_DOUBLE_EQ(ej["episode_metrics"][0]["mean"].get<double>(), wins / 10);
   EXPECT_NE(md.find("no rgb_array view"), std::string::npos) << md;
   EXPECT_TRUE(fs::is_regular_file(tmp_ / "run" / "report" / "rewards_boxplot.png"));
   check_html_refs(tmp_ / "run" / "report.html");

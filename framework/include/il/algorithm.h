@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "il/env.h"
 #include "il/plugin.h"
 
 namespace il {
@@ -31,6 +32,7 @@ struct EvalResult {
   std::vector<EpisodeResult> episodes;
   double mean_reward = 0, std_reward = 0, ci95_low = 0, ci95_high = 0;
   double mean_length = 0;
+  std::vector<EpisodeMetric> metrics;  // what the env declares (summarised by eval_result_to_json)
 };
 
 class Evaluator : public Algorithm {

@@ -32,6 +32,16 @@ struct StepResult {
   bool truncated = false;
 };
 
+// An episode metric an env declares: a key of the info at the episode's end (e.g. CarRacing's
+// "tiles_visited") that evaluations summarise and reports show as a column, so the framework
+// needs to know no env's info keys. Rate: a 0/1 flag, shown as a percentage; Mean: a number.
+enum class MetricKind { Mean, Rate };
+struct EpisodeMetric {
+  std::string key;    // the final-info key
+  std::string label;  // the column title, e.g. "Tiles visited"
+  MetricKind kind = MetricKind::Mean;
+};
+
 class Env : public PluginObject {
  public:
   virtual const ObservationSpace& observation_space() const = 0;
@@ -55,6 +65,8 @@ class Env : public PluginObject {
     (void)what;
     return "{}";
   }
+  // The final-info keys worth reporting per evaluation (see EpisodeMetric). Default: none.
+  virtual std::vector<EpisodeMetric> episode_metrics() const { return {}; }
 };
 
 // Checks an action against a space (size, finiteness, discrete range); throws il::Error.

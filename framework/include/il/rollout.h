@@ -37,11 +37,17 @@ struct RolloutHooks {
 std::vector<EpisodeResult> run_episodes(Policy& policy, const EnvFactory& envs, const std::vector<int64_t>& seeds,
                                         const RolloutOptions& options, const RolloutHooks& hooks = {});
 
-// Evaluation statistics over episodes (mean, std, 95 % CI, mean length).
-EvalResult make_eval_result(std::vector<EpisodeResult> episodes);
-// The evaluation record written by the evaluator and `runner evaluate`: summary figures, the
-// mean of each final-info key (final_info_mean), lap_rate (mean of info 'lap_finished' when the
-// env reports it) and per_episode (seed, reward, length, terminated, truncated, tiles, info).
+// Evaluation statistics over episodes (mean, std, 95 % CI, mean length); `metrics`: the env's
+// declared episode metrics (Env::episode_metrics), summarised by eval_result_to_json.
+EvalResult make_eval_result(std::vector<EpisodeResult> episodes, std::vector<EpisodeMetric> metrics = {});
+// run_episodes + make_eval_result with the env's declared episode metrics.
+EvalResult evaluate_episodes(Policy& policy, const EnvFactory& envs, const std::vector<int64_t>& seeds,
+                             const RolloutOptions& options);
+// The evaluation record written by the evaluator and `runner evaluate`: summary figures
+// (episodes, mean_reward, std_reward, ci95_low, ci95_high, mean_length), final_info_mean (the
+// mean of each final-info key), episode_metrics (one entry per metric the env declares, in its
+// order: key, label, kind "mean" or "rate", mean, std, ci95_low, ci95_high, episodes) and
+// per_episode (seed, reward, length, terminated, truncated, info).
 nlohmann::json eval_result_to_json(const EvalResult& r);
 
 }  // namespace il

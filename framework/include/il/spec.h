@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "il/error.h"
@@ -65,6 +66,10 @@ struct ExperimentSpec {
   std::vector<std::string> logging;    // metric sinks (`logging:`): jsonl and optionally csv, tensorboard
   std::shared_ptr<ComponentSpec> env;  // may be null when no stage needs one
   std::vector<StageSpec> stages;
+  // `compare: {role: stage, ...}`: the roles of the stages a report compares (e.g. expert, bc,
+  // dagger), in the order written. Reports read it from the run's spec.yaml and guess no role
+  // from names; an evaluation without a role is shown under its stage name.
+  std::vector<std::pair<std::string, std::string>> compare;
   std::vector<std::string> overrides;  // as given on the command line
   std::string resolved_yaml;           // the fully resolved spec, defaults filled in
   const StageSpec* stage(const std::string& name) const;

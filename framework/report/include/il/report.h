@@ -10,8 +10,11 @@
 //                      summary.csv, samples.png (copied), video.mp4 (expert | BC | DAgger) and
 //                      video_poster.png (its poster frame); report.html plays the video inline
 //
-// Stages are recognised by their plugin (summary.json stages.<name>.plugin, else state.json)
-// and by the metric keys present; a plot whose data is absent is listed as "not in this run".
+// Stages are recognised by what they wrote (metric keys, an eval output, samples.png), the roles
+// of a comparison (expert, bc, dagger, ...) by the spec's `compare: {role: stage}`, and the
+// evaluation table's columns by the episode metrics the env declared (eval.json episode_metrics);
+// no plugin, stage or env is known by name. A plot whose data is absent is listed as "not in
+// this run".
 // Several run directories give an aggregate report (means with 95 % confidence intervals across
 // runs) in ReportOptions::out. Plots need `gnuplot` (Debian: gnuplot-nox) on PATH (or
 // $IL_GNUPLOT); a missing gnuplot is an il::Error. Errors (missing or malformed metrics.jsonl /
