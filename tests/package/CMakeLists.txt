@@ -11,7 +11,7 @@ set(_torch_plugins "$<IF:$<TARGET_EXISTS:il_nn>,mlp;cnn;cnn_actor_critic;mlp_act
 add_test(NAME package_deb_runs_from_extracted_root
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/runs
           -DLIBDIR=${CMAKE_INSTALL_LIBDIR} -DVERSION=${PROJECT_VERSION} "-DTORCH_PLUGINS=${_torch_plugins}"
-          -DSHLIBDEPS=OFF -P ${CMAKE_CURRENT_SOURCE_DIR}/package_deb.cmake)
+          -DSHLIBDEPS=OFF "-DPYTHON=$<$<TARGET_EXISTS:il_python>:${Python3_EXECUTABLE}>" -P ${CMAKE_CURRENT_SOURCE_DIR}/package_deb.cmake)
 set_tests_properties(package_deb_runs_from_extracted_root PROPERTIES TIMEOUT 300)
 # The real package (dpkg-shlibdeps): Depends names the runtime packages of libtorch, Box2D, OpenCV
 # and HDF5. ~35 s on the shared 2-core machine, so `long`.

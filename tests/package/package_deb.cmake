@@ -209,4 +209,17 @@ run(${CMAKE_COMMAND} -S ${WORK_DIR}/consumer -B ${WORK_DIR}/consumer/build -DCMA
 if(NOT OUT MATCHES "il::core includes: ${root}/usr/include")
   fail("the extracted CMake package points elsewhere than ${root}/usr/include:\n${OUT}")
 endif()
+# The Python package there finds the extracted plugins and runner, not the build tree's.
+if(PYTHON)
+  file(WRITE ${WORK_DIR}/check_python.py "import il
+import il._paths
+il.make('point_mass').reset(seed=0)
+print(il.plugin_path(), il._paths.runner_path())
+")
+  run(${clean_env} PYTHONPATH=${root}/usr/lib/python3/dist-packages ${PYTHON} ${WORK_DIR}/check_python.py)
+  string(STRIP "${OUT}" v)
+  if(NOT v STREQUAL "['${plugin_dir}'] ${root}/usr/bin/runner")
+    fail("the extracted Python package uses other plugins or another runner: ${v}")
+  endif()
+endif()
 message(STATUS "package installed and ran from ${root}")
