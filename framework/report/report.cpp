@@ -363,7 +363,7 @@ void Report::ppo_grid() {
   }
   for (const auto& r : runs_)
     if (r.target_kl) target_kl = r.target_kl;
-  if (!any) return missing("ppo_metrics", "not in this run (no PPO stage with train/* metrics)");
+  if (!any) return missing("ppo_metrics", "not in this run (no stage logged train/approx_kl)");
   std::string header = "timesteps";
   for (const auto& p : panels) header += std::string(" | ") + p.key + " mean lo hi";
   std::string body = "set datafile missing 'NaN'\nset autoscale xfixmax\nset multiplot layout 2,3 title " +
@@ -414,7 +414,7 @@ void Report::bc_loss() {
   std::vector<std::map<double, double>> tr, va;
   for (const auto& r : runs_) tr.push_back(series(r, r.bc, "train/loss")), va.push_back(series(r, r.bc, "val/loss"));
   auto t = aggregate(tr), v = aggregate(va);
-  if (t.empty() && v.empty()) return missing("bc_loss", "not in this run (no BC stage with train/loss or val/loss)");
+  if (t.empty() && v.empty()) return missing("bc_loss", "not in this run (no stage logged val/loss)");
   std::string body =
       "set datafile missing 'NaN'\nset grid\nset xlabel 'epoch'\nset ylabel 'MSE loss'\nset key top right\n";
   body += "set title " +
@@ -444,7 +444,7 @@ void Report::samples() {
                         false});
     return;
   }
-  missing("samples", "not in this run (no collect stage with samples.png)");
+  missing("samples", "not in this run (no stage wrote a samples.png)");
 }
 
 void Report::boxplot() {
