@@ -28,8 +28,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const il::Error&) {}
   try {
     auto run = il::report::load_run(dir);
-    for (const auto& e : run.evals)
-      if (e.role.empty() || e.label.empty()) il_fuzz::fail("an evaluation without a role or label");
+    // A role is what the spec's compare: declares for the stage, or "" when it declares none.
+    for (const auto& e : run.evals) {
+      if (e.label.empty()) il_fuzz::fail("an evaluation without a label");
+      if (!e.role.empty() && (!run.roles.count(e.stage) || run.roles.at(e.stage) != e.role))
+        il_fuzz::fail("an evaluation with a role the spec does not declare for its stage");
+    }
   } catch (const il::Error&) {}
   try {
     auto state = il::detail::read_run_state(dir / "state.json");
