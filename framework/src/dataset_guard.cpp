@@ -95,7 +95,8 @@ class In {
     if (n > static_cast<std::size_t>(end_ - p_) / sizeof(T))
       throw Error("the dataset handed back by the child is incomplete");
     std::vector<T> v(n);
-    std::memcpy(v.data(), bytes(n * sizeof(T)), n * sizeof(T));
+    const char* src = bytes(n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), src, n * sizeof(T));  // an empty vector's data() may be null
     return v;
   }
 
