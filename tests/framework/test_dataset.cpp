@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "dataset_sample.h"
 #include "il/dataset.h"
 #include "il_test/support.h"
 
@@ -15,51 +16,16 @@ using namespace il::test;
 
 namespace {
 
-il::ObservationSpace space() {
-  il::ObservationSpace s;
-  s.parts.push_back({"pixels", il::Box{{4, 5, 3}, il::DType::UInt8, {0}, {255}}});
-  // Infinite bounds (like car_racing's state part) must survive the JSON round trip.
-  s.parts.push_back({"state", il::Box{{2}, il::DType::Float32, {-INFINITY}, {INFINITY}}});
-  return s;
-}
+il::ObservationSpace space() { return sample_space(); }
+il::ActionSpace actions() { return sample_actions(); }
 
-il::ActionSpace actions() {
-  il::ActionSpace a;
-  a.box = il::Box{{3}, il::DType::Float32, {-1}, {1}};
-  return a;
-}
-
-// Writes two interleaved episodes (lengths 3 and 5) with recognisable values.
+// Writes two interleaved episodes (lengths 3 and 5) with recognisable values, single-file layout.
 void write_sample(const fs::path& path) {
-  il::ObservationBatch obs(space(), 1);
-  il::Observation o = obs.at(0);
-  auto fill = [&](int ep, int t) {
-    for (int k = 0; k < 60; ++k) o.bytes(0)[k] = static_cast<uint8_t>(ep * 50 + t + k);
-    auto s = o.part<float>(1);
-    s[0] = static_cast<float>(ep), s[1] = static_cast<float>(t);
-  };
   il::DatasetMeta meta;
   meta.env = "plugin: point_mass\n";
   meta.source = "plugin: expert\n";
   meta.layout = il::DatasetLayout::SingleFile;
-  il::DatasetWriter w(path, space(), actions(), meta);
-  int a = w.begin_episode(11), b = w.begin_episode(12);
-  for (int t = 0; t < 5; ++t) {
-    float la[3] = {0.1f * t, 0, 1}, lb[3] = {-0.1f * t, 1, 0};
-    if (t < 3) {
-      fill(0, t);
-      w.add_step(a, o, la, 1.0, t == 2, false);
-    }
-    if (t == 3) {
-      fill(0, 3);
-      w.end_episode(a, o);
-    }
-    fill(1, t);
-    w.add_step(b, o, lb, 0.5, false, t == 4);
-  }
-  fill(1, 5);
-  w.end_episode(b, o);
-  w.commit();
+  il::test::write_sample_dataset(path, meta);
 }
 
 std::string load_error(const fs::path& p) {

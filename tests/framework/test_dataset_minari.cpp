@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "dataset_sample.h"
 #include "il/dataset.h"
 #include "il_test/support.h"
 
@@ -19,18 +20,8 @@ using nlohmann::json;
 
 namespace {
 
-il::ObservationSpace space() {
-  il::ObservationSpace s;
-  s.parts.push_back({"pixels", il::Box{{4, 5, 3}, il::DType::UInt8, {0}, {255}}});
-  s.parts.push_back({"state", il::Box{{2}, il::DType::Float32, {-INFINITY}, {INFINITY}}});
-  return s;
-}
-
-il::ActionSpace actions() {
-  il::ActionSpace a;
-  a.box = il::Box{{3}, il::DType::Float32, {-1}, {1}};
-  return a;
-}
+il::ObservationSpace space() { return sample_space(); }
+il::ActionSpace actions() { return sample_actions(); }
 
 il::DatasetMeta meta(il::DatasetLayout layout = il::DatasetLayout::Minari) {
   il::DatasetMeta m;
@@ -42,35 +33,8 @@ il::DatasetMeta meta(il::DatasetLayout layout = il::DatasetLayout::Minari) {
   return m;
 }
 
-// Two episodes (lengths 3 and 5) recorded interleaved; with `taken`, the executed action is the
-// label plus 0.5 in its first element (DAgger: someone else drove).
 void write_sample(const fs::path& path, const il::DatasetMeta& m, bool taken = false) {
-  il::ObservationBatch obs(space(), 1);
-  il::Observation o = obs.at(0);
-  auto fill = [&](int ep, int t) {
-    for (int k = 0; k < 60; ++k) o.bytes(0)[k] = static_cast<uint8_t>(ep * 50 + t + k);
-    auto s = o.part<float>(1);
-    s[0] = static_cast<float>(ep), s[1] = static_cast<float>(t);
-  };
-  il::DatasetWriter w(path, space(), actions(), m, {}, taken);
-  int a = w.begin_episode(11), b = w.begin_episode(12);
-  for (int t = 0; t < 5; ++t) {
-    float la[3] = {0.1f * t, 0, 1}, lb[3] = {-0.1f * t, 1, 0};
-    float ta[3] = {la[0] + 0.5f, 0, 1}, tb[3] = {lb[0] + 0.5f, 1, 0};
-    if (t < 3) {
-      fill(0, t);
-      w.add_step(a, o, la, 1.0, t == 2, false, ta);
-    }
-    if (t == 3) {
-      fill(0, 3);
-      w.end_episode(a, o);
-    }
-    fill(1, t);
-    w.add_step(b, o, lb, 0.5 * t, false, t == 4, tb);
-  }
-  fill(1, 5);
-  w.end_episode(b, o);
-  w.commit();
+  il::test::write_sample_dataset(path, m, taken, /*growing_reward=*/true);
 }
 
 // The names of the links in an HDF5 group, and of an object's attributes.
