@@ -26,7 +26,7 @@ inline il::ActionSpace sample_actions() {
 // step; episode 1 earns 0.5 per step, or 0.5 * t with `growing_reward`. With `taken`, the executed
 // action is the label plus 0.5 in its first element (DAgger: someone else drove).
 inline void write_sample_dataset(const std::filesystem::path& path, const il::DatasetMeta& meta, bool taken = false,
-                         bool growing_reward = false) {
+                                 bool growing_reward = false) {
   il::ObservationBatch obs(sample_space(), 1);
   il::Observation o = obs.at(0);
   auto fill = [&](int ep, int t) {
