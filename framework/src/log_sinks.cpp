@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstring>
 #include <ctime>
+#include <nlohmann/json.hpp>
+#include <optional>
 
 #include "il/error.h"
 #include "il/files.h"
@@ -348,6 +350,140 @@ void TensorBoardSink::rewind(const nlohmann::json& mark, const std::vector<Metri
 void TensorBoardSink::write(const LogRecord& r) {
   if (fd_ < 0) open(r.wall_time);
   write_all(fd_, tfrecord(tb_scalars_event(r.wall_time, r.step, r.stage + "/", r.values)), path_);
+}
+
+// --- dropping one stage's records -----------------------------------------------------------------
+
+namespace {
+
+// A cursor over protobuf bytes read back from disk: every read is bounds-checked.
+struct Wire {
+  std::string_view b;
+  bool ok = true;
+  uint64_t varint() {
+    uint64_t v = 0;
+    for (int shift = 0; shift < 64; shift += 7) {
+      if (b.empty()) break;
+      const auto c = static_cast<unsigned char>(b.front());
+      b.remove_prefix(1);
+      v |= uint64_t{c & 0x7fu} << shift;
+      if (!(c & 0x80)) return v;
+    }
+    ok = false;
+    return 0;
+  }
+  // Skips a field of `wire_type`, or returns its bytes when length-delimited.
+  std::string_view field(int wire_type) {
+    std::size_t n = 0;
+    if (wire_type == 0) return varint(), std::string_view();
+    if (wire_type == 1) n = 8;
+    if (wire_type == 5) n = 4;
+    if (wire_type == 2) n = static_cast<std::size_t>(varint());
+    if (!ok || (wire_type != 1 && wire_type != 2 && wire_type != 5) || n > b.size()) {
+      ok = false;
+      return {};
+    }
+    std::string_view out = b.substr(0, n);
+    b.remove_prefix(n);
+    return out;
+  }
+  // The first length-delimited field `number` of the message, if any.
+  std::optional<std::string_view> find(int number) {
+    while (ok && !b.empty()) {
+      const uint64_t k = varint();
+      std::string_view v = field(static_cast<int>(k & 7));
+      if (ok && (k & 7) == 2 && (k >> 3) == static_cast<uint64_t>(number)) return v;
+    }
+    return std::nullopt;
+  }
+};
+
+// The tag of an Event's first summary value ("" for the file_version event); nullopt if malformed.
+std::optional<std::string> event_tag(std::string_view event) {
+  Wire e{event};
+  auto summary = e.find(kEventSummary);
+  if (!e.ok) return std::nullopt;
+  if (!summary) return std::string();
+  Wire s{*summary};
+  auto value = s.find(kSummaryValue);
+  if (!s.ok) return std::nullopt;
+  if (!value) return std::string();
+  Wire v{*value};
+  auto tag = v.find(kValueTag);
+  if (!v.ok) return std::nullopt;
+  return tag ? std::string(*tag) : std::string();
+}
+
+uint64_t read_fixed(std::string_view b, int bytes) {
+  uint64_t v = 0;
+  for (int i = 0; i < bytes; ++i) v |= uint64_t{static_cast<unsigned char>(b[i])} << (8 * i);
+  return v;
+}
+
+}  // namespace
+
+void drop_stage_records(const fs::path& run_dir, const std::string& stage) {
+  std::error_code ec;
+  const fs::path metrics = run_dir / "metrics.jsonl";
+  if (fs::exists(fs::symlink_status(metrics, ec))) {
+    const std::string text = read_file(metrics, kMaxMetricsBytes);
+    std::string kept;
+    std::size_t pos = 0;
+    int lineno = 0;
+    while (pos < text.size()) {
+      std::size_t nl = text.find('\n', pos);
+      const bool last = nl == std::string::npos;
+      std::string_view line(text.data() + pos, (last ? text.size() : nl) - pos);
+      pos = last ? text.size() : nl + 1;
+      ++lineno;
+      if (line.empty()) continue;
+      nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+      if (j.is_discarded() || !j.is_object() || !j.contains("stage") || !j["stage"].is_string()) {
+        if (last) break;  // a record cut short by a kill
+        throw Error(metrics.string() + ":" + std::to_string(lineno) + ": malformed metrics record");
+      }
+      if (j["stage"].get<std::string>() != stage) kept.append(line).append("\n");
+    }
+    write_file_atomic(metrics, kept);
+  }
+  fs::remove(run_dir / stage / "progress.csv", ec);  // CsvSink starts it again from the new records
+
+  const fs::path tb = run_dir / "tensorboard";
+  if (!fs::is_directory(fs::symlink_status(tb, ec))) return;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(tb, ec))
+    if (is_event_file(e.path())) files.push_back(e.path());
+  const std::string prefix = stage + "/";
+  for (const auto& f : files) {
+    const std::string bytes = read_file(f, kMaxMetricsBytes);
+    std::string kept;
+    std::size_t pos = 0;
+    bool dropped = false;
+    while (pos < bytes.size()) {
+      const auto bad = [&](const std::string& what) {
+        return Error(f.string() + ": byte " + std::to_string(pos) + ": " + what +
+                     "; the TensorBoard file is not one this runner wrote");
+      };
+      if (bytes.size() - pos < 12) break;  // a record cut short by a kill
+      std::string_view head(bytes.data() + pos, 8);
+      if (read_fixed(std::string_view(bytes.data() + pos + 8, 4), 4) != masked_crc32c(head))
+        throw bad("the record length's CRC does not match");
+      const uint64_t n = read_fixed(head, 8);
+      if (n > bytes.size() - pos - 12 || bytes.size() - pos - 12 - n < 4) break;  // cut short
+      std::string_view data(bytes.data() + pos + 12, static_cast<std::size_t>(n));
+      if (read_fixed(std::string_view(bytes.data() + pos + 12 + n, 4), 4) != masked_crc32c(data))
+        throw bad("the record's CRC does not match");
+      const auto tag = event_tag(data);
+      if (!tag) throw bad("a malformed Event");
+      const std::size_t size = static_cast<std::size_t>(16 + n);
+      if (tag->rfind(prefix, 0) == 0)
+        dropped = true;
+      else
+        kept.append(bytes, pos, size);
+      pos += size;
+    }
+    if (dropped) write_file_atomic(f, kept);
+  }
 }
 
 }  // namespace il::detail

@@ -91,6 +91,12 @@ class TensorBoardSink : public LogSink {
   int fd_ = -1;
 };
 
+// `runner resume --only STAGE` runs one stage again between others: its earlier records leave
+// metrics.jsonl, its progress.csv and the TensorBoard event files (the other stages' records stay),
+// so its curves are not doubled. Each file is rewritten atomically; a malformed one is an error
+// naming it (a truncated last record, as a kill leaves it, is dropped).
+void drop_stage_records(const fs::path& run_dir, const std::string& stage);
+
 // The encodings, exposed for the tests.
 uint32_t crc32c(std::string_view data, uint32_t crc = 0);  // Castagnoli, reflected 0x82F63B78
 uint32_t masked_crc32c(std::string_view data);             // TFRecord's mask of crc32c

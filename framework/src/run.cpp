@@ -295,6 +295,19 @@ static fs::path run_stages(const ExperimentSpec& spec, PluginRegistry& registry,
              {"stages", json::object()}};
   }
 
+  if (options.resume && !options.only_stage.empty()) {
+    // --only runs one stage again between others: its old records leave the logs first (the later
+    // stages' stay, so no rewind to a mark can do it). The stage is marked not done before, so a
+    // kill in between leaves a run whose plain resume runs that stage again.
+    json& rec = state["stages"][options.only_stage];
+    if (rec.is_object()) {
+      rec["status"] = "running";
+      rec.erase("metrics_mark");
+      write_file_atomic(run_dir / "state.json", state.dump(2) + "\n");
+    }
+    detail::drop_stage_records(run_dir, options.only_stage);
+  }
+
   // spdlog's fopen would block on a FIFO in log.txt's place and follow a symlink: checked first.
   if (const int fd = detail::open_append(run_dir / "log.txt"); fd >= 0)
     ::close(fd);

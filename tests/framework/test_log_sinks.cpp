@@ -127,6 +127,73 @@ TEST(LogSinks, RewindToAMarkCutsEverySinkBackToIt) {
   EXPECT_EQ(read_csv(d.path / "a" / "progress.csv").size(), 4u);
 }
 
+// `runner resume --only` reruns one stage between others: its records leave every sink, the other
+// stages' stay where they were (no mark can do that: later stages wrote after it).
+TEST(LogSinks, DroppingAStageRemovesItsRecordsFromEverySinkAndKeepsTheOthers) {
+  TempDir d;
+  il::MetricList one = {{"x", 1}}, two = {{"x", 2}, {"y", 3}};
+  {
+    il::MetricsWriter w(d.path / "metrics.jsonl");
+    for (const char* sink : {"csv", "tensorboard"}) w.add_sink(il::detail::make_log_sink(sink, d.path));
+    w.write("a", 0, one);
+    w.write("b", 0, two);
+    w.write("a", 1, two);
+    w.write("ab", 0, one);  // a stage whose name starts with the dropped one's
+  }
+  il::detail::drop_stage_records(d.path, "a");
+  const auto left = il::read_metrics(d.path / "metrics.jsonl");
+  ASSERT_EQ(left.size(), 2u);
+  EXPECT_EQ(left[0].stage, "b");
+  EXPECT_EQ(left[1].stage, "ab");
+  EXPECT_FALSE(fs::exists(d.path / "a" / "progress.csv"));
+  EXPECT_TRUE(fs::exists(d.path / "b" / "progress.csv"));
+  expect_sinks_equal_jsonl(d.path);
+  {  // the stage's new records follow, in a new event file
+    il::MetricsWriter w(d.path / "metrics.jsonl");
+    for (const char* sink : {"csv", "tensorboard"}) w.add_sink(il::detail::make_log_sink(sink, d.path));
+    w.write("a", 0, one);
+  }
+  expect_sinks_equal_jsonl(d.path, 2);
+}
+
+// The files are read back from disk: a record cut short by a kill is dropped, anything else that
+// is not what the runner writes is an error naming the file.
+TEST(LogSinks, DroppingAStageFromMalformedFilesIsAnErrorNamingTheFile) {
+  TempDir d;
+  {
+    il::MetricsWriter w(d.path / "metrics.jsonl");
+    for (const char* sink : {"csv", "tensorboard"}) w.add_sink(il::detail::make_log_sink(sink, d.path));
+    w.write("a", 0, {{"x", 1}});
+    w.write("b", 0, {{"x", 2}});
+  }
+  fs::path events;
+  for (const auto& e : fs::directory_iterator(d.path / "tensorboard")) events = e.path();
+  std::string bytes = il::read_file(events);
+  write_text(d.path / "metrics.jsonl", il::read_file(d.path / "metrics.jsonl") + "{\"stage\": \"a\", \"st");
+  write_text(events, bytes + bytes.substr(0, 7));  // a torn last record
+  il::detail::drop_stage_records(d.path, "a");
+  EXPECT_EQ(il::read_metrics(d.path / "metrics.jsonl").size(), 1u);
+  expect_sinks_equal_jsonl(d.path);
+
+  std::string flipped = bytes;
+  flipped[flipped.size() - 6] ^= 0x40;  // inside the last record's data: its CRC no longer matches
+  write_text(events, flipped);
+  try {
+    il::detail::drop_stage_records(d.path, "b");
+    FAIL() << "no error";
+  } catch (const il::Error& e) {
+    EXPECT_NE(std::string(e.what()).find(events.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("CRC"), std::string::npos) << e.what();
+  }
+  write_text(d.path / "metrics.jsonl", "not json\n{\"stage\": \"b\", \"step\": 0, \"time\": 0}\n");
+  try {
+    il::detail::drop_stage_records(d.path, "b");
+    FAIL() << "no error";
+  } catch (const il::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("metrics.jsonl:1"), std::string::npos) << e.what();
+  }
+}
+
 // A mark past the end of the file (it was edited or replaced) is an error, not a silent no-op.
 TEST(LogSinks, RewindPastTheEndOfTheFileIsAnErrorNamingIt) {
   TempDir d;
@@ -146,6 +213,22 @@ TEST(LogSinks, RunWritesCsvAndTensorBoardEqualToTheJsonl) {
   const fs::path run = run_spec(d);
   EXPECT_GE(il::read_metrics(run / "metrics.jsonl").size(), 6u);
   expect_sinks_equal_jsonl(run);
+}
+
+// `runner resume --only` through the runner: the rerun stage's records are in every sink once.
+TEST(LogSinks, ResumeOnlyAStageKeepsEverySinkEqualToTheJsonl) {
+  TempDir d;
+  const fs::path run = run_spec(d);
+  const auto before = il::read_metrics(run / "metrics.jsonl");
+  auto r = run_command(runner() + " resume " + shell_quote(run.string()) + " --only train");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto after = il::read_metrics(run / "metrics.jsonl");
+  ASSERT_EQ(after.size(), before.size());
+  const auto count = [](const auto& records, const std::string& stage) {
+    return std::count_if(records.begin(), records.end(), [&](const auto& m) { return m.stage == stage; });
+  };
+  for (const char* stage : {"expert", "train", "trained"}) EXPECT_EQ(count(after, stage), count(before, stage));
+  expect_sinks_equal_jsonl(run, 2);
 }
 
 // An RL stage (SB3's names): its CSV has time/total_timesteps = the record's step.

@@ -2,6 +2,7 @@
 // the stage cache.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "il/files.h"
@@ -122,7 +123,11 @@ TEST(Runner, ResumeSkipsDoneStagesRerunsFromOrOnlyStagesAndResumesAFailedRun) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("stage expert: already done, skipped"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("stage train: already done, skipped"), std::string::npos) << r.output;
-  EXPECT_EQ(il::read_metrics(run / "metrics.jsonl").size(), after_from + 1);
+  // Its earlier record is replaced, not doubled: the same records as before, in the order the
+  // run now wrote them.
+  const auto after_only = il::read_metrics(run / "metrics.jsonl");
+  EXPECT_EQ(after_only.size(), after_from);
+  EXPECT_EQ(std::count_if(after_only.begin(), after_only.end(), [](const auto& m) { return m.stage == "trained"; }), 1);
   // A failed stage is recorded; the run can be resumed after fixing the cause.
   std::string failing = kSpec;
   failing.replace(failing.find("\"@train/policy\""), 15, "\"" + (d.path / "spec.yaml").string() + "\"");
