@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "il/env.h"
 #include "il/error.h"
 #include "il/files.h"
 
@@ -248,7 +249,16 @@ std::shared_ptr<PluginObject> PluginRegistry::create(const ComponentSpec& spec, 
   raw->set_component(spec);
   auto lib = p.library;
   // The deleter keeps the library mapped until the object is gone (its vtable and code live there).
-  return std::shared_ptr<PluginObject>(raw, [lib](PluginObject* o) { delete o; });
+  std::shared_ptr<PluginObject> obj(raw, [lib](PluginObject* o) { delete o; });
+  // What an env declares is checked once here, so no caller indexes a malformed Box.
+  if (auto* env = dynamic_cast<Env*>(raw)) {
+    try {
+      check_spaces(env->observation_space(), env->action_space(), "env '" + spec.plugin + "'");
+    } catch (const std::exception& e) {
+      throw Error(spec.loc.str() + ": " + spec.key_path + ": " + e.what());
+    }
+  }
+  return obj;
 }
 
 void PluginRegistry::throw_wrong_interface(const ComponentSpec& spec) const {

@@ -47,4 +47,10 @@ struct ObservationSpace {
   std::string str() const;
 };
 
+// Checks what an env declares: every Box has a non-empty shape of positive sizes, `low` and `high`
+// with one value or one per element and low <= high; part names are unique and non-empty;
+// Discrete has n >= 1 (and continuous actions are float32). Throws il::Error naming `owner`, the
+// space and the part. The registry checks every env it makes.
+void check_spaces(const ObservationSpace& obs, const ActionSpace& act, const std::string& owner);
+
 }  // namespace il
