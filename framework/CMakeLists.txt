@@ -18,7 +18,7 @@ target_compile_options(il_warnings INTERFACE -Wall -Wextra $<$<CXX_COMPILER_ID:G
 
 add_library(il_core SHARED
   src/error.cpp src/files.cpp src/spaces.cpp src/observation.cpp src/params.cpp src/env.cpp
-  src/registry.cpp src/spec.cpp src/spec_compose.cpp src/metrics.cpp src/progress.cpp src/stats.cpp src/threadpool.cpp
+  src/registry.cpp src/spec.cpp src/spec_compose.cpp src/spec_check.cpp src/guarded_actions.cpp src/metrics.cpp src/progress.cpp src/stats.cpp src/threadpool.cpp
   src/checkpoint.cpp src/run.cpp src/rollout.cpp src/vec_env.cpp src/dataset.cpp src/dataset_guard.cpp src/isolate.cpp src/run_state.cpp
   src/dataset_writer.cpp src/dataset_reader.cpp src/dataset_export.cpp src/hdf5_util.cpp src/minari_spaces.cpp
   src/sweep.cpp src/sweep_report.cpp src/log_sinks.cpp src/provenance.cpp)

@@ -30,6 +30,7 @@ std::vector<EpisodeResult> rollout(Policy& policy, const EnvFactory& factory, co
   ObservationBatch obs(envs[0]->observation_space(), slots);
   obs.space().at(policy.observation_part());  // a clear error if the env lacks the policy's part
   std::vector<float> actions(dim * static_cast<std::size_t>(slots));
+  GuardedActions guarded;  // the policy writes here; a wrong action size is an error, not an overrun
   std::vector<Info> infos(static_cast<std::size_t>(slots));
   std::vector<StepResult> outcomes(static_cast<std::size_t>(slots));
   std::vector<int64_t> episode(static_cast<std::size_t>(slots), -1), t(static_cast<std::size_t>(slots), 0);
@@ -57,7 +58,10 @@ std::vector<EpisodeResult> rollout(Policy& policy, const EnvFactory& factory, co
   for (;;) {
     bool any = std::any_of(episode.begin(), episode.end(), [](int64_t e) { return e >= 0; });
     if (!any) break;
-    policy.act(obs, actions, opt.deterministic);
+    {
+      auto a = guarded.act(policy, obs, dim, opt.deterministic);
+      std::copy(a.begin(), a.end(), actions.begin());
+    }
     if (hooks.override_actions) hooks.override_actions(obs, actions, slot_seed);
     if (hooks.on_action)
       for (int s = 0; s < slots; ++s)

@@ -12,6 +12,7 @@
 #include "il/files.h"
 #include "il/registry.h"
 #include "log_sinks.h"
+#include "spec_check.h"
 #include "spec_compose.h"
 
 namespace il {
@@ -474,7 +475,9 @@ ExperimentSpec load_spec(const fs::path& file, const std::vector<std::string>& o
     throw SpecErrors(
         {SpecError(SourceLoc{file.string(), -1, -1}, "", std::string("cannot read the spec: ") + e.what())});
   }
-  return parse_spec(text, file.string(), overrides, registry);
+  ExperimentSpec spec = parse_spec(text, file.string(), overrides, registry);
+  detail::check_spec_spaces(spec, registry);  // policies against their envs (needs the plugins' objects)
+  return spec;
 }
 
 ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label,

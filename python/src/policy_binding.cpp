@@ -10,6 +10,7 @@
 #include "il/checkpoint.h"
 #include "il/env.h"
 #include "il/policy.h"
+#include "il/rollout.h"
 
 namespace il_python {
 
@@ -53,18 +54,19 @@ class PolicyCore {
     if (batch_.size() != n) batch_ = il::ObservationBatch(sub_, n);
     std::memcpy(batch_.part_data(0), arr.data(), box.bytes() * static_cast<std::size_t>(n));
     const int64_t dim = act_.dim();
-    actions_.assign(static_cast<std::size_t>(n * dim), 0.0f);
+    std::span<const float> actions;
     {
       py::gil_scoped_release nogil;
-      policy_->act(batch_, actions_, deterministic);
+      actions = guard_.act(*policy_, batch_, static_cast<std::size_t>(dim), deterministic);  // sizes checked
     }
     if (act_.discrete) {
       py::array_t<int64_t> out(single ? std::vector<py::ssize_t>{} : std::vector<py::ssize_t>{n});
-      for (int64_t i = 0; i < n; ++i) out.mutable_data()[i] = static_cast<int64_t>(actions_[i]);
+      for (int64_t i = 0; i < n; ++i)
+        out.mutable_data()[i] = static_cast<int64_t>(actions[static_cast<std::size_t>(i)]);
       return out;
     }
     py::array_t<float> out(single ? std::vector<py::ssize_t>{dim} : std::vector<py::ssize_t>{n, dim});
-    std::memcpy(out.mutable_data(), actions_.data(), actions_.size() * sizeof(float));
+    std::memcpy(out.mutable_data(), actions.data(), actions.size() * sizeof(float));
     return out;
   }
 
@@ -79,7 +81,7 @@ class PolicyCore {
   il::ActionSpace act_;
   std::string part_;
   il::ObservationBatch batch_;
-  std::vector<float> actions_;
+  il::GuardedActions guard_;
 };
 
 void spaces_from(const std::string& spaces_json, il::ObservationSpace& obs, il::ActionSpace& act) {

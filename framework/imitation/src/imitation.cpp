@@ -277,8 +277,8 @@ LabelledRollout rollout_labelled(Policy& learner, Policy& expert, const EnvFacto
   ro.extra_parts.insert(ro.extra_parts.end(), opt.writer_parts.begin(), opt.writer_parts.end());
   const auto slots = static_cast<std::size_t>(std::max(1, opt.parallel_envs));
   std::vector<Transitions> episode(slots, Transitions(space, store, dim));
-  std::vector<float> expert_actions, labels(slots * static_cast<std::size_t>(dim)),
-      taken(slots * static_cast<std::size_t>(dim));
+  GuardedActions expert_guard;  // a wrong action size of the expert is an error, not an overrun
+  std::vector<float> labels(slots * static_cast<std::size_t>(dim)), taken(slots * static_cast<std::size_t>(dim));
   std::vector<int> handle(slots, -1);
   std::vector<ObsCopy> pending(slots);
   std::vector<char> expert_flag(slots, 0);
@@ -287,8 +287,7 @@ LabelledRollout rollout_labelled(Policy& learner, Policy& expert, const EnvFacto
 
   RolloutHooks hooks;
   hooks.override_actions = [&](const ObservationBatch& obs, std::span<float> actions, const std::vector<int64_t>&) {
-    expert_actions.resize(actions.size());
-    expert.act(obs, expert_actions, true);
+    std::span<const float> expert_actions = expert_guard.act(expert, obs, static_cast<std::size_t>(dim), true);
     const auto n = static_cast<std::size_t>(obs.size());
     for (std::size_t s = 0; s < n; ++s) {
       float* lab = &labels[s * static_cast<std::size_t>(dim)];

@@ -4,6 +4,7 @@
 #pragma once
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <vector>
 
 #include "il/algorithm.h"
@@ -32,6 +33,19 @@ struct RolloutHooks {
   // called with the batch after the policy has written its actions.
   std::function<void(const ObservationBatch& obs, std::span<float> actions, const std::vector<int64_t>& seeds)>
       override_actions;
+};
+
+// Calls policy.act for a batch and checks that it wrote exactly obs.size() * dim actions: the
+// policy writes into a buffer with a guard zone behind those values, so one that writes more
+// (e.g. a 2-D controller in a 1-D env) or fewer is an il::Error naming it and the sizes, never an
+// out-of-bounds write. Reused between calls, so stepping allocates nothing.
+class GuardedActions {
+ public:
+  // The n * dim actions the policy wrote (valid until the next call).
+  std::span<float> act(Policy& policy, const ObservationBatch& obs, std::size_t dim, bool deterministic);
+
+ private:
+  std::vector<float> buf_;
 };
 
 std::vector<EpisodeResult> run_episodes(Policy& policy, const EnvFactory& envs, const std::vector<int64_t>& seeds,
