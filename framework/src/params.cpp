@@ -240,4 +240,10 @@ const SourceLoc& Params::loc(const std::string& key) const {
   return it == locs_.end() ? none : it->second;
 }
 
+void require_one_of(const Params& p, const std::string& a, const std::string& b) {
+  const bool has_a = p.has(a), has_b = p.has(b);
+  if (has_a != has_b) return;
+  throw Error("give exactly one of '" + a + "' or '" + b + "' (" + (has_a ? "both are set" : "neither is set") + ")");
+}
+
 }  // namespace il

@@ -131,8 +131,7 @@ void describe(il::Schema& s) {
 }
 
 void validate(const il::Params& p) {
-  if (p.has("policy") == p.has("checkpoint"))
-    throw il::Error("give exactly one of 'policy' (a policy plugin) or 'checkpoint' (a saved policy)");
+  il::require_one_of(p, "policy", "checkpoint");
   if (!p.get_string("dataset_id").empty()) il::check_dataset_id(p.get_string("dataset_id"));
 }
 

@@ -308,8 +308,7 @@ void describe(il::Schema& s) {
 }
 
 void validate(const il::Params& p) {
-  if (p.has("expert") == p.has("expert_checkpoint"))
-    throw il::Error("give exactly one of 'expert' (a policy plugin) or 'expert_checkpoint' (a saved policy)");
+  il::require_one_of(p, "expert", "expert_checkpoint");
   if (!p.has("dataset") && !p.has("checkpoint"))
     throw il::Error("give 'dataset' (demonstrations for the initial BC) and/or 'checkpoint' (a BC warm start)");
   if (!p.get_string("dataset_id").empty()) il::check_dataset_id(p.get_string("dataset_id"));

@@ -69,8 +69,7 @@ void describe(il::Schema& s) {
 }
 
 void validate(const il::Params& p) {
-  if (p.has("policy") == p.has("checkpoint"))
-    throw il::Error("give exactly one of 'policy' (a policy plugin) or 'checkpoint' (a saved policy)");
+  il::require_one_of(p, "policy", "checkpoint");
   if (p.get_seeds("seeds").empty())
     throw il::Error("seeds: expected at least one evaluation seed (an empty list would report a mean of nothing)");
 }

@@ -73,10 +73,7 @@ void describe(il::Schema& s) {
   s.add_int("torch_threads", 0, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
 }
 
-void validate(const il::Params& p) {
-  if (p.has("expert") == p.has("expert_checkpoint"))
-    throw il::Error("give exactly one of 'expert' (a policy plugin) or 'expert_checkpoint' (a saved policy)");
-}
+void validate(const il::Params& p) { il::require_one_of(p, "expert", "expert_checkpoint"); }
 
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Shift(); }
 const char* const kOutputs[] = {"shift", nullptr};

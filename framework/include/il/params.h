@@ -126,6 +126,10 @@ class Params {
   std::map<std::string, SourceLoc> locs_;
 };
 
+// For a plugin's validate(): exactly one of two optional parameters is set (e.g. a stage's policy
+// as a plugin `policy` or as a saved `checkpoint`); throws il::Error saying which and why.
+void require_one_of(const Params& p, const std::string& a, const std::string& b);
+
 // A plugin instance in a spec: which plugin, its validated parameters, and where it was written.
 struct ComponentSpec {
   std::string plugin;
