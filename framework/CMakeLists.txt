@@ -1,4 +1,4 @@
-# The framework: il_core (no torch) and the runner. Plugins link il::core only.
+# The framework: il_core (no torch), il_sweep (the runner's sweeps) and the runner. Plugins link il::core only.
 find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -21,7 +21,7 @@ add_library(il_core SHARED
   src/registry.cpp src/spec.cpp src/spec_compose.cpp src/spec_check.cpp src/guarded_actions.cpp src/metrics.cpp src/progress.cpp src/stats.cpp src/threadpool.cpp
   src/checkpoint.cpp src/run.cpp src/rollout.cpp src/vec_env.cpp src/dataset.cpp src/dataset_guard.cpp src/isolate.cpp src/run_state.cpp
   src/dataset_writer.cpp src/dataset_reader.cpp src/dataset_export.cpp src/hdf5_util.cpp src/minari_spaces.cpp
-  src/sweep.cpp src/sweep_report.cpp src/log_sinks.cpp src/provenance.cpp)
+  src/log_sinks.cpp src/provenance.cpp)
 add_library(il::core ALIAS il_core)
 set_target_properties(il_core PROPERTIES OUTPUT_NAME il_core EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION 0
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -57,12 +57,14 @@ set_source_files_properties(src/provenance.cpp PROPERTIES
 file(RELATIVE_PATH IL_PLUGIN_DIR_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_PREFIX}/${IL_PLUGIN_INSTALL_DIR})
 set_source_files_properties(src/registry.cpp PROPERTIES COMPILE_DEFINITIONS "IL_PLUGIN_DIR_FROM_BIN=\"${IL_PLUGIN_DIR_FROM_BIN}\"")
 
+add_subdirectory(sweep)  # il_sweep, linked by the runner only
+
 add_executable(runner runner/main.cpp runner/commands.cpp runner/cmd_evaluate.cpp runner/cmd_trace.cpp runner/trace_schedule.cpp runner/cmd_bench.cpp
   runner/cmd_sweep.cpp runner/cmd_export.cpp)
 set_target_properties(runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 find_package(ZLIB REQUIRED)  # PNG frames of `runner trace`
-target_link_libraries(runner PRIVATE il_core CLI11::CLI11 ZLIB::ZLIB)
+target_link_libraries(runner PRIVATE il_core il_sweep CLI11::CLI11 ZLIB::ZLIB)
 target_link_libraries(runner PRIVATE il::warnings)
 
 include(cmake/ILPlugin.cmake)

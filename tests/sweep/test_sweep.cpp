@@ -32,7 +32,7 @@ const std::string kRunner = il::test::runner();
 // Small trials: 10 evaluation episodes, few CEM iterations.
 const std::string kFast =
     "overrides: [eval_expert.seeds=\"1000:1004\", eval_trained.seeds=\"1000:1004\", train.population=8, "
-    "train.episodes=1]\n";
+    "train.episodes=1]\nobjective: stages.eval_trained.mean_reward\n";
 
 il::SweepSpec parse(const std::string& yaml, const std::vector<std::string>& args = {}) {
   return il::parse_sweep_spec("base: " + kBase + "\n" + yaml, "test_sweep.yaml", fs::current_path(), args);
@@ -451,6 +451,32 @@ TEST(SweepLocal, RealSweepOnPointMassRunsEveryTrialWritesTheReportAndRerunsNothi
   EXPECT_TRUE(fs::exists(dir / "report" / "report.md"));
 }
 
+TEST(SweepLocal, CommandLineObjectiveIsRecordedAndAStageTheSpecLacksIsRefusedBeforeAnythingRuns) {
+  TempDir tmp;
+  std::string fast =
+      " train.iterations=1,2 seed=0 eval_expert.seeds='\"1000:1002\"' eval_trained.seeds='\"1000:1002\"'"
+      " train.population=4 train.episodes=1";
+  fs::path dir = tmp.path / "sweep";
+  auto r = run_command(kRunner + " sweep " + kBase + fast + " objective=stages.eval_traind.mean_reward --sweep-dir " +
+                       dir.string());
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("objective 'stages.eval_traind.mean_reward': no stage 'eval_traind'"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("eval_expert, train, eval_trained"), std::string::npos) << r.output;  // the stages it has
+  EXPECT_FALSE(fs::exists(dir)) << "a sweep with a wrong objective started";
+  r = run_command(kRunner + " sweep " + kBase + fast + " objective=mean_reward --dry-run");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("expected stages.<stage>.<key>"), std::string::npos) << r.output;
+  r = run_command(kRunner + " sweep " + kBase + fast + " objective=stages.eval_trained.mean_reward direction=min " +
+                  "--parallel 2 --sweep-dir " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("no objective"), std::string::npos) << r.output;
+  json m = manifest(dir);
+  EXPECT_EQ(m["objective"], "stages.eval_trained.mean_reward");
+  EXPECT_EQ(m["direction"], "min");
+  for (const auto& t : m["trials"]) EXPECT_TRUE(t["objective"].is_number()) << t.dump();
+}
+
 TEST(SweepLocal, CommandLineSweepOfAnExperimentSpecRunsInAndResumesTheDefaultDirectory) {
   TempDir tmp;
   // results_dir points into the temp dir so the default sweep directory lands there
@@ -470,6 +496,11 @@ TEST(SweepLocal, CommandLineSweepOfAnExperimentSpecRunsInAndResumesTheDefaultDir
   EXPECT_EQ(m["trials"][1]["overrides"], json({"train.iterations=2"}));  // one value: a fixed override
   EXPECT_EQ(m["spec"]["fixed_overrides"][0], "seed=0");
   EXPECT_EQ(count_status(m, "done"), 2);
+  // No objective was given: the framework picks none (no stage name of its own); the trials ran
+  // and the sweep says there is no best setting.
+  EXPECT_NE(r.output.find("no objective given, so there is no best setting"), std::string::npos) << r.output;
+  EXPECT_EQ(m["objective"], "");
+  for (const auto& t : m["trials"]) EXPECT_TRUE(t["objective"].is_null()) << t.dump();
   // the same command again resumes the same directory
   r = run_command("cd " + tmp.path.string() + " && " + kRunner + " sweep " + kBase +
                   " train.iterations=1,2 seed=0 eval_expert.seeds='\"1000:1002\"' eval_trained.seeds='\"1000:1002\"'"

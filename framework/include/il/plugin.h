@@ -9,7 +9,7 @@
 #include "il/params.h"
 #include "il/spaces.h"
 
-#define IL_PLUGIN_ABI_VERSION 4u
+#define IL_PLUGIN_ABI_VERSION 5u
 #define IL_PLUGIN_ENTRY_SYMBOL "il_plugin_descriptor"
 
 namespace il {
