@@ -59,8 +59,9 @@ set_source_files_properties(src/registry.cpp PROPERTIES COMPILE_DEFINITIONS "IL_
 
 add_subdirectory(sweep)  # il_sweep, linked by the runner only
 
-add_executable(runner runner/main.cpp runner/commands.cpp runner/cmd_evaluate.cpp runner/cmd_trace.cpp runner/trace_schedule.cpp runner/cmd_bench.cpp
-  runner/cmd_sweep.cpp runner/cmd_export.cpp)
+add_executable(runner runner/main.cpp runner/commands.cpp runner/cmd_run.cpp runner/cmd_plugins.cpp
+  runner/cmd_evaluate.cpp runner/cmd_trace.cpp runner/trace_schedule.cpp runner/cmd_bench.cpp runner/cmd_sweep.cpp
+  runner/cmd_export.cpp)
 set_target_properties(runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 find_package(ZLIB REQUIRED)  # PNG frames of `runner trace`

@@ -36,7 +36,6 @@ struct BenchOptions {
   uint64_t seed = 0;
   std::vector<std::string> params;
   std::vector<float> action_low, action_high;
-  std::vector<fs::path>* plugin_dirs = nullptr;
 } g_opt;
 
 double cpu_seconds() {
@@ -121,8 +120,8 @@ json bench_one(il::EnvFactory& factory, const std::string& part, int envs, int t
           {"reset_cpu_ms", 1000.0 * reset_cpu / static_cast<double>(rounds * envs)}};
 }
 
-int run_bench() {
-  il::PluginRegistry reg(il::PluginRegistry::default_search_path(*g_opt.plugin_dirs));
+int bench(const RunnerContext& context) {
+  il::PluginRegistry reg = context.registry();
   il::EnvFactory factory(reg, tool::env_component(reg, g_opt.env, g_opt.params));
   const auto& space = factory.observation_space();
   std::vector<std::string> parts = g_opt.obs;
@@ -154,11 +153,8 @@ int run_bench() {
 
 }  // namespace
 
-CLI::App* add_bench_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
-  g_opt.plugin_dirs = &plugin_dirs;
-  auto* c = app.add_subcommand("bench",
-                               "Measure an environment's steps/s and resets/s through the vector env "
-                               "(one JSON line per configuration)");
+void setup_bench(CLI::App& cmd) {
+  auto* c = &cmd;
   c->add_option("env", g_opt.env, "Environment plugin")->required();
   c->add_option("--obs", g_opt.obs, "Observation part(s) to produce (default: pixels and state, each alone)")
       ->delimiter(',');
@@ -175,8 +171,6 @@ CLI::App* add_bench_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
       ->delimiter(',');
   c->add_option("--action-high", g_opt.action_high, "Random actions: per-dimension upper bound")->delimiter(',');
   tool::add_param_option(c, g_opt.params);
-  add_plugin_path_option(c, plugin_dirs);
-  return c;
 }
 
-int run_bench_command() { return run_bench(); }
+int run_bench(const RunnerContext& context) { return bench(context); }

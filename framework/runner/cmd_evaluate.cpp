@@ -1,7 +1,9 @@
-#include "cmd_evaluate.h"
-
+// runner evaluate --policy POLICY --env ENV --seeds A:B: one deterministic episode per seed,
+// one JSON object on stdout (il::eval_result_to_json: mean_reward, std_reward, ci95, episodes,
+// the env's episode_metrics, per_episode).
 #include <iostream>
 
+#include "commands.h"
 #include "il/checkpoint.h"
 #include "il/files.h"
 #include "il/registry.h"
@@ -11,21 +13,17 @@
 
 using namespace il;
 
-CLI::App* add_evaluate_command(CLI::App& app, EvaluateArgs& a) {
-  auto* c = app.add_subcommand("evaluate", "Evaluate a policy: one deterministic episode per seed, JSON on stdout");
-  c->add_option("--policy", a.policy, "A policy checkpoint directory, or a policy plugin name")->required();
-  c->add_option("--env", a.env, "Environment plugin")->required();
-  c->add_option("--seeds", a.seeds, "Seeds A:B (half-open range) or a single seed")->capture_default_str();
-  c->add_option("--env-param", a.env_params, "Environment parameter KEY=VALUE (repeatable)");
-  c->add_option("--policy-param", a.policy_params, "Policy plugin parameter KEY=VALUE (repeatable)");
-  c->add_option("--parallel", a.parallel, "Environment copies stepped together")->capture_default_str();
-  c->add_option("--threads", a.threads, "Threads stepping them (0: all cores)");
-  c->add_flag("--stochastic", a.stochastic, "Sample actions instead of the mean");
-  return c;
-}
+namespace {
 
-static ComponentSpec component(const std::string& name, const std::vector<std::string>& kv, PluginKind kind,
-                               PluginRegistry& reg, const std::string& what) {
+struct EvaluateArgs {
+  std::string policy, env, seeds = "1000000:1000050";
+  std::vector<std::string> policy_params, env_params;
+  int parallel = 8, threads = 0;
+  bool stochastic = false;
+} g_args;
+
+ComponentSpec component(const std::string& name, const std::vector<std::string>& kv, PluginKind kind,
+                        PluginRegistry& reg, const std::string& what) {
   std::string yaml = "plugin: \"" + name + "\"\n";
   for (const auto& p : kv) {
     auto eq = p.find('=');
@@ -37,7 +35,24 @@ static ComponentSpec component(const std::string& name, const std::vector<std::s
   return c;
 }
 
-int run_evaluate(const EvaluateArgs& a, PluginRegistry& reg) {
+}  // namespace
+
+void setup_evaluate(CLI::App& cmd) {
+  auto* c = &cmd;
+  auto& a = g_args;
+  c->add_option("--policy", a.policy, "A policy checkpoint directory, or a policy plugin name")->required();
+  c->add_option("--env", a.env, "Environment plugin")->required();
+  c->add_option("--seeds", a.seeds, "Seeds A:B (half-open range) or a single seed")->capture_default_str();
+  c->add_option("--env-param", a.env_params, "Environment parameter KEY=VALUE (repeatable)");
+  c->add_option("--policy-param", a.policy_params, "Policy plugin parameter KEY=VALUE (repeatable)");
+  c->add_option("--parallel", a.parallel, "Environment copies stepped together")->capture_default_str();
+  c->add_option("--threads", a.threads, "Threads stepping them (0: all cores)");
+  c->add_flag("--stochastic", a.stochastic, "Sample actions instead of the mean");
+}
+
+int run_evaluate(const RunnerContext& context) {
+  const EvaluateArgs& a = g_args;
+  PluginRegistry reg = context.registry();
   EnvFactory envs(reg, component(a.env, a.env_params, PluginKind::Env, reg, "env"));
   std::shared_ptr<Policy> policy;
   if (is_policy_checkpoint(a.policy)) {

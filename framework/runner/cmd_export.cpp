@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "commands.h"
 #include "il/dataset.h"
 #include "il/error.h"
 
@@ -18,17 +19,15 @@ struct ExportArgs {
 
 }  // namespace
 
-CLI::App* add_export_command(CLI::App& app) {
-  auto* c = app.add_subcommand(
-      "export-dataset", "Convert a dataset to Minari's layout: runner export-dataset SRC --id NS/NAME-vN --out DIR");
+void setup_export_dataset(CLI::App& cmd) {
+  auto* c = &cmd;
   c->add_option("src", g_args.src, "A dataset (folder or .h5 file) or a run's stage folder holding one")->required();
   c->add_option("--format", g_args.format, "Output format (only 'minari')")->check(CLI::IsMember({"minari"}));
-  c->add_option("--id", g_args.id, "Minari dataset id, (namespace/)name-vN, e.g. car_racing/pilot-v0")->required();
+  c->add_option("--id", g_args.id, "Minari dataset id, (namespace/)name-vN, e.g. my_env/expert-v0")->required();
   c->add_option("--out", g_args.out, "Minari datasets root (what MINARI_DATASETS_PATH names)")->required();
-  return c;
 }
 
-int run_export_command() {
+int run_export_dataset(const RunnerContext&) {
   const fs::path dir = il::export_minari_dataset(g_args.src, g_args.id, g_args.out);
   std::cout << dir.string() << "\n";
   return 0;

@@ -24,14 +24,12 @@ struct ReportArgs {
   std::string out, gnuplot, video_codec = "h264";
   bool no_video = false, video = false, each = false;
   int64_t video_seed = -1, video_steps = 1000;
-  std::vector<fs::path>* plugin_dirs = nullptr;
 } g_args;
 
 }  // namespace
 
-CLI::App* add_report_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
-  g_args.plugin_dirs = &plugin_dirs;
-  auto* c = app.add_subcommand("report", "Result report of runs (plots, tables, video): runner report RUN_DIR... ");
+void setup_report(CLI::App& cmd) {
+  auto* c = &cmd;
   c->add_option("run_dirs", g_args.dirs, "Run directories (several: an aggregate report), or a sweep directory")
       ->required();
   c->add_option("--out", g_args.out, "Aggregate report folder for several runs (default: common parent/report-<n>)");
@@ -45,17 +43,15 @@ CLI::App* add_report_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) 
       ->check(CLI::IsMember({"h264", "mp4v"}));
   c->add_flag("--each", g_args.each, "With several runs: also write each run's own report");
   c->add_option("--gnuplot", g_args.gnuplot, "The gnuplot executable (default: $IL_GNUPLOT or gnuplot on PATH)");
-  add_plugin_path_option(c, plugin_dirs);
-  return c;
 }
 
-int run_report_command() {
+int run_report(const RunnerContext& context) {
   if (g_args.dirs.size() == 1 && il::entry_exists(fs::path(g_args.dirs[0]) / "sweep.json")) {
     il::write_sweep_report(g_args.dirs[0]);
     std::cout << (fs::path(g_args.dirs[0]) / "report").string() << "\n";
     return 0;
   }
-  il::PluginRegistry reg(il::PluginRegistry::default_search_path(*g_args.plugin_dirs));
+  il::PluginRegistry reg = context.registry();
   il::ReportOptions o;
   o.video = !g_args.no_video;
   o.registry = &reg;

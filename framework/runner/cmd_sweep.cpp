@@ -1,4 +1,4 @@
-// runner sweep SPEC [KEY=V1,V2 ...]: hyperparameter sweeps (see il/sweep.h and docs/sweeps.md).
+// runner sweep SPEC [KEY=V1,V2 ...]: hyperparameter sweeps (il_sweep, framework/sweep; docs/sweeps.md).
 //   runner sweep experiments/point_mass_sweep.yaml            run every trial not yet done (local)
 //   runner sweep configs/dagger.yaml train.iterations=5,10,20 seed=0,1,2
 //   runner sweep SPEC --launcher slurm [--dry-run] [--wait]   sbatch array job (--dry-run prints it)
@@ -24,15 +24,14 @@ struct SweepArgs {
   std::vector<std::string> args;
   int parallel = 0, trial = -1;
   bool dry_run = false, wait = false, no_report = false, list = false, report_only = false;
-  std::vector<fs::path>* plugin_dirs = nullptr;
 } g_opt;
 
-il::SweepOptions options() {
+il::SweepOptions options(const RunnerContext& ctx) {
   il::SweepOptions o;
   std::error_code ec;
   o.runner = fs::read_symlink("/proc/self/exe", ec);
   if (ec) throw il::Error("cannot find the runner executable (/proc/self/exe)");
-  o.plugin_dirs = *g_opt.plugin_dirs;
+  o.plugin_dirs = ctx.plugin_dirs;
   o.sweep_dir = g_opt.sweep_dir;
   o.launcher = g_opt.launcher;
   o.parallel = g_opt.parallel;
@@ -56,17 +55,14 @@ void print_list(const fs::path& dir) {
 
 }  // namespace
 
-CLI::App* add_sweep_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
-  g_opt.plugin_dirs = &plugin_dirs;
-  auto* c = app.add_subcommand("sweep",
-                               "Hyperparameter/seed sweeps: every trial a separate run under one sweep directory "
-                               "(local processes or a Slurm array job); re-running resumes");
+void setup_sweep(CLI::App& cmd) {
+  auto* c = &cmd;
   c->add_option("spec", g_opt.spec,
                 "Sweep spec (experiments/*.yaml), an experiment spec to sweep, or a sweep directory")
       ->required();
   c->add_option("args", g_opt.args,
                 "KEY=V1,V2,... (swept; also choice(), range(a,b[,step]), uniform(), loguniform(), randint()) "
-                "or KEY=VALUE (fixed), seed=0,1,2, mode=random");
+                "or KEY=VALUE (fixed), seed=0,1,2, mode=random, objective=stages.STAGE.KEY, direction=max|min");
   c->add_option("--launcher", g_opt.launcher, "local (default) or slurm (default: the spec's launcher.name)");
   c->add_option("--parallel", g_opt.parallel, "Trials at a time (local; slurm: array throttle %N)")
       ->check(CLI::PositiveNumber);
@@ -78,12 +74,10 @@ CLI::App* add_sweep_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
   c->add_flag("--no-report", g_opt.no_report, "Do not write the sweep report at the end");
   c->add_flag("--list", g_opt.list, "List the trials with their status and objective");
   c->add_flag("--report", g_opt.report_only, "Only (re)write the sweep report of SWEEP_DIR");
-  add_plugin_path_option(c, plugin_dirs);
-  return c;
 }
 
-int run_sweep_command() {
-  il::SweepOptions opt = options();
+int run_sweep(const RunnerContext& context) {
+  il::SweepOptions opt = options(context);
   fs::path spec_path = g_opt.spec;
   bool is_dir = fs::is_directory(spec_path);
   if (is_dir) {

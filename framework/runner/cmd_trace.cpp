@@ -35,7 +35,6 @@ struct TraceOptions {
   std::string schedule, out;
   std::vector<std::string> params;
   std::vector<int> frames = {0, 1, 10, 50, 100, 200, 299};
-  std::vector<fs::path>* plugin_dirs = nullptr;
 } g_opt;
 
 // An 8-bit RGB PNG: zlib stream of filter-0 rows, chunks with CRC-32 (what every reader accepts).
@@ -92,8 +91,8 @@ int frame_part(const il::ObservationSpace& space) {
   return best;
 }
 
-int run_trace() {
-  il::PluginRegistry reg(il::PluginRegistry::default_search_path(*g_opt.plugin_dirs));
+int trace(const RunnerContext& ctx) {
+  il::PluginRegistry reg = ctx.registry();
   auto env = reg.create_as<il::Env>(tool::env_component(reg, g_opt.env, g_opt.params));
   const auto& act_space = env->action_space();
   const auto dim = static_cast<std::size_t>(act_space.dim());
@@ -189,11 +188,8 @@ int run_trace() {
 
 }  // namespace
 
-CLI::App* add_trace_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
-  g_opt.plugin_dirs = &plugin_dirs;
-  auto* c = app.add_subcommand("trace",
-                               "Run one episode under an action schedule and write track.json, trajectory.json "
-                               "and frames (the layout of the CarRacing reference recordings)");
+void setup_trace(CLI::App& cmd) {
+  auto* c = &cmd;
   c->add_option("env", g_opt.env, "Environment plugin")->required();
   c->add_option("--seed", g_opt.seed, "reset(seed)")->required();
   c->add_option("--schedule", g_opt.schedule,
@@ -205,8 +201,6 @@ CLI::App* add_trace_command(CLI::App& app, std::vector<fs::path>& plugin_dirs) {
       ->delimiter(',')
       ->capture_default_str();
   tool::add_param_option(c, g_opt.params);
-  add_plugin_path_option(c, plugin_dirs);
-  return c;
 }
 
-int run_trace_command() { return run_trace(); }
+int run_trace(const RunnerContext& context) { return trace(context); }

@@ -1,50 +1,42 @@
 #include "commands.h"
 
-#include "il/error.h"
+#include "il/registry.h"
 
-// Each tool command lives in its own file (cmd_*.cpp) and is only registered and dispatched here.
-CLI::App* add_trace_command(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs);
-int run_trace_command();
-CLI::App* add_bench_command(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs);
-int run_bench_command();
-CLI::App* add_sweep_command(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs);
-int run_sweep_command();
-CLI::App* add_report_command(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs);
-int run_report_command();
-CLI::App* add_export_command(CLI::App& app);
-int run_export_command();
-
-namespace {
-CLI::App* g_trace = nullptr;
-CLI::App* g_bench = nullptr;
-CLI::App* g_sweep = nullptr;
-CLI::App* g_report = nullptr;
-CLI::App* g_export = nullptr;
-}  // namespace
-
-// evaluate is registered and dispatched in main.cpp (add_evaluate_command), not here.
-void register_tool_commands(CLI::App& app, std::vector<std::filesystem::path>& plugin_dirs) {
-  g_trace = add_trace_command(app, plugin_dirs);
-  g_bench = add_bench_command(app, plugin_dirs);
-  g_sweep = add_sweep_command(app, plugin_dirs);
-  g_report = add_report_command(app, plugin_dirs);
-  g_export = add_export_command(app);
+il::PluginRegistry RunnerContext::registry() const {
+  return il::PluginRegistry(il::PluginRegistry::default_search_path(plugin_dirs));
 }
 
-int run_tool_command(CLI::App& app) {
-  (void)app;
-  if (g_trace && *g_trace) return run_trace_command();
-  if (g_bench && *g_bench) return run_bench_command();
-  if (g_sweep && *g_sweep) return run_sweep_command();
-  if (g_report && *g_report) return run_report_command();
-  if (g_export && *g_export) return run_export_command();
-  throw il::Error("no command given; see runner --help");
+const std::vector<Command>& command_table() {
+  static const std::vector<Command> table = {
+      {"run", "Run an experiment: runner [run] SPEC [KEY=VALUE ...]", setup_run, run_run},
+      {"validate", "Check a spec against the plugins' schemas without running it", setup_validate, run_validate},
+      {"plugins", "List plugins and their parameters, or describe one", setup_plugins, run_plugins},
+      {"resume", "Continue an interrupted or failed run: completed stages are skipped", setup_resume, run_resume},
+      {"evaluate", "Evaluate a policy: one deterministic episode per seed, JSON on stdout", setup_evaluate,
+       run_evaluate},
+      {"trace",
+       "Run one episode under an action schedule and write track.json, trajectory.json and frames (the layout of "
+       "the CarRacing reference recordings)",
+       setup_trace, run_trace},
+      {"bench",
+       "Measure an environment's steps/s and resets/s through the vector env (one JSON line per configuration)",
+       setup_bench, run_bench},
+      {"report", "Result report of runs (plots, tables, video): runner report RUN_DIR... ", setup_report, run_report},
+      {"sweep",
+       "Hyperparameter/seed sweeps: every trial a separate run under one sweep directory (local processes or a "
+       "Slurm array job); re-running resumes",
+       setup_sweep, run_sweep},
+      {"export-dataset", "Convert a dataset to Minari's layout: runner export-dataset SRC --id NS/NAME-vN --out DIR",
+       setup_export_dataset, run_export_dataset},
+  };
+  return table;
 }
 
-CLI::Option* add_plugin_path_option(CLI::App* command, std::vector<std::filesystem::path>& plugin_dirs) {
-  return command
-      ->add_option("--plugin-path", plugin_dirs,
-                   "Extra directory to search for plugins (one per --plugin-path, repeatable; also $IL_PLUGIN_PATH)")
+void add_shared_options(CLI::App& app, RunnerContext& context) {
+  // One existing directory per occurrence: the arguments after it are never taken as more
+  // directories, and a missing one is an error naming it.
+  app.add_option("--plugin-path", context.plugin_dirs,
+                 "Extra directory to search for plugins (one per --plugin-path, repeatable; also $IL_PLUGIN_PATH)")
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->check(CLI::ExistingDirectory);
