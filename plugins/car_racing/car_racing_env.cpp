@@ -70,6 +70,13 @@ class CarRacingEnv final : public il::Env {
     return {r.reward, r.terminated, r.truncated};
   }
 
+  // How the car is typically driven, for `runner bench --actions drive`: any steering, gas 0.5-1,
+  // light braking (uniform actions mostly brake and idle, which would time a car that barely moves).
+  std::optional<il::Box> typical_action_box() const override {
+    if (act_.discrete) return std::nullopt;
+    return il::Box{{3}, il::DType::Float32, {-1.0f, 0.5f, 0.0f}, {1.0f, 1.0f, 0.1f}};
+  }
+
   // What evaluations summarise and reports show per policy (from the final info above).
   std::vector<il::EpisodeMetric> episode_metrics() const override {
     return {{"tiles_visited", "Tiles visited", il::MetricKind::Mean},

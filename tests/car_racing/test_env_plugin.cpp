@@ -417,6 +417,10 @@ TEST(EnvPlugin, BenchCommandReportsItsThroughputAsJson) {
   EXPECT_EQ(j["obs"], "state");
   EXPECT_EQ(j["envs"], 2);
   EXPECT_GT(j["steps_per_s"].get<double>(), 0);
+  // The default workload (--actions drive) is the box the env declares: the runner names no env.
+  EXPECT_EQ(j["actions"], "drive");
+  EXPECT_EQ(j["action_source"], "the env's typical_action_box()");
+  EXPECT_GT(j["step_time_us"]["total"].get<double>(), 0);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // changes which command runs or swallows the arguments after it, and a missing directory is named.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -104,4 +105,50 @@ TEST(RunnerCli, PluginPathReachesTheCommandBeforeOrAfterItsName) {
   auto r = runner_in(d.path, "--plugin-path " + extra + " sweep spec.yaml train.iterations=1,2 --dry-run");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("--plugin-path " + (d / "extra").string()), std::string::npos) << r.output;
+}
+
+namespace {
+
+nlohmann::json bench_json(const std::string& args) {
+  auto r = run_runner("bench point_mass --envs 1 --threads 1 --steps 200 --resets 4 " + args);
+  EXPECT_EQ(r.status, 0) << args << "\n" << r.output;
+  const auto brace = r.output.find('{');
+  if (brace == std::string::npos) return {};
+  return nlohmann::json::parse(r.output.substr(brace, r.output.find('\n', brace) - brace));
+}
+
+}  // namespace
+
+// `runner bench --actions`: named workloads and a file; the framework knows no env's driving (an
+// env declares it: Env::typical_action_box); point_mass declares none.
+TEST(RunnerCli, BenchActionsAreUniformDriveOrAFile) {
+  auto u = bench_json("--actions uniform");
+  EXPECT_EQ(u["actions"], "uniform");
+  EXPECT_EQ(u["action_source"], "the action space");
+  EXPECT_GT(u["step_time_us"]["total"].get<double>(), 0);
+  auto d = bench_json("");  // drive is the default
+  EXPECT_EQ(d["actions"], "drive");
+  EXPECT_NE(d["action_source"].get<std::string>().find("declares no typical_action_box"), std::string::npos) << d;
+  TempDir t;
+  write_text(t / "actions.txt", "# steer the mass right, then up\n1 0\n0.5, 1\n");
+  auto f = bench_json("--actions " + shell_quote((t / "actions.txt").string()));
+  EXPECT_NE(f["action_source"].get<std::string>().find("(2 actions)"), std::string::npos) << f;
+  write_text(t / "actions.json", "[[1, 0], [0, 1], [-1, -1]]");
+  auto j = bench_json("--actions " + shell_quote((t / "actions.json").string()));
+  EXPECT_NE(j["action_source"].get<std::string>().find("(3 actions)"), std::string::npos) << j;
+}
+
+TEST(RunnerCli, BenchActionFileErrorsNameTheFileAndTheAction) {
+  TempDir t;
+  write_text(t / "short.txt", "1 0\n1\n");
+  auto r = run_runner("bench point_mass --actions " + shell_quote((t / "short.txt").string()));
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("short.txt: action 1"), std::string::npos) << r.output;
+  write_text(t / "word.txt", "1 zero\n");
+  r = run_runner("bench point_mass --actions " + shell_quote((t / "word.txt").string()));
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("word.txt:1: 'zero' is not a number"), std::string::npos) << r.output;
+  r = run_runner("bench point_mass --actions " + shell_quote((t / "none.txt").string()));
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("expected drive, uniform or a file of actions"), std::string::npos) << r.output;
 }

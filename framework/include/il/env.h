@@ -67,6 +67,11 @@ class Env : public PluginObject {
   }
   // The final-info keys worth reporting per evaluation (see EpisodeMetric). Default: none.
   virtual std::vector<EpisodeMetric> episode_metrics() const { return {}; }
+  // The env's typical actions, for `runner bench --actions drive`: a box (one low/high per action
+  // element, or one broadcast) that continuous actions are drawn uniformly from, e.g. CarRacing's
+  // gas 0.5-1 and light braking, so that a benchmark drives instead of idling. Default: none (the
+  // bench then draws from the action space, as with --actions uniform).
+  virtual std::optional<Box> typical_action_box() const { return std::nullopt; }
 };
 
 // Checks an action against a space (size, finiteness, discrete range); throws il::Error.
