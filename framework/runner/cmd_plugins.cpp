@@ -81,7 +81,8 @@ int run_plugins(const RunnerContext& context) {
   }
   std::vector<std::string> errors;
   auto all = reg.load_all(errors);
-  for (auto kind : {PluginKind::Env, PluginKind::Policy, PluginKind::Algorithm, PluginKind::Evaluator}) {
+  for (auto kind :
+       {PluginKind::Env, PluginKind::Policy, PluginKind::Algorithm, PluginKind::Evaluator, PluginKind::Report}) {
     std::cout << kind_name(kind) << "s:\n";
     int n = 0;
     for (const auto* p : all) {

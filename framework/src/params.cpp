@@ -14,6 +14,8 @@ const char* kind_name(PluginKind k) {
       return "algorithm";
     case PluginKind::Evaluator:
       return "evaluator";
+    case PluginKind::Report:
+      return "report";
   }
   return "unknown";
 }

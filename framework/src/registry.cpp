@@ -120,6 +120,7 @@ std::shared_ptr<const LoadedPlugin> load_plugin_file(const fs::path& file) {
     case PluginKind::Policy:
     case PluginKind::Algorithm:
     case PluginKind::Evaluator:
+    case PluginKind::Report:
       break;
     default:
       throw Error(f + ": unknown plugin kind " + std::to_string(static_cast<uint32_t>(d->kind)));

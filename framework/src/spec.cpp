@@ -20,7 +20,7 @@ namespace il {
 namespace {
 
 const std::vector<std::string> kTopLevel = {"experiment", "description", "seed",   "threads", "results_dir",
-                                            "logging",    "env",         "stages", "compare"};
+                                            "logging",    "env",         "stages", "compare", "report_sections"};
 
 // Validation state for one spec: the file label, the override provenance and collected errors.
 struct Validator {
@@ -672,6 +672,22 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
       }
     }
   }
+  if (YAML::Node rn = root["report_sections"]) {
+    // Report plugins: [{plugin: NAME, params...}, ...], each plugin once.
+    if (!rn.IsSequence())
+      v.error(rn, "report_sections",
+              "expected a list of report plugins [{plugin: NAME}, ...], got " + Validator::shown(rn));
+    for (std::size_t i = 0; rn.IsSequence() && i < rn.size(); ++i) {
+      const std::string kp = "report_sections[" + std::to_string(i) + "]";
+      auto c = v.component(rn[i], PluginKind::Report, kp);
+      if (!c) continue;
+      if (std::any_of(spec.report_sections.begin(), spec.report_sections.end(),
+                      [&](const ComponentSpec& o) { return o.plugin == c->plugin; }))
+        v.error(rn[i], kp, "report plugin '" + c->plugin + "' is listed twice");
+      else
+        spec.report_sections.push_back(*c);
+    }
+  }
   if (!v.errors.empty()) throw SpecErrors(std::move(v.errors));
 
   YAML::Emitter out;
@@ -696,6 +712,11 @@ ExperimentSpec parse_spec(const std::string& yaml, const std::string& file_label
     out << YAML::Key << "compare" << YAML::Value << YAML::Flow << YAML::BeginMap;
     for (const auto& [role, stage] : spec.compare) out << YAML::Key << role << YAML::Value << stage;
     out << YAML::EndMap;
+  }
+  if (!spec.report_sections.empty()) {  // only when given, like compare
+    out << YAML::Key << "report_sections" << YAML::Value << YAML::BeginSeq;
+    for (const auto& c : spec.report_sections) emit_component(out, c);
+    out << YAML::EndSeq;
   }
   for (const auto& s : spec.stages) {
     out << YAML::Key << s.name << YAML::Value;

@@ -13,7 +13,9 @@
 
 namespace il {
 
-enum class PluginKind : uint32_t { Env = 1, Policy = 2, Algorithm = 3, Evaluator = 4 };
+// Report: a report plugin, whose object (il::report::Contributor, framework/report) adds a study's
+// sections and figures to a run's report; named in a spec's `report_sections:`.
+enum class PluginKind : uint32_t { Env = 1, Policy = 2, Algorithm = 3, Evaluator = 4, Report = 5 };
 const char* kind_name(PluginKind k);
 
 enum class ParamType {

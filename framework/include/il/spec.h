@@ -70,6 +70,9 @@ struct ExperimentSpec {
   // dagger), in the order written. Reports read it from the run's spec.yaml and guess no role
   // from names; an evaluation without a role is shown under its stage name.
   std::vector<std::pair<std::string, std::string>> compare;
+  // `report_sections: [{plugin: NAME, ...}, ...]`: report plugins (kind Report) that add their
+  // sections and figures to the run's report (framework/report, docs/report.md).
+  std::vector<ComponentSpec> report_sections;
   std::vector<std::string> overrides;  // as given on the command line
   std::string resolved_yaml;           // the fully resolved spec, defaults filled in
   const StageSpec* stage(const std::string& name) const;
