@@ -9,7 +9,7 @@
 
 #include "il/error.h"
 #include "il/files.h"
-#include "report_data.h"
+#include "il/report/run_data.h"
 
 namespace il::report {
 
@@ -32,14 +32,6 @@ std::optional<double> number(const json& j, const std::string& key) {
   return std::nullopt;
 }
 
-bool has_key(const std::vector<MetricRecord>& m, const std::string& stage, const std::string& key) {
-  for (const auto& r : m)
-    if (r.stage == stage)
-      for (const auto& [k, v] : r.values)
-        if (k == key) return true;
-  return false;
-}
-
 // "@stage/output" -> stage ("" if not a reference).
 std::string ref_stage(const std::string& ref) {
   if (ref.empty() || ref[0] != '@') return "";
@@ -52,6 +44,20 @@ std::string ref_stage(const std::string& ref) {
 std::optional<double> RunData::stage_number(const std::string& stage, const std::string& key) const {
   if (stage.empty() || !summary.contains("stages") || !summary["stages"].contains(stage)) return std::nullopt;
   return number(summary["stages"][stage], key);
+}
+
+bool RunData::logged(const std::string& stage, const std::string& key) const {
+  for (const auto& r : metrics)
+    if (r.stage == stage)
+      for (const auto& [k, v] : r.values)
+        if (k == key) return true;
+  return false;
+}
+
+std::string RunData::first_stage_logging(const std::string& key) const {
+  for (const auto& s : stages)
+    if (logged(s, key)) return s;
+  return "";
 }
 
 RunData load_run_checked(const fs::path& dir_in);
@@ -123,21 +129,6 @@ RunData load_run_checked(const fs::path& dir_in) {
     run.plugin[s] = p;
   }
 
-  auto first = [&](auto pred) -> std::string {
-    for (const auto& s : run.stages)
-      if (pred(s)) return s;
-    return "";
-  };
-  run.dagger = first([&](const std::string& s) { return has_key(run.metrics, s, "dagger/round"); });
-  run.ppo = first([&](const std::string& s) { return has_key(run.metrics, s, "train/approx_kl"); });
-  run.bc = first(
-      [&](const std::string& s) { return s != run.dagger && s != run.ppo && has_key(run.metrics, s, "val/loss"); });
-  run.collect = first([&](const std::string& s) { return entry_exists(run.dir / s / "samples.png"); });
-  if (!run.ppo.empty() && run.spec && run.spec[run.ppo] && run.spec[run.ppo]["target_kl"]) {
-    double t = run.spec[run.ppo]["target_kl"].as<double>(0.0);
-    if (t > 0) run.target_kl = t;
-  }
-
   // Declared roles: the spec's `compare: {role: stage, ...}`, in its order.
   std::vector<std::string> role_order;
   if (run.spec && run.spec["compare"] && run.spec["compare"].IsMap())
@@ -156,7 +147,7 @@ RunData load_run_checked(const fs::path& dir_in) {
     const bool eval_output = run.state.is_object() && run.state.contains("stages") && run.state["stages"].contains(s) &&
                              run.state["stages"][s].value("outputs", json::object()).contains("eval");
     const bool is_eval = eval_output || (ss.is_object() && ss.contains("mean_reward") && ss.contains("ci95_low"));
-    if (!is_eval || s == run.dagger) continue;
+    if (!is_eval) continue;
     EvalInfo e;
     e.stage = s;
     // eval.json: the recorded artifact, else the usual names.
@@ -237,16 +228,17 @@ RunData load_run_checked(const fs::path& dir_in) {
 
     const std::string src_plugin = e.source_stage.empty() ? "" : run.plugin[e.source_stage];
     e.role = run.roles.count(s) ? run.roles[s] : "";
-    e.label = e.role.empty() ? s : role_label(e.role);
     std::string pol = ej.is_object() ? ej.value("policy", "") : "";
     if (pol.empty() && e.policy && e.policy["plugin"]) pol = e.policy["plugin"].as<std::string>("");
+    e.policy_name = pol;
+    e.title = e.role.empty() ? s : e.role;  // title_roles() gives a role its report plugin's title
     if (!src_plugin.empty())
       e.method = src_plugin;
     else if (!pol.empty())
       e.method = "scripted (" + pol + ")";
     else
       e.method = "unknown";
-    if (!pol.empty() && !e.role.empty()) e.label += " (" + pol + ")";
+    e.label = e.title + (!pol.empty() && !e.role.empty() ? " (" + pol + ")" : "");
     e.wall = run.stage_number(e.source_stage, "wall_time_s");
 
     // Expert labels the training used: what the training stage reports ('labels' in its
@@ -279,13 +271,6 @@ RunData load_run_checked(const fs::path& dir_in) {
     for (auto& e : evals)
       if (e.role == role) run.evals.push_back(e);
   return run;
-}
-
-std::string role_label(const std::string& role) {
-  if (role == "expert") return "Expert";
-  if (role == "bc") return "BC";
-  if (role == "dagger") return "DAgger";
-  return role;
 }
 
 }  // namespace il::report

@@ -1,4 +1,4 @@
-// The report's video: one evaluation episode per policy (expert | BC | DAgger) on the same seed,
+// The report's video: one evaluation episode per chosen policy on the same seed,
 // from the env's human rgb_array view, side by side, with the step and the reward overlaid.
 // Episodes run in lockstep and frames are written as they come, so memory stays small; a policy
 // whose episode ended holds its last frame, marked "done". The file is H.264 when OpenCV's FFmpeg
@@ -14,9 +14,9 @@
 #include "il/observation.h"
 #include "il/policy.h"
 #include "il/registry.h"
+#include "il/report/video.h"
 #include "il/spec.h"
 #include "mp4.h"
-#include "report_data.h"
 
 namespace il::report {
 
@@ -80,22 +80,22 @@ VideoOutcome open_writer(cv::VideoWriter& vw, const ReportOptions& options, cons
 
 }  // namespace
 
-VideoOutcome write_video(const RunData& run, const ReportOptions& options, const fs::path& mp4,
-                         const fs::path& poster) {
+VideoOutcome write_video(const RunData& run, const std::vector<const EvalInfo*>& evals, const ReportOptions& options,
+                         const fs::path& mp4, const fs::path& poster) {
   auto fail = [](std::string why) {
     VideoOutcome o;
     o.error = std::move(why);
     return o;
   };
-  PluginRegistry& reg = *options.registry;
   std::vector<Player> players;
   int64_t seed = options.video_seed;
-  for (const char* role : {"expert", "bc", "dagger"}) {
-    const EvalInfo* e = run.eval(role);
+  if (!options.registry) return fail("no plugin registry to load the policies");
+  PluginRegistry& reg = *options.registry;
+  for (const EvalInfo* e : evals) {
     if (!e) continue;
     if (!e->env) return fail("no env component for stage " + e->stage + " (spec.yaml)");
     Player p;
-    p.label = e->label.substr(0, e->label.find(" ("));
+    p.label = e->title;
     ComponentSpec env_spec =
         component_from_yaml(YAML::Dump(e->env), PluginKind::Env, (run.dir / "spec.yaml").string(), reg);
     p.env = reg.create_as<Env>(env_spec);
@@ -114,7 +114,7 @@ VideoOutcome write_video(const RunData& run, const ReportOptions& options, const
     if (seed < 0 && !e->seeds.empty()) seed = e->seeds.front();
     players.push_back(std::move(p));
   }
-  if (players.empty()) return fail("no expert, BC or DAgger evaluation in this run");
+  if (players.empty()) return fail("no evaluation to show in this run");
   if (seed < 0) seed = 1000000;
 
   for (auto& p : players) {

@@ -1,7 +1,7 @@
-// runner report RUN_DIR... [--out DIR] [--no-video] [--video-codec h264|mp4v] [--each]: result
-// reports (il/report.h).
+// runner report RUN_DIR... [--out DIR] [--no-video] [--video-codec h264|mp4v] [--each]
+// [--sections NAME]: result reports (il/report.h).
 //   one RUN_DIR        RUN_DIR/report.md, RUN_DIR/report.html and RUN_DIR/report/ (plots, data,
-//                      gnuplot scripts, summary.csv, samples.png, video.mp4)
+//                      gnuplot scripts, summary.csv, what the report plugins add)
 //   several RUN_DIRs   an aggregate report (means with 95 % CIs across runs) in --out (default:
 //                      their common parent/report-<n>); --each also re-makes every run's own
 //   a sweep directory  (it holds sweep.json) the sweep report, il::write_sweep_report
@@ -22,6 +22,7 @@ namespace {
 struct ReportArgs {
   std::vector<std::string> dirs;
   std::string out, gnuplot, video_codec = "h264";
+  std::vector<std::string> sections;
   bool no_video = false, video = false, each = false;
   int64_t video_seed = -1, video_steps = 1000;
 } g_args;
@@ -41,6 +42,12 @@ void setup_report(CLI::App& cmd) {
   c->add_option("--video-codec", g_args.video_codec,
                 "h264 (browsers play it; mp4v with a note when the encoder is missing) or mp4v")
       ->check(CLI::IsMember({"h264", "mp4v"}));
+  c->add_option("--sections", g_args.sections,
+                "Report plugin to add besides those the spec names (report_sections:), e.g. imitation_report "
+                "(repeatable, or comma-separated)")
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->delimiter(',');
   c->add_flag("--each", g_args.each, "With several runs: also write each run's own report");
   c->add_option("--gnuplot", g_args.gnuplot, "The gnuplot executable (default: $IL_GNUPLOT or gnuplot on PATH)");
 }
@@ -60,6 +67,7 @@ int run_report(const RunnerContext& context) {
   o.video_codec = g_args.video_codec;
   o.gnuplot = g_args.gnuplot;
   o.out = g_args.out;
+  o.sections = g_args.sections;
   std::vector<fs::path> dirs(g_args.dirs.begin(), g_args.dirs.end());
   auto print = [](const il::ReportResult& r) {
     for (const auto& m : r.missing) std::cerr << "  not in this report: " << m << "\n";

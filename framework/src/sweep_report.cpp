@@ -1,7 +1,6 @@
 // The sweep report: trials sorted by the objective, per-setting means with 95 % CIs over seeds, and
-// one gnuplot figure per swept parameter (objective of every trial plus the per-value mean and CI).
-#include <sys/wait.h>
-
+// one gnuplot figure per swept parameter (objective of every trial plus the per-value mean and CI),
+// drawn with the report's gnuplot driver (il/report/gnuplot.h).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,8 +11,9 @@
 
 #include "il/error.h"
 #include "il/files.h"
+#include "il/report/gnuplot.h"
 #include "il/stats.h"
-#include "il/sweep.h"
+#include "il/sweep/sweep.h"
 
 namespace il {
 
@@ -70,26 +70,11 @@ std::string safe_name(const std::string& key) {
   return s;
 }
 
-std::string gp_quote(const std::string& s) {
-  std::string r = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') r += '\\';
-    r += c;
-  }
-  return r + "\"";
-}
-
 // Mean and 95 % CI of a group; n < 2 gives the mean with the CI collapsed to it.
 Summary group_summary(const std::vector<double>& v) {
   Summary s = summarize(v);
   if (s.n < 2) s.ci95_low = s.ci95_high = s.mean;
   return s;
-}
-
-bool gnuplot_available() {
-  static int avail = -1;
-  if (avail < 0) avail = std::system("command -v gnuplot >/dev/null 2>&1") == 0 ? 1 : 0;
-  return avail == 1;
 }
 
 }  // namespace
@@ -247,6 +232,7 @@ void write_sweep_report(const fs::path& sweep_dir) {
   if (plot_keys.empty() && std::find(swept.begin(), swept.end(), "seed") != swept.end()) plot_keys.push_back("seed");
   json figures = json::array();
   std::string gp_notes;
+  const std::string exe = gnuplot::find();  // "" : not installed, the scripts are written anyway
   for (const auto& key : plot_keys) {
     std::vector<std::string> values;
     for (const auto& r : rows)
@@ -286,45 +272,40 @@ void write_sweep_report(const fs::path& sweep_dir) {
       any = true;
       Summary s = group_summary(ob);
       dat << num(xs[v]) << " " << num(s.mean) << " " << num(s.ci95_low) << " " << num(s.ci95_high) << " " << s.n << " "
-          << gp_quote(v) << "\n";
+          << gnuplot::data_string(v) << "\n";
       fig["values"].push_back(
           {{"value", v}, {"n", s.n}, {"mean", s.mean}, {"ci95_low", s.ci95_low}, {"ci95_high", s.ci95_high}});
     }
     write_file_atomic(out / (base + ".dat"), dat.str());
     write_file_atomic(out / (base + "_trials.dat"), "# " + key + " (x), objective, trial\n" + pts.str());
-    std::ostringstream gp;
-    gp << "# gnuplot " << base << ".gp  (run in this folder)\n";
-    gp << "set title " << gp_quote("Sweep " + m.value("id", std::string()) + ": " + objective + " vs " + key)
-       << " noenhanced\n";
-    gp << "set xlabel " << gp_quote(key) << " noenhanced\nset ylabel " << gp_quote(objective) << " noenhanced\n";
-    gp << "set grid\nset key outside bottom center horizontal\nset offsets graph 0.05, graph 0.05, graph 0.05, graph "
-          "0.05\n";
-    if (logx) gp << "set logscale x\n";
+    // The quoting rule of the driver (gnuplot::quote) for every script string; noenhanced text,
+    // since parameter and metric names are shown as written.
+    using gnuplot::quote;
+    std::string body = "set title " + quote("Sweep " + m.value("id", std::string()) + ": " + objective + " vs " + key) +
+                       "\nset xlabel " + quote(key) + "\nset ylabel " + quote(objective) +
+                       "\nset grid\nset key outside bottom center horizontal\n"
+                       "set offsets graph 0.05, graph 0.05, graph 0.05, graph 0.05\n";
+    if (logx) body += "set logscale x\n";
     if (!numeric)
-      gp << "set xrange [-0.5:" << values.size() - 0.5 << "]\n";
+      body += "set xrange [-0.5:" + num(static_cast<double>(values.size()) - 0.5) + "]\n";
     else if (values.size() == 1)
-      gp << "set xrange [" << num(xs[values[0]] - 1) << ":" << num(xs[values[0]] + 1) << "]\n";
-    std::string xt = numeric ? "1" : "1:xtic(6)";
-    std::string plot =
-        "plot '" + base +
-        "_trials.dat' using 1:2 with points pt 7 ps 0.6 lc rgb '#9999cc' title 'trials', \\\n"
-        "     '" +
-        base +
-        ".dat' using 1:2:3:4 with yerrorbars pt 5 ps 1 lw 1.5 lc rgb '#cc3333' title 'mean, 95% CI', \\\n"
-        "     '" +
-        base + ".dat' using 1:2" + (numeric ? "" : ":xtic(6)") + " with lines lw 1.5 lc rgb '#cc3333' notitle\n";
-    (void)xt;
-    gp << "set terminal pngcairo size 900,600 noenhanced\nset output '" << base << ".png'\n" << plot;
-    gp << "set terminal svg size 900,600 noenhanced\nset output '" << base << ".svg'\n" << plot << "set output\n";
-    write_file_atomic(out / (base + ".gp"), gp.str());
-    if (any && gnuplot_available()) {
-      std::string cmd = "cd '" + out.string() + "' && gnuplot '" + base + ".gp' > '" + base + ".gp.log' 2>&1";
-      int st = std::system(cmd.c_str());
-      if (st != 0) gp_notes += "- gnuplot failed for " + base + ".gp (see report/" + base + ".gp.log)\n";
-    } else if (!any) {
-      gp_notes += "- no finished trials yet for the figure of " + key + "\n";
+      body += "set xrange [" + num(xs[values[0]] - 1) + ":" + num(xs[values[0]] + 1) + "]\n";
+    body += "plot " + quote(base + "_trials.dat") +
+            " using 1:2 with points pt 7 ps 0.6 lc rgb '#9999cc' title 'trials', \\\n     " + quote(base + ".dat") +
+            " using 1:2:3:4 with yerrorbars pt 5 ps 1 lw 1.5 lc rgb '#cc3333' title 'mean, 95% CI', \\\n     " +
+            quote(base + ".dat") + " using 1:2" + (numeric ? "" : ":xtic(6)") +
+            " with lines lw 1.5 lc rgb '#cc3333' notitle\n";
+    gnuplot::Figure f{
+        base, "Sweep " + m.value("id", std::string()) + ": " + objective + " vs " + key, 900, 600, false, "", body};
+    if (any && !exe.empty()) {
+      std::string err = gnuplot::draw(exe, out, f);
+      if (!err.empty()) gp_notes += "- " + md(err) + "\n";
     } else {
-      gp_notes += "- gnuplot is not installed: run `gnuplot " + base + ".gp` in report/ to draw " + base + ".png\n";
+      gnuplot::write_script(out, f);
+      if (!any)
+        gp_notes += "- no finished trials yet for the figure of " + key + "\n";
+      else
+        gp_notes += "- gnuplot is not installed: run `gnuplot " + base + ".gp` in report/ to draw " + base + ".png\n";
     }
     figures.push_back(fig);
   }

@@ -1,20 +1,20 @@
 // Result reports of runs: `runner report RUN_DIR...` and the `report` stage plugin.
 //
 // A report is made only from what a run directory holds (metrics.jsonl, summary.json, state.json,
-// spec.yaml, each evaluator's eval.json, the collect stage's samples.png, policy checkpoints for
-// the video), so it can be re-made later or on another machine. For one run it writes
+// spec.yaml, each evaluator's eval.json, the stages' files), so it can be re-made later or on
+// another machine. For one run it writes
 //
-//   RUN/report.md      the summary table, the distribution-shift table, the plots
+//   RUN/report.md      the sections, tables and figures below
 //   RUN/report.html    the same, self-contained (PNG plots embedded as base64)
 //   RUN/report/        NAME.dat (data), NAME.gp (gnuplot script), NAME.png, NAME.svg per plot,
-//                      summary.csv, samples.png (copied), video.mp4 (expert | BC | DAgger) and
-//                      video_poster.png (its poster frame); report.html plays the video inline
+//                      summary.csv, and what report plugins add (images, a video)
 //
-// Stages are recognised by what they wrote (metric keys, an eval output, samples.png), the roles
-// of a comparison (expert, bc, dagger, ...) by the spec's `compare: {role: stage}`, and the
-// evaluation table's columns by the episode metrics the env declared (eval.json episode_metrics);
-// no plugin, stage or env is known by name. A plot whose data is absent is listed as "not in
-// this run".
+// The framework's report is generic: the evaluations (a summary table with 95 % CIs and the
+// env's declared episode metrics as columns; a reward boxplot), each stage's metric curves, the
+// stages and the provenance. The roles of a comparison come from the spec's `compare: {role:
+// stage}`; no plugin, stage or env is known by name. A study's own sections and figures come from
+// report plugins (il/report/page.h) the spec names in `report_sections:` or
+// ReportOptions::sections adds; a figure whose data is absent is listed as "not in this run".
 // Several run directories give an aggregate report (means with 95 % confidence intervals across
 // runs) in ReportOptions::out. Plots need `gnuplot` (Debian: gnuplot-nox) on PATH (or
 // $IL_GNUPLOT); a missing gnuplot is an il::Error. Errors (missing or malformed metrics.jsonl /
@@ -29,10 +29,14 @@ namespace il {
 class PluginRegistry;
 
 struct ReportOptions {
-  bool video = true;                   // needs `registry`; skipped (with a note) without one
-  PluginRegistry* registry = nullptr;  // to load the policies and the env for the video
-  int64_t video_seed = -1;             // -1: the first seed of the expert's evaluation
-  int64_t video_max_steps = 1000;      // cap on the episode length of the video
+  PluginRegistry* registry = nullptr;  // to load report plugins (and a video's policies and env)
+  // Report plugins to run besides those the runs' specs name (`runner report --sections NAME`),
+  // e.g. for a run made before its spec named them.
+  std::vector<std::string> sections;
+  // The video options are for report plugins that make one.
+  bool video = true;               // needs `registry`; skipped (with a note) without one
+  int64_t video_seed = -1;         // -1: the first seed of the first evaluation shown
+  int64_t video_max_steps = 1000;  // cap on the episode length of the video
   int video_fps = 50;
   // "h264": H.264 (avc1, through OpenCV's FFmpeg backend), which browsers play; MPEG-4 Part 2
   // (mp4v), with a note and a warning, when that encoder is missing. "mp4v": MPEG-4 Part 2 only.

@@ -1,4 +1,6 @@
-// Internal to the report library: what a report reads from a run directory.
+// What a report reads from a run directory: the stages, their metrics and summaries, the
+// evaluations with the roles the spec declares (`compare:`). Generic: no plugin, stage or env is
+// known by name; report plugins (il/report/page.h) find what they draw in here.
 #pragma once
 #include <yaml-cpp/yaml.h>
 
@@ -28,7 +30,9 @@ struct MetricValue {
 struct EvalInfo {
   std::string stage;
   std::string role;          // as declared by the spec's `compare: {role: stage}`; "" when undeclared
-  std::string label;         // the role's title (role_label) or, undeclared, the stage name
+  std::string title;         // the role's title (a report plugin's, else the role) or, undeclared, the stage
+  std::string label;         // the title, with " (POLICY)" for a role whose evaluated policy is named
+  std::string policy_name;   // the evaluated policy's plugin ("" when unknown)
   std::string method;        // the plugin of the stage that trained the policy, or "scripted (POLICY)"
   std::string source_stage;  // the stage that trained the evaluated policy ("" : a plugin policy)
   double mean = 0, std = 0, ci_lo = 0, ci_hi = 0;
@@ -50,12 +54,8 @@ struct RunData {
   std::vector<MetricRecord> metrics;
   std::vector<std::string> stages;  // in run order when known
   std::map<std::string, std::string> plugin;
-  // Stages found by what they wrote ("" : none): train/approx_kl metrics (the PPO grid),
-  // val/loss (the BC loss), dagger/round (the DAgger curve), a samples.png (sample frames).
-  std::string ppo, bc, dagger, collect;
   std::map<std::string, std::string> roles;  // stage -> role, from the spec's `compare:`
-  std::optional<double> target_kl;
-  std::vector<EvalInfo> evals;  // the declared roles in their `compare:` order, then the others
+  std::vector<EvalInfo> evals;               // the declared roles in their `compare:` order, then the others
   std::vector<std::string> notes;
 
   const EvalInfo* eval(const std::string& role) const {
@@ -64,23 +64,24 @@ struct RunData {
     return nullptr;
   }
   std::optional<double> stage_number(const std::string& stage, const std::string& key) const;
+  // Whether `stage` logged the metric `key`; the first stage (in run order) that did ("" : none).
+  bool logged(const std::string& stage, const std::string& key) const;
+  std::string first_stage_logging(const std::string& key) const;
 };
 
-// The title of a role in tables and plots: the study's roles by their usual spelling ("expert" ->
-// "Expert", "bc" -> "BC", "dagger" -> "DAgger"), any other role as written.
-std::string role_label(const std::string& role);
+// Titles the roles: `title(role)` ("" : the role as written); sets each evaluation's title and label.
+template <class TitleFn>
+void title_roles(RunData& run, TitleFn title) {
+  for (auto& e : run.evals) {
+    if (e.role.empty()) continue;
+    std::string t = title(e.role);
+    e.title = t.empty() ? e.role : t;
+    e.label = e.title + (e.policy_name.empty() ? std::string() : " (" + e.policy_name + ")");
+  }
+}
 
 // Reads and checks a run directory; throws il::Error naming the file when metrics.jsonl or
 // summary.json is missing or malformed.
 RunData load_run(const fs::path& dir);
-
-// The video (video.cpp): expert | BC | DAgger side by side, and its poster frame.
-struct VideoOutcome {
-  std::string error;      // "" : written, else why there is no video
-  std::string codec;      // the sample entry in the file: "avc1" (H.264) or "mp4v" (MPEG-4 Part 2)
-  std::string note;       // why the video is not H.264 ("" when it is)
-  bool fallback = false;  // H.264 was asked for but its encoder is missing
-};
-VideoOutcome write_video(const RunData& run, const ReportOptions& options, const fs::path& mp4, const fs::path& poster);
 
 }  // namespace il::report
