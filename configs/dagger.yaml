@@ -23,8 +23,10 @@ threads: 2
 env:
   plugin: car_racing
 stages: [eval_expert, demos, bc, eval_bc, shift_bc, dagger, eval_dagger, report]
-# The roles the report compares (its answer, tables, plots and video); docs/report.md.
+# The roles the report compares (its answer, tables, plots and video), and the report plugin that
+# adds the study's sections (the answer, shift, DAgger curve, video); docs/report.md.
 compare: {expert: eval_expert, bc: eval_bc, dagger: eval_dagger}
+report_sections: [{plugin: imitation_report}]
 
 eval_expert:
   plugin: evaluator

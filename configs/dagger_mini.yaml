@@ -10,6 +10,7 @@ env:
   max_episode_steps: 60
 stages: [eval_expert, demos, bc, eval_bc, shift_bc, dagger, eval_dagger]
 compare: {expert: eval_expert, bc: eval_bc, dagger: eval_dagger}  # the roles `runner report` compares
+report_sections: [{plugin: imitation_report}]  # the study's sections (docs/report.md)
 eval_expert:
   plugin: evaluator
   policy: {plugin: car_racing_pilot}

@@ -1,7 +1,8 @@
 // report: the last stage of a study: writes the run's report (il/report.h) into the run
 // directory — report.md, report.html and report/ (plots with their data and gnuplot scripts,
-// summary.csv, the expert | BC | DAgger video). Same as `runner report RUN_DIR` afterwards. The
-// roles it compares come from the spec's top-level `compare: {expert: STAGE, bc: STAGE, ...}`.
+// summary.csv, what the spec's report plugins add, e.g. imitation_report's video). Same as
+// `runner report RUN_DIR` afterwards. The roles it compares come from the spec's top-level
+// `compare: {role: STAGE, ...}`, the study's sections from its `report_sections:`.
 #include <spdlog/spdlog.h>
 
 #include "il/algorithm.h"
@@ -34,7 +35,7 @@ class ReportStage final : public il::Algorithm {
 };
 
 void describe(il::Schema& s) {
-  s.add_bool("video", true, "Render the expert | BC | DAgger video (one evaluation episode each)");
+  s.add_bool("video", true, "Let report plugins render their video (imitation_report: expert | BC | DAgger)");
   s.add_int("video_seed", -1, "Episode seed of the video (-1: the expert evaluation's first seed)").min(-1);
   s.add_int("video_steps", 1000, "Cap on the video episode length").range(1, 100000);
   s.add_string("video_codec", "h264",

@@ -1,0 +1,46 @@
+// Internal to imitation_report: the study's sections (expert -> BC -> DAgger, the shift
+// diagnostic), drawn from what the study's plugins logged and the roles the spec declares.
+#pragma once
+#include <optional>
+#include <string>
+
+#include "il/report/page.h"
+
+namespace imitation_report {
+
+using il::report::Page;
+using il::report::RunData;
+
+// The roles this report compares (the spec's `compare: {expert: STAGE, bc: STAGE, dagger: STAGE}`).
+inline constexpr const char* kExpert = "expert";
+inline constexpr const char* kBC = "bc";
+inline constexpr const char* kDAgger = "dagger";
+
+// A run's stages found by what they logged ("" : none): train/approx_kl (a PPO expert's training),
+// val/loss (BC's loss), dagger/round (the DAgger curve), a samples.png (the demonstrations).
+struct StudyStages {
+  std::string ppo, bc, dagger, collect;
+  std::optional<double> target_kl;  // the PPO stage's target_kl (spec.yaml)
+};
+StudyStages find_stages(const RunData& r);
+
+// Shift-diagnostic losses at the BC diagnostic (round 0) or after the last DAgger round.
+struct ShiftNumbers {
+  std::optional<double> expert, learner;
+  std::optional<double> round;
+};
+ShiftNumbers shift_at(const RunData& r, bool last);
+// A shift metric per round: x = dagger/round when logged, else round 0 (the BC diagnostic) or the
+// DAgger stage's step.
+std::map<double, double> shift_series(const RunData& r, const std::string& key);
+
+void answer_section(Page& page);       // "Did DAgger fix BC's distribution shift?"
+void shift_table(Page& page);          // "Distribution shift": BC vs DAgger, measured
+void training_figures(Page& page);     // ppo_metrics, bc_loss
+void samples_figure(Page& page);       // samples (the demonstrations' frames)
+void dagger_figure(Page& page);        // dagger_curve
+void shift_figure(Page& page);         // shift
+void label_budget_figure(Page& page);  // label_budget (several runs)
+void video_figure(Page& page);         // video: expert | BC | DAgger
+
+}  // namespace imitation_report
