@@ -15,6 +15,7 @@
 #include "il/files.h"
 #include "il/registry.h"
 #include "il/report.h"
+#include "il/spec.h"
 #include "il_test/support.h"
 
 namespace fs = std::filesystem;
@@ -32,12 +33,16 @@ class Report : public ::testing::Test {
     fs::copy(kFixtures / run, d, fs::copy_options::recursive);
     return d;
   }
+  // The fixtures' specs name the report plugin imitation_report: the registry loads it.
   il::ReportOptions quiet() {
     il::ReportOptions o;
     o.video = false;
     o.quiet = true;
+    o.registry = &reg_;
     return o;
   }
+  il::PluginRegistry reg_{
+      il::PluginRegistry::default_search_path({il::test::plugin_dir(), fs::path(IL_TEST_SECTION_PLUGIN_DIR)})};
   il::test::TempDir tmp_dir_{"il_report_test"};
   const fs::path tmp_ = tmp_dir_.path;
 };
@@ -144,7 +149,9 @@ TEST_F(Report, FixtureRunProducesEveryFile) {
   EXPECT_TRUE(fs::is_regular_file(d / "report.html"));
   EXPECT_TRUE(fs::is_regular_file(d / "report" / "summary.csv"));
   EXPECT_TRUE(r.missing.empty()) << r.missing.front();
-  EXPECT_EQ(r.plots.size(), 5u);
+  // The study's plots, then the generic stage-metric figures of the stages that logged curves.
+  EXPECT_EQ(r.plots, (std::vector<std::string>{"rewards_boxplot", "ppo_metrics", "bc_loss", "dagger_curve", "shift",
+                                               "stage_expert", "stage_bc", "stage_dagger"}));
   check_plot_files(d / "report");
   auto [w, h] = png_size(d / "report" / "samples.png");
   EXPECT_EQ(w, 96u);
@@ -354,7 +361,8 @@ TEST_F(Report, SeveralRunsAggregateWithCIs) {
   EXPECT_NE(il::read_file(tmp_ / "agg" / "report" / "label_budget.dat")
                 .find(std::to_string(sa["dagger"]["labels"].get<int64_t>())),
             std::string::npos);
-  EXPECT_EQ(r.plots.size(), 6u);
+  EXPECT_EQ(
+      std::count_if(r.plots.begin(), r.plots.end(), [](const std::string& p) { return p.rfind("stage_", 0) != 0; }), 6);
 }
 
 TEST_F(Report, MissingMetricsIsAnErrorNamingTheFileAndWritesNoReport) {
@@ -476,7 +484,8 @@ report: {plugin: report}
   std::string md = il::read_file(tmp_ / "run" / "report.md");
   json s = json::parse(il::read_file(tmp_ / "run" / "summary.json"))["stages"];
   EXPECT_EQ(s["report"]["status"], "done");
-  EXPECT_NE(md.find("| Expert (reach_controller) | scripted (reach_controller) | " +
+  // No report plugin in this spec: the generic report, the role as written.
+  EXPECT_NE(md.find("| expert (reach_controller) | scripted (reach_controller) | " +
                     f2(s["eval_expert"]["mean_reward"]) + " ± "),
             std::string::npos)
       << md;
@@ -503,7 +512,145 @@ report: {plugin: report}
   double wins = 0;
   for (const auto& e : ej["per_episode"]) wins += e["info"]["success"].get<double>();
   EXPECT_DOUBLE_EQ(ej["episode_metrics"][0]["mean"].get<double>(), wins / 10);
-  EXPECT_NE(md.find("no rgb_array view"), std::string::npos) << md;
+  EXPECT_EQ(md.find("Did DAgger"), std::string::npos) << md;
   EXPECT_TRUE(fs::is_regular_file(tmp_ / "run" / "report" / "rewards_boxplot.png"));
+  EXPECT_TRUE(fs::is_regular_file(tmp_ / "run" / "report" / "stage_train.png"));  // cem's curves
   check_html_refs(tmp_ / "run" / "report.html");
+}
+
+// ---------------------------------------------------------------- report plugins
+
+namespace {
+
+// The fixture's spec.yaml with `report_sections:` replaced by `sections` ("" : none).
+void set_report_sections(const fs::path& run, const std::string& sections) {
+  std::string spec = il::read_file(run / "spec.yaml"), kept;
+  std::istringstream in(spec);
+  bool skipping = false;
+  for (std::string l; std::getline(in, l);) {
+    if (l.rfind("report_sections:", 0) == 0) {
+      skipping = true;
+      if (!sections.empty()) kept += "report_sections: " + sections + "\n";
+      continue;
+    }
+    if (skipping && l.rfind("  - ", 0) == 0) continue;
+    skipping = false;
+    kept += l + "\n";
+  }
+  il::write_file_atomic(run / "spec.yaml", kept);
+}
+
+}  // namespace
+
+// A report plugin's section, figure, note and role title appear in the report, with the
+// parameters the spec gives it, the section before the summary.
+TEST_F(Report, AReportPluginContributesItsSectionFigureAndRoleTitles) {
+  fs::path d = copy("run_b");
+  set_report_sections(d, "[{plugin: test_section, heading: Contributed}]");
+  std::string spec = il::read_file(d / "spec.yaml");
+  spec.replace(spec.find("compare: {expert: eval_expert,"), 30, "compare: {ref: eval_expert,");
+  il::write_file_atomic(d / "spec.yaml", spec);
+  auto r = il::write_report(d, quiet());
+  std::string md = il::read_file(d / "report.md");
+  json s = json::parse(il::read_file(d / "summary.json"))["stages"];
+  char b[64];
+  std::snprintf(b, sizeof b, "first evaluation mean: %.3f", s["eval_expert"]["mean_reward"].get<double>());
+  const auto section = md.find("## Contributed\n\n" + std::string(b));
+  ASSERT_NE(section, std::string::npos) << md;
+  EXPECT_LT(section, md.find("## Summary"));
+  EXPECT_NE(md.find("| Reference (mlp_actor_critic) | ppo |"), std::string::npos) << md;  // its role title
+  EXPECT_NE(std::find(r.plots.begin(), r.plots.end(), "test_figure"), r.plots.end());
+  EXPECT_EQ(png_size(d / "report" / "test_figure.png"), (std::pair<uint32_t, uint32_t>{640, 400}));
+  EXPECT_NE(md.find("- test_section was here"), std::string::npos) << md;
+  // Not the imitation study's: none of its sections.
+  EXPECT_EQ(md.find("Did DAgger"), std::string::npos) << md;
+  EXPECT_FALSE(fs::exists(d / "report" / "dagger_curve.png"));
+  check_html_refs(d / "report.html");
+  EXPECT_NE(il::read_file(d / "report.html").find("<h2>Contributed</h2>"), std::string::npos);
+}
+
+// Without a report plugin any run gets the generic report: its evaluations (roles as written),
+// the reward boxplot, each stage's metric curves, the stages.
+TEST_F(Report, ARunWithoutAReportPluginGetsTheGenericReport) {
+  fs::path d = copy("run_a");
+  set_report_sections(d, "");
+  auto r = il::write_report(d, quiet());
+  std::string md = il::read_file(d / "report.md");
+  json s = json::parse(il::read_file(d / "summary.json"))["stages"];
+  EXPECT_NE(md.find("| expert (mlp_actor_critic) | ppo | " + f2(s["eval_expert"]["mean_reward"]) + " ± "),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| bc (cnn) | bc | " + f2(s["eval_bc"]["mean_reward"])), std::string::npos) << md;
+  EXPECT_EQ(r.plots, (std::vector<std::string>{"rewards_boxplot", "stage_expert", "stage_bc", "stage_dagger"}));
+  EXPECT_TRUE(r.missing.empty()) << r.missing.front();  // the study's figures are not expected here
+  for (const char* h : {"## Summary", "## Plots", "## Stage metrics", "## Stages"})
+    EXPECT_NE(md.find(h), std::string::npos) << h;
+  EXPECT_EQ(md.find("Did DAgger"), std::string::npos);
+  EXPECT_EQ(md.find("## Distribution shift"), std::string::npos);
+  // BC's train/loss and val/loss share the "loss" panel of its stage figure.
+  const std::string gp = il::read_file(d / "report" / "stage_bc.gp");
+  EXPECT_NE(gp.find("set title 'loss'"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("title 'train/loss'"), std::string::npos) << gp;
+  EXPECT_NE(gp.find("title 'val/loss'"), std::string::npos) << gp;
+  check_html_refs(d / "report.html");
+}
+
+// A run made before its spec named a report plugin gets the study's sections when asked
+// (ReportOptions::sections, `runner report --sections NAME`).
+TEST_F(Report, SectionsOfAReportPluginCanBeAskedForARunWhoseSpecNamesNone) {
+  fs::path d = copy("run_a");
+  set_report_sections(d, "");
+  auto o = quiet();
+  o.sections = {"imitation_report"};
+  il::write_report(d, o);
+  std::string md = il::read_file(d / "report.md");
+  EXPECT_NE(md.find("## Did DAgger fix BC's distribution shift?"), std::string::npos) << md;
+  EXPECT_NE(md.find("| DAgger (cnn) | dagger |"), std::string::npos) << md;
+  std::string err;
+  fs::path c = copy("run_b");
+  set_report_sections(c, "");
+  EXPECT_EQ(run(il::test::runner() + " report --no-video --sections imitation_report " + c.string(), &err), 0) << err;
+  EXPECT_NE(il::read_file(c / "report.md").find("## Distribution shift"), std::string::npos);
+}
+
+// A report plugin that cannot be loaded leaves the generic report, with a note naming it.
+TEST_F(Report, AnUnknownReportPluginIsANoteNotAFailure) {
+  fs::path d = copy("run_b");
+  set_report_sections(d, "[{plugin: no_such_report}]");
+  auto r = il::write_report(d, quiet());
+  std::string md = il::read_file(d / "report.md");
+  EXPECT_NE(md.find("report plugin no_such_report: not loaded"), std::string::npos) << md;
+  EXPECT_NE(md.find("## Summary"), std::string::npos);
+}
+
+// `report_sections:` in a spec: a list of report plugins, validated like any component, with
+// file:line:col errors.
+TEST_F(Report, ReportSectionsInASpecAreValidated) {
+  const std::string base =
+      "experiment: x\nenv: {plugin: point_mass}\nstages: [ev]\nev: {plugin: evaluator, policy: {plugin: "
+      "reach_controller}, seeds: \"1:3\"}\n";
+  auto errors_of = [&](const std::string& extra) {
+    try {
+      il::parse_spec(base + extra, "s.yaml", {}, reg_);
+    } catch (const il::SpecErrors& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  auto ok = il::parse_spec(base + "report_sections: [{plugin: test_section, heading: H}]\n", "s.yaml", {}, reg_);
+  ASSERT_EQ(ok.report_sections.size(), 1u);
+  EXPECT_EQ(ok.report_sections[0].params.get_string("heading"), "H");
+  EXPECT_NE(ok.resolved_yaml.find("report_sections:\n  - plugin: test_section\n    heading: \"H\""), std::string::npos)
+      << ok.resolved_yaml;
+  std::string e = errors_of("report_sections: [{plugin: evaluator}]\n");
+  EXPECT_NE(e.find("s.yaml:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("is a evaluator, expected a report"), std::string::npos) << e;
+  e = errors_of("report_sections: {plugin: test_section}\n");
+  EXPECT_NE(e.find("s.yaml:5:18: error: report_sections: expected a list of report plugins"), std::string::npos) << e;
+  e = errors_of("report_sections: [{plugin: test_section}, {plugin: test_section}]\n");
+  EXPECT_NE(e.find("listed twice"), std::string::npos) << e;
+  e = errors_of("report_sections: [{plugin: test_section, headng: H}]\n");
+  EXPECT_NE(e.find("did you mean 'heading'"), std::string::npos) << e;
+  // A spec without it resolves without it (older runs' spec.yaml stay the same text).
+  EXPECT_EQ(il::parse_spec(base, "s.yaml", {}, reg_).resolved_yaml.find("report_sections"), std::string::npos);
 }
