@@ -53,7 +53,7 @@ void check_dataset_id(const std::string& id) {
   static const std::regex re(R"(^(?:[-_A-Za-z0-9][-_A-Za-z0-9/]*[-_A-Za-z0-9]+/)?[-_A-Za-z0-9]+?-v[0-9]+$)");
   if (id.size() > 200 || !std::regex_match(id, re) || id.find("//") != std::string::npos)
     throw Error("dataset id '" + printable(id) +
-                "' is not a Minari dataset id: expected (namespace/)name-vN, e.g. car_racing/pilot-v0 (letters, "
+                "' is not a Minari dataset id: expected (namespace/)name-vN, e.g. my_env/expert-v0 (letters, "
                 "digits, '_' and '-')");
 }
 
