@@ -10,8 +10,8 @@
 
 #include "fuzz_support.h"
 #include "il/metrics.h"
+#include "il/report/run_data.h"
 #include "log_sinks.h"
-#include "report_data.h"
 #include "run_state.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
