@@ -1,6 +1,7 @@
 // Internal to imitation_report: the study's sections (expert -> BC -> DAgger, the shift
 // diagnostic), drawn from what the study's plugins logged and the roles the spec declares.
 #pragma once
+#include <map>
 #include <optional>
 #include <string>
 
