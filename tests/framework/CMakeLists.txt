@@ -8,14 +8,24 @@ foreach(bad bad_abi no_entry wrong_name)
   target_link_libraries(${bad} PRIVATE il::core)
 endforeach()
 
+# Plugins that set the traps a plugin author can fall into (test_spec_check.cpp), in their own
+# folder (not installed, not listed by the build's runner).
+set(TRAP_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/trap_plugins)
+add_library(trap_env MODULE trap_plugins/trap_env.cpp)
+set_target_properties(trap_env PROPERTIES PREFIX "lib" OUTPUT_NAME "il_trap_env" LIBRARY_OUTPUT_DIRECTORY ${TRAP_PLUGIN_DIR}
+  CXX_VISIBILITY_PRESET hidden)
+target_compile_definitions(trap_env PRIVATE IL_PLUGIN_NAME="trap_env")
+target_link_libraries(trap_env PRIVATE il::core il::warnings)
+
 add_executable(framework_tests test_hostile.cpp test_hostile_files.cpp test_spec.cpp test_spec_include.cpp test_registry.cpp test_env.cpp test_metrics.cpp test_files.cpp test_run.cpp
-               test_stats.cpp test_threadpool.cpp test_vec_env.cpp test_dataset.cpp test_dataset_guard.cpp test_log_sinks.cpp)
+               test_stats.cpp test_threadpool.cpp test_vec_env.cpp test_dataset.cpp test_dataset_guard.cpp test_log_sinks.cpp test_spec_check.cpp)
 target_sources(framework_tests PRIVATE test_dataset_minari.cpp)
 find_package(HDF5 REQUIRED COMPONENTS C)
 target_link_libraries(framework_tests PRIVATE il_core il_test_support hdf5::hdf5 GTest::gtest_main)
 target_link_libraries(framework_tests PRIVATE il::warnings)
-add_dependencies(framework_tests runner bad_abi no_entry wrong_name point_mass reach_controller linear cem evaluator)
-target_compile_definitions(framework_tests PRIVATE IL_TEST_BAD_PLUGIN_DIR="${BAD_PLUGIN_DIR}")
+add_dependencies(framework_tests runner bad_abi no_entry wrong_name point_mass reach_controller linear cem evaluator trap_env collect)
+target_compile_definitions(framework_tests PRIVATE IL_TEST_BAD_PLUGIN_DIR="${BAD_PLUGIN_DIR}"
+  IL_TEST_TRAP_PLUGIN_DIR="${TRAP_PLUGIN_DIR}")
 # The log sinks' encoders and SHA-256 are il_core internals (framework/src), tested directly.
 target_include_directories(framework_tests PRIVATE ${PROJECT_SOURCE_DIR}/framework/src)
 gtest_discover_tests(framework_tests DISCOVERY_TIMEOUT 60)
