@@ -6,7 +6,9 @@
 //   resets_per_s, reset_ms  seeded resets per second, and per-thread time of one reset
 //   steps_per_cpu_s         steps per second of process CPU time: the per-core figure that stays
 //                           meaningful when other processes share the cores
-//   step_time_us            one thread's time per env step, {"total": us} (the env reports no split)
+//   step_time_us            one thread's time per env step: {"total": us} and, when the env measures
+//                           them (Env::phase_seconds), its phases (car_racing: physics, render)
+//                           and "other", the rest
 //   actions, action_source  the workload: drive (the env's typical_action_box(), else its action
 //                           space), uniform (the action space) or a file of actions, replayed
 // Without --obs, --envs, --threads it sweeps {pixels, state} x {1 env 1 thread, 2 envs 2 threads}
@@ -17,6 +19,7 @@
 #include <cstdio>
 #include <ctime>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -177,6 +180,14 @@ std::vector<float> action_bank(const il::ActionSpace& space, const Workload& w, 
   return bank;
 }
 
+// The env copies' phase_seconds(), summed by phase name.
+std::map<std::string, double> phase_totals(il::VecEnv& vec) {
+  std::map<std::string, double> t;
+  for (int i = 0; i < vec.size(); ++i)
+    for (const auto& [name, s] : vec.env(i).phase_seconds()) t[name] += s;
+  return t;
+}
+
 json bench_one(il::EnvFactory& factory, const Workload& workload, const std::string& part, int envs, int threads) {
   using clock = std::chrono::steady_clock;
   il::VecEnv vec(factory, envs, threads, {part});
@@ -190,11 +201,13 @@ json bench_one(il::EnvFactory& factory, const Workload& workload, const std::str
   for (int t = 0; t < 20; ++t) vec.step(actions(t));  // warm caches and buffers
   vec.take_finished();
   const int64_t iters = std::max<int64_t>(1, (g_opt.steps + envs - 1) / envs);
+  const auto phases0 = phase_totals(vec);
   auto t0 = clock::now();
   double c0 = cpu_seconds();
   for (int64_t t = 0; t < iters; ++t) vec.step(actions(t));
   const double step_s = std::chrono::duration<double>(clock::now() - t0).count();
   const double step_cpu = cpu_seconds() - c0;
+  const auto phases1 = phase_totals(vec);
   const auto episodes = vec.take_finished().size();
 
   const int64_t rounds = std::max<int64_t>(1, (g_opt.resets + envs - 1) / envs);
@@ -206,6 +219,19 @@ json bench_one(il::EnvFactory& factory, const Workload& workload, const std::str
 
   const int used = std::max(1, std::min(threads, envs));
   const double sps = static_cast<double>(iters * envs) / step_s;
+  // One thread's time per env step, split into the phases the env measures (summed over copies)
+  // and the rest (the vector env, observation copies, what the env does not measure).
+  const double total_us = 1e6 * step_s * used / static_cast<double>(iters * envs);
+  json split = {{"total", total_us}};
+  double measured = 0;
+  for (const auto& [name, s1] : phases1) {
+    const auto before = phases0.find(name);
+    const double s0 = before == phases0.end() ? 0.0 : before->second;
+    const double us = 1e6 * (s1 - s0) / static_cast<double>(iters * envs);
+    split[name] = us;
+    measured += us;
+  }
+  if (!phases1.empty()) split["other"] = std::max(0.0, total_us - measured);
   const double rps = static_cast<double>(rounds * envs) / reset_s;
   return {{"env", g_opt.env},
           {"obs", part},
@@ -216,7 +242,7 @@ json bench_one(il::EnvFactory& factory, const Workload& workload, const std::str
           {"steps_per_s", sps},
           {"steps_per_s_per_thread", sps / used},
           {"steps_per_cpu_s", static_cast<double>(iters * envs) / step_cpu},
-          {"step_time_us", {{"total", 1e6 * step_s * used / static_cast<double>(iters * envs)}}},
+          {"step_time_us", split},
           {"actions", g_opt.actions},
           {"action_source", workload.source},
           {"episodes_finished", episodes},

@@ -2,6 +2,7 @@
 // (sim/car_racing_sim.h) and the renderer (render/renderer.h) do the work; this file maps them
 // onto il::Env: spaces, parameters, info, skipping the render when nobody reads pixels, and the
 // trace data `runner trace` writes (the field names of the recordings in tests/data/car_racing_v3).
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -57,7 +58,9 @@ class CarRacingEnv final : public il::Env {
     il::check_action(act_, a, "car_racing");
     if (!sim_.has_episode()) throw il::Error("car_racing: step() called before reset()");
     // No clipping: Gymnasium passes the float32 values on as doubles (docs/car_racing.md §4.3).
+    const auto t0 = Clock::now();
     car_racing::StepResult r = act_.discrete ? sim_.step_discrete(static_cast<int>(a[0])) : sim_.step(a[0], a[1], a[2]);
+    physics_s_ += seconds_since(t0);
     const int visited = sim_.tile_visited_count();
     info.set("tiles_visited", visited);
     // Gymnasium sets lap_finished on termination only; it is set on truncation too (as 0) so that
@@ -68,6 +71,12 @@ class CarRacingEnv final : public il::Env {
     }
     write(obs);
     return {r.reward, r.terminated, r.truncated};
+  }
+
+  // Where the time goes, for `runner bench`: the Box2D step, and drawing the 96x96 frame (also on
+  // resets). Two clock reads per phase: ~50 ns against a step of tens of microseconds.
+  std::vector<std::pair<std::string, double>> phase_seconds() const override {
+    return {{"physics", physics_s_}, {"render", render_s_}};
   }
 
   // How the car is typically driven, for `runner bench --actions drive`: any steering, gas 0.5-1,
@@ -113,8 +122,10 @@ class CarRacingEnv final : public il::Env {
 
   void write(il::Observation& obs) {
     if (want_pixels_) {
+      const auto t0 = Clock::now();
       sim_.fill_scene(scene_);
       renderer_.render_state_pixels(scene_, obs.bytes(kPixels));
+      render_s_ += seconds_since(t0);
     }
     if (want_state_)
       sim_.state(std::span<float, car_racing::STATE_DIM>(obs.part<float>(kState).data(), car_racing::STATE_DIM));
@@ -169,6 +180,9 @@ class CarRacingEnv final : public il::Env {
 
   static constexpr int kPixels = 0, kState = 1;
   CarRacingSim sim_;
+  using Clock = std::chrono::steady_clock;
+  static double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+  double physics_s_ = 0, render_s_ = 0;  // phase_seconds()
   car_racing::Renderer renderer_;
   car_racing::Scene scene_;
   car_racing::SimRecord after_reset_;

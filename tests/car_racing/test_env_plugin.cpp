@@ -420,7 +420,13 @@ TEST(EnvPlugin, BenchCommandReportsItsThroughputAsJson) {
   // The default workload (--actions drive) is the box the env declares: the runner names no env.
   EXPECT_EQ(j["actions"], "drive");
   EXPECT_EQ(j["action_source"], "the env's typical_action_box()");
-  EXPECT_GT(j["step_time_us"]["total"].get<double>(), 0);
+  // The env measures its phases: the per-step split has them and the rest, adding up to the total.
+  const auto& split = j["step_time_us"];
+  EXPECT_GT(split["physics"].get<double>(), 0) << split;
+  EXPECT_GE(split["render"].get<double>(), 0) << split;  // state only: the frames of resets at most
+  EXPECT_GE(split["other"].get<double>(), 0) << split;
+  EXPECT_LE(split["physics"].get<double>() + split["render"].get<double>(), split["total"].get<double>() * 1.05)
+      << split;
 }
 
 }  // namespace

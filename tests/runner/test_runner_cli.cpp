@@ -126,7 +126,8 @@ TEST(RunnerCli, BenchActionsAreUniformDriveOrAFile) {
   EXPECT_EQ(u["actions"], "uniform");
   EXPECT_EQ(u["action_source"], "the action space");
   EXPECT_GT(u["step_time_us"]["total"].get<double>(), 0);
-  auto d = bench_json("");  // drive is the default
+  EXPECT_EQ(u["step_time_us"].size(), 1u) << u;  // point_mass measures no phases: the total only
+  auto d = bench_json("");                       // drive is the default
   EXPECT_EQ(d["actions"], "drive");
   EXPECT_NE(d["action_source"].get<std::string>().find("declares no typical_action_box"), std::string::npos) << d;
   TempDir t;

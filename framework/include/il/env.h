@@ -72,6 +72,10 @@ class Env : public PluginObject {
   // gas 0.5-1 and light braking, so that a benchmark drives instead of idling. Default: none (the
   // bench then draws from the action space, as with --actions uniform).
   virtual std::optional<Box> typical_action_box() const { return std::nullopt; }
+  // Seconds this copy has spent so far in named phases of its work (e.g. "physics", "render"),
+  // for the per-step time split of `runner bench` (which reports the rest as "other"). Default:
+  // none (the bench reports the total only).
+  virtual std::vector<std::pair<std::string, double>> phase_seconds() const { return {}; }
 };
 
 // Checks an action against a space (size, finiteness, discrete range); throws il::Error.
