@@ -6,7 +6,8 @@ find_package(CLI11 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 
 include(cmake/ILAbiCheck.cmake)
-il_check_abi(${CMAKE_CURRENT_SOURCE_DIR}/include/il ${CMAKE_CURRENT_SOURCE_DIR}/abi.lock)
+il_check_abi(${CMAKE_CURRENT_SOURCE_DIR}/include/il ${CMAKE_CURRENT_SOURCE_DIR}/abi.lock
+             ${CMAKE_CURRENT_SOURCE_DIR}/report/include/il/report)
 
 # il::warnings: the project's one warning set, linked by every in-tree target and, through the
 # exported package, by out-of-tree plugins (il_add_plugin). Presets add -Werror (ci).

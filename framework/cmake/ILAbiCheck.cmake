@@ -1,19 +1,29 @@
 # The plugin ABI version must change whenever the plugin-facing headers do. framework/abi.lock
 # lists "VERSION HASH" lines, one per ABI version, oldest first; HASH is the SHA-256 of the
-# headers in framework/include/il with comments, the version number itself and runs of blank space
-# removed (so comment edits do not count). Configure fails when the headers' hash is not the last line's, or when the last
-# line's version is not IL_PLUGIN_ABI_VERSION: an interface change cannot ship under an old number.
+# headers in framework/include/il (and of the further folders given after the lock file, e.g. the
+# report library's il/report, whose Contributor report plugins implement; their headers count as
+# "FOLDER/NAME") with comments, the version number itself and runs of blank space removed (so
+# comment edits do not count). Configure fails when the headers' hash is not the last line's, or
+# when the last line's version is not IL_PLUGIN_ABI_VERSION: an interface change cannot ship under
+# an old number.
 function(il_check_abi include_dir lock_file)
-  file(GLOB headers ${include_dir}/*.h)
-  list(SORT headers)
   set(text "")
-  foreach(h IN LISTS headers)
-    file(READ ${h} t)
-    string(REGEX REPLACE "//[^\n]*" "" t "${t}")
-    string(REGEX REPLACE "#define IL_PLUGIN_ABI_VERSION [0-9]+u?" "" t "${t}")  # the number is not the interface
-    string(REGEX REPLACE "[ \t\r\n]+" " " t "${t}")
-    get_filename_component(n ${h} NAME)
-    string(APPEND text "${n}:${t}\n")
+  foreach(dir IN ITEMS ${include_dir} ${ARGN})
+    set(prefix "")
+    if(NOT dir STREQUAL include_dir)
+      get_filename_component(prefix ${dir} NAME)
+      set(prefix "${prefix}/")
+    endif()
+    file(GLOB headers ${dir}/*.h)
+    list(SORT headers)
+    foreach(h IN LISTS headers)
+      file(READ ${h} t)
+      string(REGEX REPLACE "//[^\n]*" "" t "${t}")
+      string(REGEX REPLACE "#define IL_PLUGIN_ABI_VERSION [0-9]+u?" "" t "${t}")  # the number is not the interface
+      string(REGEX REPLACE "[ \t\r\n]+" " " t "${t}")
+      get_filename_component(n ${h} NAME)
+      string(APPEND text "${prefix}${n}:${t}\n")
+    endforeach()
   endforeach()
   string(SHA256 hash "${text}")
   file(STRINGS ${include_dir}/plugin.h vline REGEX "^#define IL_PLUGIN_ABI_VERSION ")
@@ -33,7 +43,7 @@ function(il_check_abi include_dir lock_file)
   endforeach()
   if(NOT hash STREQUAL lock_hash)
     math(EXPR next "${lock_version} + 1")
-    message(FATAL_ERROR "The plugin-facing headers (${include_dir}) changed since ABI version ${lock_version}. "
+    message(FATAL_ERROR "The plugin-facing headers (${include_dir} ${ARGN}) changed since ABI version ${lock_version}. "
       "If the change affects plugins (a virtual function, a struct's layout, a signature), set "
       "IL_PLUGIN_ABI_VERSION to ${next} in plugin.h and append the line\n  ${next} ${hash}\nto ${lock_file}; "
       "an older plugin is then refused by name instead of calling the wrong code.")

@@ -1,13 +1,15 @@
-# framework/cmake/ILAbiCheck.cmake on a scratch copy of the plugin-facing headers: unchanged
-# headers pass, a comment-only edit passes, a changed declaration fails until the version is
+# framework/cmake/ILAbiCheck.cmake on a scratch copy of the plugin-facing headers (the SDK's and
+# the report library's, whose Contributor report plugins implement): unchanged headers pass, a
+# comment-only edit passes, a changed declaration (in either folder) fails until the version is
 # bumped and the lock line appended.
 file(REMOVE_RECURSE ${WORK_DIR})
 file(COPY ${SOURCE_DIR}/framework/include/il DESTINATION ${WORK_DIR})
+file(COPY ${SOURCE_DIR}/framework/report/include/il/report DESTINATION ${WORK_DIR})
 file(COPY ${SOURCE_DIR}/framework/abi.lock DESTINATION ${WORK_DIR})
 function(check expect_ok what)
   file(WRITE ${WORK_DIR}/proj/CMakeLists.txt
     "cmake_minimum_required(VERSION 3.25)\nproject(abi NONE)\ninclude(${SOURCE_DIR}/framework/cmake/ILAbiCheck.cmake)\n"
-    "il_check_abi(${WORK_DIR}/il ${WORK_DIR}/abi.lock)\n")
+    "il_check_abi(${WORK_DIR}/il ${WORK_DIR}/abi.lock ${WORK_DIR}/report)\n")
   file(REMOVE_RECURSE ${WORK_DIR}/proj/b)
   execute_process(COMMAND ${CMAKE_COMMAND} -S ${WORK_DIR}/proj -B ${WORK_DIR}/proj/b
     RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -21,6 +23,10 @@ endfunction()
 check(TRUE "unchanged headers")
 file(APPEND ${WORK_DIR}/il/env.h "\n// a comment-only change\n")
 check(TRUE "comment-only change")
+file(APPEND ${WORK_DIR}/report/page.h "\nnamespace il::report { struct AbiProbe { int added; }; }\n")
+check(FALSE "changed report-plugin header")
+file(COPY ${SOURCE_DIR}/framework/report/include/il/report/page.h DESTINATION ${WORK_DIR}/report)
+check(TRUE "report-plugin header restored")
 file(APPEND ${WORK_DIR}/il/plugin.h "\nnamespace il { struct AbiProbe { int added; }; }\n")
 check(FALSE "changed declaration")
 string(REGEX MATCH "([0-9]+ [0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f][0-9a-f]+)" _ "${LAST_ERR}")
