@@ -81,7 +81,8 @@ Summary group_summary(const std::vector<double>& v) {
 
 void write_sweep_report(const fs::path& sweep_dir) {
   json m = read_manifest(sweep_dir);
-  std::string objective = m.value("objective", std::string("stages.eval_trained.mean_reward"));
+  // No objective (none given): every trial runs and is listed, and there is no best setting.
+  const std::string objective = m["objective"].is_string() ? m["objective"].get<std::string>() : "";
   bool maximize = m.value("direction", std::string("max")) != "min";
   std::vector<std::string> swept = m.value("swept", std::vector<std::string>{});
   fs::path out = sweep_dir / "report";
@@ -100,7 +101,7 @@ void write_sweep_report(const fs::path& sweep_dir) {
     if (fs::exists(summary_file)) {
       try {
         json s = json::parse(read_file(summary_file));
-        json o = objective_value(s, objective);
+        json o = objective.empty() ? json() : objective_value(s, objective);
         if (o.is_number() && r.status == "done") {
           r.has_obj = true;
           r.obj = o.get<double>();
@@ -180,8 +181,12 @@ void write_sweep_report(const fs::path& sweep_dir) {
     for (const auto& f : fixed) o << " `" << f << "`";
   }
   o << ".\n\n";
-  o << rows.size() << " trial(s): " << done << " done, " << failed << " failed, " << other
-    << " not finished. Objective `" << objective << "` (" << (maximize ? "higher" : "lower") << " is better).\n\n";
+  o << rows.size() << " trial(s): " << done << " done, " << failed << " failed, " << other << " not finished. ";
+  if (objective.empty())
+    o << "No objective was given (`objective:` in the sweep file or `objective=` on the command line), so there is "
+         "no best setting: each trial's figures are in the trials table.\n\n";
+  else
+    o << "Objective `" << objective << "` (" << (maximize ? "higher" : "lower") << " is better).\n\n";
   if (!ranked.empty() && !ranked.front()->obj.empty()) {
     const Setting& b = *ranked.front();
     o << "**Best setting:**";
@@ -228,8 +233,9 @@ void write_sweep_report(const fs::path& sweep_dir) {
     }
 
   // --- per-parameter figures
-  std::vector<std::string> plot_keys = setting_keys;
-  if (plot_keys.empty() && std::find(swept.begin(), swept.end(), "seed") != swept.end()) plot_keys.push_back("seed");
+  std::vector<std::string> plot_keys = objective.empty() ? std::vector<std::string>{} : setting_keys;
+  if (!objective.empty() && plot_keys.empty() && std::find(swept.begin(), swept.end(), "seed") != swept.end())
+    plot_keys.push_back("seed");
   json figures = json::array();
   std::string gp_notes;
   const std::string exe = gnuplot::find();  // "" : not installed, the scripts are written anyway

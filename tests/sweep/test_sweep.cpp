@@ -501,6 +501,12 @@ TEST(SweepLocal, CommandLineSweepOfAnExperimentSpecRunsInAndResumesTheDefaultDir
   EXPECT_NE(r.output.find("no objective given, so there is no best setting"), std::string::npos) << r.output;
   EXPECT_EQ(m["objective"], "");
   for (const auto& t : m["trials"]) EXPECT_TRUE(t["objective"].is_null()) << t.dump();
+  // and so does its report: no objective named, no best setting, no objective figure
+  const std::string report = il::read_file(dirs[0] / "report" / "report.md");
+  EXPECT_NE(report.find("No objective was given"), std::string::npos) << report;
+  EXPECT_EQ(report.find("Best setting"), std::string::npos) << report;
+  EXPECT_EQ(report.find("eval_trained.mean_reward`"), std::string::npos) << report;
+  EXPECT_FALSE(fs::exists(dirs[0] / "report" / "objective_vs_seed.gp"));
   // the same command again resumes the same directory
   r = run_command("cd " + tmp.path.string() + " && " + kRunner + " sweep " + kBase +
                   " train.iterations=1,2 seed=0 eval_expert.seeds='\"1000:1002\"' eval_trained.seeds='\"1000:1002\"'"
