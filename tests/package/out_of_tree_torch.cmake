@@ -3,16 +3,7 @@
 # il::imitation (il/imitation.h, il::nn and torch come with it), then run behaviour cloning with it
 # on point_mass from the installed runner.
 cmake_minimum_required(VERSION 3.25)
-file(REMOVE_RECURSE ${WORK_DIR})
-file(MAKE_DIRECTORY ${WORK_DIR})
-set(PREFIX ${WORK_DIR}/prefix)
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "command failed (${rc}): ${ARGN}\n${out}\n${err}")
-  endif()
-  set(OUT "${out}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/../support/out_of_tree.cmake)  # WORK_DIR, PREFIX, run()
 run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX})
 file(WRITE ${WORK_DIR}/src/CMakeLists.txt
 "cmake_minimum_required(VERSION 3.25)

@@ -1,16 +1,7 @@
 # Copies templates/plugin as a user would, builds it against an install of BUILD_DIR with
 # find_package(ILFramework) and runs its example.yaml with the installed runner.
 cmake_minimum_required(VERSION 3.25)
-file(REMOVE_RECURSE ${WORK_DIR})
-file(MAKE_DIRECTORY ${WORK_DIR})
-set(PREFIX ${WORK_DIR}/prefix)
-function(run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT rc EQUAL 0)
-    message(FATAL_ERROR "command failed (${rc}): ${ARGN}\n${out}\n${err}")
-  endif()
-  set(OUT "${out}${err}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/../support/out_of_tree.cmake)  # WORK_DIR, PREFIX, run()
 run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${PREFIX} --component Unspecified)
 file(COPY ${TEMPLATE_DIR}/ DESTINATION ${WORK_DIR}/my_plugins)
 run(${CMAKE_COMMAND} -S ${WORK_DIR}/my_plugins -B ${WORK_DIR}/my_plugins/build -DCMAKE_PREFIX_PATH=${PREFIX}
