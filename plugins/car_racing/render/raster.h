@@ -106,6 +106,12 @@ struct ShrinkAxis {
   ShrinkAxis(int n_src, int n_dst);
 };
 
+// One output value of the shrink from its parts (the formula above), as pygame's SSE code computes it.
+inline uint32_t shrink_value(uint32_t sum, uint32_t s_in, int frac_in, uint32_t s_last, int cnt, int recip) {
+  uint32_t out = (((4 * s_last * uint32_t(cnt)) >> 16) + ((4 * s_in * uint32_t(frac_in)) >> 16) + sum) & 0xffff;
+  return std::min<uint32_t>((out * uint32_t(recip)) >> 16, 255);
+}
+
 // Clip the 16.16 / float quirks of the SDL_gfx line clipper exactly; false when nothing remains.
 bool gfx_clip_line(int& x1, int& y1, int& x2, int& y2, int w, int h);
 

@@ -1,9 +1,9 @@
 // CarRacing-v3 observation renderer (docs/car_racing.md §11, §12). Not thread-safe: one Renderer per env.
 //
-// Two implementations of the same pixels:
-// - the oracle draws the 1000x800 canvas literally with the pygame/SDL_gfx rasterisers of
+// Two implementations of the same pixels, drawing the same primitives (render/frame.h's draw_frame):
+// - the oracle (reference_renderer.cpp) draws the 1000x800 canvas literally with the pygame/SDL_gfx rasterisers of
 //   raster.h and smoothscales it; it is what the tests compare with Gymnasium's frames;
-// - the fast path (render_state_pixels) never builds the canvas. Every primitive is recorded
+// - the fast path (render_state_pixels, fast_renderer.cpp) never builds the canvas. Every primitive is recorded
 //   as per-row pixel operations in drawing order (opaque runs, single blended AA pixels), with
 //   the fill spans resolved at record time. Each row is then replayed into a 1000-byte palette
 //   row that stays in L1, after a backward pass that drops what later opaque runs paint over,
