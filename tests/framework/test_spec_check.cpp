@@ -70,8 +70,9 @@ evaluate: {plugin: evaluator, policy: {plugin: linear, observation: pixels}, see
 }
 
 TEST(SpecCheck, DefaultBcLearnerOnAStateOnlyEnvIsFoundAtValidation) {
-  if (std::find(traps().available().begin(), traps().available().end(), "bc") == traps().available().end() ||
-      std::find(traps().available().begin(), traps().available().end(), "cnn") == traps().available().end())
+  const auto plugins = traps().available();  // a copy: begin() and end() of one vector
+  if (std::find(plugins.begin(), plugins.end(), "bc") == plugins.end() ||
+      std::find(plugins.begin(), plugins.end(), "cnn") == plugins.end())
     GTEST_SKIP() << "bc/cnn are not built (no torch)";
   // bc.policy defaults to cnn on pixels; bc reads @demos/dataset, recorded in point_mass.
   auto errors = spec_errors(R"(experiment: t
