@@ -23,14 +23,15 @@ std::span<float> GuardedActions::act(Policy& policy, const ObservationBatch& obs
   const std::size_t guard = std::max<std::size_t>(3 * n, 64);
   buf_.assign(n + guard, kUnwritten);
   policy.act(obs, std::span<float>(buf_.data(), n), deterministic);
-  const std::string who = "policy '" + policy.component().plugin + "'";
+  // Built only for an error: act() runs every step.
+  const auto who = [&] { return "policy '" + policy.component().plugin + "'"; };
   auto past =
       std::find_if(buf_.begin() + static_cast<std::ptrdiff_t>(n), buf_.end(), [](float v) { return !unwritten(v); });
   if (past != buf_.end()) {
     std::size_t last = n;
     for (std::size_t i = n; i < buf_.size(); ++i)
       if (!unwritten(buf_[i])) last = i + 1;
-    throw Error(who + " wrote " + (last == buf_.size() ? "at least " : "") + std::to_string(last) +
+    throw Error(who() + " wrote " + (last == buf_.size() ? "at least " : "") + std::to_string(last) +
                 " action values for " + std::to_string(obs.size()) + " observation(s); the env's action has " +
                 std::to_string(dim) + " value(s) per observation (" + std::to_string(n) +
                 " in all): the policy does not fit this env's action space");
@@ -38,7 +39,7 @@ std::span<float> GuardedActions::act(Policy& policy, const ObservationBatch& obs
   auto missing = std::find_if(buf_.begin(), buf_.begin() + static_cast<std::ptrdiff_t>(n), unwritten);
   if (missing != buf_.begin() + static_cast<std::ptrdiff_t>(n)) {
     auto i = static_cast<std::size_t>(missing - buf_.begin());
-    throw Error(who + " left action value " + std::to_string(i % dim) + " of observation " + std::to_string(i / dim) +
+    throw Error(who() + " left action value " + std::to_string(i % dim) + " of observation " + std::to_string(i / dim) +
                 " unwritten; the env's action has " + std::to_string(dim) +
                 " value(s) per observation: the policy does not fit this env's action space");
   }
