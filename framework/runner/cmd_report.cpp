@@ -54,7 +54,8 @@ void setup_report(CLI::App& cmd) {
 
 int run_report(const RunnerContext& context) {
   if (g_args.dirs.size() == 1 && il::entry_exists(fs::path(g_args.dirs[0]) / "sweep.json")) {
-    il::write_sweep_report(g_args.dirs[0]);
+    il::PluginRegistry reg = context.registry();
+    il::write_sweep_report(g_args.dirs[0], &reg);
     std::cout << (fs::path(g_args.dirs[0]) / "report").string() << "\n";
     return 0;
   }

@@ -83,7 +83,8 @@ int run_sweep(const RunnerContext& context) {
   if (is_dir) {
     if (!g_opt.args.empty()) throw il::Error("a sweep directory takes no overrides (it resumes the stored sweep)");
     if (g_opt.report_only) {
-      il::write_sweep_report(spec_path);
+      il::PluginRegistry reg(il::PluginRegistry::default_search_path(opt.plugin_dirs));
+      il::write_sweep_report(spec_path, &reg);
       std::cout << (spec_path / "report" / "report.md").string() << "\n";
       return 0;
     }
@@ -108,7 +109,7 @@ int run_sweep(const RunnerContext& context) {
       return 0;
     }
     if (g_opt.report_only) {
-      il::write_sweep_report(sw.dir);
+      il::write_sweep_report(sw.dir, &reg);
       std::cout << (sw.dir / "report" / "report.md").string() << "\n";
       return 0;
     }

@@ -11,6 +11,7 @@
 
 #include "il/error.h"
 #include "il/files.h"
+#include "il/report.h"
 #include "il/report/gnuplot.h"
 #include "il/stats.h"
 #include "il/sweep/sweep.h"
@@ -79,7 +80,7 @@ Summary group_summary(const std::vector<double>& v) {
 
 }  // namespace
 
-void write_sweep_report(const fs::path& sweep_dir) {
+void write_sweep_report(const fs::path& sweep_dir, PluginRegistry* registry) {
   json m = read_manifest(sweep_dir);
   // No objective (none given): every trial runs and is listed, and there is no best setting.
   const std::string objective = m["objective"].is_string() ? m["objective"].get<std::string>() : "";
@@ -135,6 +136,8 @@ void write_sweep_report(const fs::path& sweep_dir) {
     std::map<std::string, std::string> params;
     std::vector<double> obj;
     std::vector<std::string> seeds;
+    std::vector<fs::path> runs;  // the finished trials' run directories
+    std::string report;          // its aggregate run report, relative to report/ ("": none)
     int trials = 0, failed = 0;
     Summary s;
   };
@@ -147,6 +150,8 @@ void write_sweep_report(const fs::path& sweep_dir) {
     Setting& s = settings[key];
     for (const auto& k : setting_keys) s.params[k] = r.params.count(k) ? r.params.at(k) : "";
     ++s.trials;
+    if (r.status == "done" && entry_exists(sweep_dir / r.run_dir / "summary.json"))
+      s.runs.push_back(sweep_dir / r.run_dir);
     if (r.has_obj) {
       s.obj.push_back(r.obj);
       if (r.params.count("seed")) s.seeds.push_back(r.params.at("seed"));
@@ -165,6 +170,29 @@ void write_sweep_report(const fs::path& sweep_dir) {
     if (a->obj.empty()) return false;
     return maximize ? a->s.mean > b->s.mean : a->s.mean < b->s.mean;
   });
+
+  // Each setting's aggregate run report over its seeds: what the base spec's own report shows
+  // (its evaluations, comparisons and report plugins), with CIs across the trials.
+  std::string run_report_notes;
+  if (registry) {
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      Setting& s = settings[order[i]];
+      if (s.runs.size() < 2) continue;
+      const std::string name = order.size() == 1 ? "seeds" : "setting_" + std::to_string(i);
+      ReportOptions ro;
+      ro.registry = registry;
+      ro.video = false;  // a video is per run
+      ro.quiet = true;
+      ro.out = out / name;
+      try {
+        ReportResult res = write_multi_report(s.runs, ro);
+        s.report = name + "/report.md";
+        for (const auto& n : res.notes) run_report_notes += "- " + name + ": " + md(n) + "\n";
+      } catch (const std::exception& e) {
+        run_report_notes += "- " + name + ": the aggregate run report failed: " + md(e.what()) + "\n";
+      }
+    }
+  }
 
   int done = 0, failed = 0, other = 0;
   for (const auto& r : rows)
@@ -194,6 +222,24 @@ void write_sweep_report(const fs::path& sweep_dir) {
     for (const auto& [k, v] : b.params) o << " `" << k << "=" << v << "`";
     o << " — mean " << num(b.s.mean) << ", 95 % CI [" << num(b.s.ci95_low) << ", " << num(b.s.ci95_high) << "] over "
       << b.s.n << " seed(s).\n\n";
+  }
+  bool any_run_report = false;
+  for (const Setting* s : ranked) any_run_report |= !s->report.empty();
+  if (any_run_report || !run_report_notes.empty()) {
+    o << "## Across seeds\n\nEach setting's aggregate report over its finished trials (every stage and "
+         "evaluation of the base spec, means with 95 % CIs across seeds, comparisons paired by seed):\n\n";
+    for (const Setting* s : ranked) {
+      if (s->report.empty()) continue;
+      o << "- [";
+      if (s->params.empty()) o << "the base spec";
+      std::string sep;
+      for (const auto& [k, v] : s->params) {
+        o << sep << "`" << k << "=" << v << "`";
+        sep = " ";
+      }
+      o << "](" << s->report << ") — " << s->runs.size() << " seeds\n";
+    }
+    o << "\n" << run_report_notes << (run_report_notes.empty() ? "" : "\n");
   }
   o << "## Settings (mean over seeds, 95 % Student-t CI)\n\n|";
   for (const auto& k : setting_keys) o << " " << md(k) << " |";
@@ -356,6 +402,7 @@ void write_sweep_report(const fs::path& sweep_dir) {
       sc << s->s.n << "," << num(s->s.mean) << "," << num(s->s.ci95_low) << "," << num(s->s.ci95_high) << ","
          << num(s->s.std) << "," << num(s->s.min) << "," << num(s->s.max) << "," << s->failed << "\n";
     json js = {{"params", s->params}, {"n", s->s.n}, {"trials", s->trials}, {"failed", s->failed}, {"seeds", s->seeds}};
+    if (!s->report.empty()) js["run_report"] = s->report;
     if (!s->obj.empty())
       js.update({{"mean", s->s.mean},
                  {"ci95_low", s->s.ci95_low},

@@ -436,6 +436,16 @@ TEST(SweepLocal, RealSweepOnPointMassRunsEveryTrialWritesTheReportAndRerunsNothi
   std::string md = il::read_file(dir / "report" / "report.md");
   EXPECT_NE(md.find("## Settings"), std::string::npos);
   EXPECT_NE(md.find("Best setting"), std::string::npos);
+  // each setting's aggregate run report over its two seeds, linked from the sweep report
+  EXPECT_NE(md.find("## Across seeds"), std::string::npos) << md;
+  for (const auto& s : rep["settings"]) {
+    ASSERT_TRUE(s["run_report"].is_string()) << s.dump();
+    const std::string link = s["run_report"];
+    EXPECT_NE(md.find("](" + link + ")"), std::string::npos) << link;
+    const std::string agg = il::read_file(dir / "report" / link);
+    EXPECT_NE(agg.find("Report: 2 runs"), std::string::npos) << agg.substr(0, 400);
+    EXPECT_NE(agg.find("eval_trained"), std::string::npos);
+  }
   // re-running a complete sweep runs nothing
   r = run_command(kRunner + " sweep " + spec + " --sweep-dir " + dir.string());
   ASSERT_EQ(r.status, 0) << r.output;

@@ -109,7 +109,7 @@ int run_sweep(const SweepSpec& spec, PluginRegistry& registry, const SweepOption
   bool waited = lname == "local" || opt.wait;
   if (opt.report && !opt.dry_run && waited && rc != 130) {
     try {
-      write_sweep_report(sw.dir);
+      write_sweep_report(sw.dir, &registry);
       if (!opt.quiet) std::cerr << "sweep report: " << (sw.dir / "report" / "report.md").string() << "\n";
     } catch (const std::exception& e) {
       std::cerr << "warning: sweep report failed: " << e.what() << "\n";

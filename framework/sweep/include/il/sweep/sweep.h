@@ -56,6 +56,10 @@ int run_sweep(const SweepSpec& spec, PluginRegistry& registry, const SweepOption
 // The sweep report in <sweep_dir>/report/: report.md (trials sorted by the objective, per-setting
 // means with 95 % Student-t CIs over seeds), trials.csv, settings.csv, report.json and, per swept
 // parameter, objective_vs_<key>.{dat,gp,png,svg} (gnuplot; skipped with a note when it is absent).
-void write_sweep_report(const fs::path& sweep_dir);
+// With a registry, every setting with two or more finished trials also gets the aggregate run
+// report over its trials (il::write_multi_report: each evaluation's mean and 95 % CI across seeds,
+// the comparisons paired by seed, the curves with bands, and the sections of the report plugins the
+// base spec names) in report/seeds/ (only seeds swept) or report/setting_<K>/, linked from report.md.
+void write_sweep_report(const fs::path& sweep_dir, PluginRegistry* registry = nullptr);
 
 }  // namespace il
