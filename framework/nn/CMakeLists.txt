@@ -18,11 +18,18 @@ set_target_properties(torchscript_export PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${C
 target_link_libraries(torchscript_export PRIVATE il_nn)
 target_link_libraries(torchscript_export PRIVATE il::warnings)
 
+# The machine's sgemm peak through libtorch and a finished run's training rate and time split
+# against it (docs/libtorch.md, "Measuring a run against the peak"). Uses the host's registry to load a run's learners.
+add_executable(peak_bench tools/peak_bench.cpp)
+set_target_properties(peak_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(peak_bench PRIVATE il_nn)
+target_link_libraries(peak_bench PRIVATE il::warnings)
+
 # Installed and exported (il::nn) so the installed torch plugins load and out-of-tree plugins can
 # use the nn layer: a separate export set, loaded by ILFrameworkConfig.cmake only when Torch is found.
 set_target_properties(il_nn PROPERTIES EXPORT_NAME nn INSTALL_RPATH "$ORIGIN")
 install(TARGETS il_nn EXPORT ILFrameworkNNTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/il/nn DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/il)
 install(EXPORT ILFrameworkNNTargets NAMESPACE il:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ILFramework)
-install(TARGETS torchscript_export RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-set_target_properties(torchscript_export PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS torchscript_export peak_bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set_target_properties(torchscript_export peak_bench PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")

@@ -8,6 +8,8 @@
 // libtorch loop; `bench_batches` > 0 measures both before training (summary: bench).
 //
 // Metrics per epoch (step = epoch): train/loss, val/loss, time/samples_per_s, time/epoch_s.
+// Summary: the split, the training samples/s, and time_split (loading, benchmark, training,
+// validation seconds).
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -63,7 +65,9 @@ class Bc final : public il::Algorithm {
     o.keep_best = p.get_bool("keep_best");
     o.seed = il::mix_seed(ctx.seed(), "shuffle");
 
+    double bench_s = 0;
     if (p.get_int("bench_batches") > 0) {
+      auto tb = std::chrono::steady_clock::now();
       auto b = im::bench_throughput(*net, obs, labels, split.train, o.batch_size, p.get_int("bench_batches"), o.lr,
                                     il::mix_seed(ctx.seed(), "bench"));
       ctx.summary()["bench"] = {{"raw_samples_per_s", b.raw},
@@ -75,6 +79,7 @@ class Bc final : public il::Algorithm {
       ctx.log_metrics(0, {{"bench/raw_samples_per_s", b.raw}, {"bench/pipeline_samples_per_s", b.pipeline}});
       ctx.log().info("{}: throughput raw loop {:.0f} samples/s, data pipeline {:.0f} samples/s ({:.1f} %)", ctx.name(),
                      b.raw, b.pipeline, 100.0 * b.pipeline / b.raw);
+      bench_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count();
     }
 
     il::Progress progress(ctx.name(), o.epochs, "epochs");
@@ -98,6 +103,10 @@ class Bc final : public il::Algorithm {
     s["epochs_run"] = res.epochs.size();
     s["stopped_early"] = res.stopped_early;
     s["samples_per_s"] = res.samples_per_s;
+    s["training_samples"] = res.samples;
+    // Where the stage's time went (docs/plugins.md, "time_split"; bin/peak_bench adds it up).
+    s["time_split"] = {
+        {"loading", load_s}, {"benchmark", bench_s}, {"training", res.train_seconds}, {"validation", res.val_seconds}};
     if (!res.epochs.empty()) s["final_train_loss"] = res.epochs.back().train_loss;
     if (res.best_epoch > 0) s["best_epoch"] = res.best_epoch, s["best_val_loss"] = res.best_val_loss;
   }

@@ -5,6 +5,7 @@
 // default, so a `state` expert's demonstrations can train a `pixels` learner. Also writes a
 // strip of sample frames (samples.png) when the env has a `pixels` part.
 #include <spdlog/spdlog.h>
+#include <chrono>
 #include <cstring>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -81,7 +82,9 @@ class Collect final : public il::Algorithm {
         progress.update(writer.episodes_written());
       }
     };
+    auto t0 = std::chrono::steady_clock::now();
     auto results = il::run_episodes(*policy, envs, seeds, ro, hooks);
+    const double rollout_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     progress.finish();
     writer.commit();
     auto eval = il::make_eval_result(std::move(results));
@@ -89,6 +92,7 @@ class Collect final : public il::Algorithm {
     ctx.summary()["transitions"] = writer.steps_written();
     ctx.summary()["mean_return"] = eval.mean_reward;
     ctx.summary()["std_return"] = eval.std_reward;
+    ctx.summary()["time_split"] = {{"rollouts", rollout_s}};  // docs/plugins.md
     ctx.log_metrics(0, {{"demo/episodes", static_cast<double>(writer.episodes_written())},
                         {"demo/transitions", static_cast<double>(writer.steps_written())},
                         {"demo/mean_return", eval.mean_reward}});

@@ -123,6 +123,11 @@ class Dagger final : public il::Algorithm {
     }
 
     json curve = json::array();
+    // Where the stage's time goes (summary time_split, docs/plugins.md; bin/peak_bench adds it up).
+    using Clock = std::chrono::steady_clock;
+    auto since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+    double train_s = 0, val_s = 0, rollout_s = 0, eval_s = 0, shift_s = 0;
+    int64_t train_samples = 0;
     auto train = [&](int64_t epochs, double lr, int64_t round) {
       im::TrainOptions o;
       o.epochs = epochs;
@@ -133,10 +138,14 @@ class Dagger final : public il::Algorithm {
       o.seed = il::mix_seed(ctx.seed(), "shuffle/" + std::to_string(round));
       auto obs = im::obs_tensor(agg, part);
       auto labels = im::label_tensor(agg);
-      return im::train_regressor(*net, obs, labels, train_rows, val_rows, o, [&](const im::EpochStats& e) {
+      auto res = im::train_regressor(*net, obs, labels, train_rows, val_rows, o, [&](const im::EpochStats& e) {
         ctx.log().info("{}: round {} epoch {}/{} train loss {:.5f} val loss {:.5f} ({:.0f} samples/s)", ctx.name(),
                        round, e.epoch, epochs, e.train_loss, e.val_loss, e.samples_per_s);
       });
+      train_s += res.train_seconds;
+      val_s += res.val_seconds;
+      train_samples += res.samples;
+      return res;
     };
     // Evaluation + shift diagnostic + metrics for the learner after round `round`.
     auto report = [&](int64_t round, double beta, const im::TrainResult* tr, const im::LabelledRollout* roll) {
@@ -167,8 +176,9 @@ class Dagger final : public il::Algorithm {
         }
       }
       if (!eval_seeds.empty()) {
-        auto t0 = std::chrono::steady_clock::now();
+        auto t0 = Clock::now();
         auto r = evaluator->evaluate(*learner, envs, eval_seeds, &ctx);
+        eval_s += since(t0);
         json j = il::eval_result_to_json(r);
         j.erase("per_episode");
         rec["eval"] = j;
@@ -180,15 +190,16 @@ class Dagger final : public il::Algorithm {
           if (em.contains("mean") && em["mean"].is_number())
             m.emplace_back("eval/" + em["key"].get<std::string>(), em["mean"].get<double>());
         ctx.log().info("{}: round {} eval mean reward {:.1f} +/- {:.1f} (95% CI [{:.1f}, {:.1f}]) in {:.0f} s",
-                       ctx.name(), round, r.mean_reward, r.std_reward, r.ci95_low, r.ci95_high,
-                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+                       ctx.name(), round, r.mean_reward, r.std_reward, r.ci95_low, r.ci95_high, since(t0));
       }
       if (p.get_bool("shift")) {
+        auto t0 = Clock::now();
         auto obs = im::obs_tensor(agg, part);
         auto labels = im::label_tensor(agg);
         im::MixtureOptions o = mix;
         o.seed = il::mix_seed(ctx.seed(), "shift/" + std::to_string(round));
         auto s = im::shift_diagnostic(*net, *expert, envs, obs, labels, val_rows, shift_seeds, o);
+        shift_s += since(t0);
         auto sm = im::shift_metrics(s);
         m.insert(m.end(), sm.begin(), sm.end());
         rec["shift"] = {{"expert_states_loss", num(s.expert_states_loss)},
@@ -220,16 +231,16 @@ class Dagger final : public il::Algorithm {
       o.seed = il::mix_seed(ctx.seed(), "mixture/" + std::to_string(i));
       o.writer = writer.get();
       o.writer_parts = writer_parts;
-      auto t0 = std::chrono::steady_clock::now();
+      auto t0 = Clock::now();
       auto roll = im::rollout_labelled(*learner, *expert, envs, round_seeds, o);
+      rollout_s += since(t0);
       const int64_t begin = agg.size();
       agg.append(roll.data);
       for (int64_t r = begin; r < agg.size(); ++r) train_rows.push_back(r);
       ctx.log().info(
           "{}: round {} beta {:.3f}: {} new labelled states ({:.0f} % expert-driven) in {:.0f} s, {} in total",
           ctx.name(), i, beta, roll.data.size(),
-          100.0 * static_cast<double>(roll.expert_steps) / std::max<int64_t>(1, roll.steps),
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), agg.size());
+          100.0 * static_cast<double>(roll.expert_steps) / std::max<int64_t>(1, roll.steps), since(t0), agg.size());
       if (!p.get_bool("warm_start")) {
         learner = ctx.make_policy("policy", space, aspace);
         net = as_regressor(ctx, learner);
@@ -248,6 +259,13 @@ class Dagger final : public il::Algorithm {
     s["demo_transitions"] = demo_transitions;
     s["dagger_transitions"] = agg.size() - demo_transitions;
     if (!curve.empty() && curve.back().contains("eval")) s["final_eval"] = curve.back()["eval"];
+    s["training_samples"] = train_samples;
+    if (train_s > 0) s["samples_per_s"] = static_cast<double>(train_samples) / train_s;
+    s["time_split"] = {{"training", train_s},
+                       {"validation", val_s},
+                       {"rollouts", rollout_s},
+                       {"evaluation", eval_s},
+                       {"diagnostics", shift_s}};
   }
 
  private:

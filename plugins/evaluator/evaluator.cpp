@@ -4,6 +4,7 @@
 // std and a Student-t 95 % confidence interval of the mean. The same
 // evaluator scores experts, BC and DAgger, so their numbers are comparable.
 #include <spdlog/spdlog.h>
+#include <chrono>
 #include <nlohmann/json.hpp>
 
 #include "il/algorithm.h"
@@ -36,7 +37,9 @@ class Evaluator final : public il::Evaluator {
     il::EnvFactory envs = ctx.env_factory();
     auto policy = ctx.policy_or_checkpoint("policy", "checkpoint", envs);
     auto seeds = p.get_seeds("seeds");
+    auto t0 = std::chrono::steady_clock::now();
     auto r = evaluate(*policy, envs, seeds, &ctx);
+    const double eval_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     json j = il::eval_result_to_json(r);
     j["policy"] = policy->component().plugin;
     j["checkpoint"] = p.has("checkpoint") ? ctx.input_path("checkpoint").string() : "";
@@ -50,6 +53,7 @@ class Evaluator final : public il::Evaluator {
     ctx.log_metrics(0, m);
     for (const auto& [key, value] : j.items())
       if (key != "per_episode") ctx.summary()[key] = value;
+    ctx.summary()["time_split"] = {{"evaluation", eval_s}};  // docs/plugins.md
     ctx.log().info("{}: mean reward {:.2f} +/- {:.2f} (95% CI [{:.2f}, {:.2f}]) over {} episodes", ctx.name(),
                    r.mean_reward, r.std_reward, r.ci95_low, r.ci95_high, r.episodes.size());
   }

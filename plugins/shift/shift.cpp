@@ -6,6 +6,7 @@
 // `bc` and `dagger` hold out with the same val_fraction), or all of it with val_fraction 1.
 // Output: shift (shift.json).
 #include <spdlog/spdlog.h>
+#include <chrono>
 
 #include <cmath>
 
@@ -39,8 +40,10 @@ class Shift final : public il::Algorithm {
     o.parallel_envs = static_cast<int>(p.get_int("parallel_envs"));
     o.threads = ctx.threads();
     o.seed = il::mix_seed(ctx.seed(), "shift");
+    auto t0 = std::chrono::steady_clock::now();
     auto r = im::shift_diagnostic(*net, *expert, envs, im::obs_tensor(ds.transitions(), part),
                                   im::label_tensor(ds.transitions()), rows, p.get_seeds("seeds"), o);
+    const double shift_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     json j = {{"expert_states_loss", num(r.expert_states_loss)},
               {"learner_states_loss", num(r.learner_states_loss)},
               {"gap", num(r.learner_states_loss - r.expert_states_loss)},
@@ -52,6 +55,7 @@ class Shift final : public il::Algorithm {
     il::write_file_atomic(ctx.output_path("shift", "shift.json"), j.dump(2) + "\n");
     ctx.log_metrics(0, im::shift_metrics(r));
     for (const auto& [k, v] : j.items()) ctx.summary()[k] = v;
+    ctx.summary()["time_split"] = {{"diagnostics", shift_s}};  // docs/plugins.md
     ctx.log().info(
         "{}: imitation loss on held-out expert states {:.5f} ({} states), on the learner's own states {:.5f} ({} "
         "states)",

@@ -407,4 +407,40 @@ TEST(Imitation, MiniStudyEndToEndFinishesEveryStageWithItsOutputs) {
   il::Dataset agg = il::Dataset::load(run / "dagger" / "dagger_dataset");
   EXPECT_EQ(agg.episodes().size(), 4u);
   EXPECT_FALSE(il::read_metrics(run / "metrics.jsonl").empty());
+  // Where each stage's time went (summary time_split) and the samples bin/peak_bench divides by.
+  EXPECT_EQ(bc["training_samples"].get<int64_t>(),
+            bc["epochs_run"].get<int64_t>() * bc["train_transitions"].get<int64_t>());
+  json dg = summary["stages"]["dagger"];
+  EXPECT_GT(dg["training_samples"].get<int64_t>(), 0);
+  const std::map<std::string, std::vector<std::string>> categories = {
+      {"bc", {"loading", "benchmark", "training", "validation"}},
+      {"dagger", {"training", "validation", "rollouts", "evaluation", "diagnostics"}},
+      {"demos", {"rollouts"}},
+      {"eval_bc", {"evaluation"}},
+      {"shift_bc", {"diagnostics"}}};
+  for (const auto& [st, keys] : categories) {
+    const json& split = summary["stages"][st]["time_split"];
+    double sum = 0;
+    for (const auto& k : keys) {
+      ASSERT_TRUE(split[k].is_number()) << st << " " << k;
+      EXPECT_GE(split[k].get<double>(), 0) << st << " " << k;
+      sum += split[k].get<double>();
+    }
+    EXPECT_GT(split[keys.size() > 2 ? "training" : keys[0]].get<double>(), 0) << st;
+    EXPECT_LE(sum, summary["stages"][st]["wall_time_s"].get<double>()) << st;
+  }
+  // peak_bench reads the run: both training stages against the measured peak, every category.
+  const fs::path peak_json = d.path / "peak.json";
+  auto pb = il::test::run_command(
+      il::test::shell_quote((fs::path(il::test::runner()).parent_path() / "peak_bench").string()) +
+      " --threads 1 --json " + il::test::shell_quote(peak_json.string()) + " " + il::test::shell_quote(run.string()));
+  ASSERT_EQ(pb.status, 0) << pb.output;
+  json peak = read_json(peak_json);
+  EXPECT_GT(peak["peak_gflops"].get<double>(), 0);
+  ASSERT_EQ(peak["training"].size(), 2u) << peak.dump();
+  for (const auto& t : peak["training"]) {
+    EXPECT_NEAR(t["mflop_per_sample"].get<double>(), 53.11, 0.01) << t.dump();  // the tutorial's cnn
+    EXPECT_GT(t["share_of_peak"].get<double>(), 0) << t.dump();
+  }
+  EXPECT_TRUE(peak["run"]["categories"]["training"]["share"].is_number());
 }

@@ -164,6 +164,7 @@ TrainResult train_regressor(nn::ActionRegressor& policy, const torch::Tensor& ob
     m.eval();
     if (has_val) st.val_loss = regression_loss(policy, obs, labels, val_rows);
     st.seconds = seconds_since(t0);
+    res.val_seconds += st.seconds - train_s;
     res.epochs.push_back(st);
     if (has_val) {
       if (res.best_epoch == 0 || st.val_loss < res.best_val_loss) {
@@ -182,6 +183,8 @@ TrainResult train_regressor(nn::ActionRegressor& policy, const torch::Tensor& ob
   m.eval();
   if (has_val && !best.empty() && (opt.keep_best || opt.patience > 0)) restore(m, best);
   res.samples_per_s = total_train_s > 0 ? static_cast<double>(total_samples) / total_train_s : 0;
+  res.train_seconds = total_train_s;
+  res.samples = total_samples;
   return res;
 }
 

@@ -62,6 +62,9 @@ struct TrainResult {
   double best_val_loss = std::numeric_limits<double>::quiet_NaN();
   double samples_per_s = 0;  // over all epochs
   bool stopped_early = false;
+  // Where the time went: the optimizer loop and the validation passes (a stage's time_split).
+  double train_seconds = 0, val_seconds = 0;
+  int64_t samples = 0;  // samples through the optimizer, all epochs
 };
 
 // MSE between forward(obs) and to_network(label), Adam, minibatches gathered from the whole
