@@ -63,7 +63,8 @@ def bench_vector(obs, envs, threads, steps, seed):
 
 def bench_runner(obs, envs, threads, steps, seed):
     cmd = [il._paths.runner_path(), "bench", "car_racing", "--obs", obs, "--envs", str(envs), "--threads", str(threads),
-           "--steps", str(steps), "--resets", "5", "--seed", str(seed)]
+           "--steps", str(steps), "--resets", "5", "--seed", str(seed),
+           "--actions", "uniform"]  # the workload of the Python loops: uniform over the action space
     out = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, check=True).stdout
     rows = [json.loads(line) for line in out.splitlines() if line.strip().startswith("{")]
     return rows[-1]["steps_per_s"], " ".join(cmd[1:])
