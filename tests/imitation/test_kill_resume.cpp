@@ -83,8 +83,12 @@ dagger:
 eval_dagger: {plugin: evaluator, checkpoint: "@dagger/policy", seeds: "1000000:1000001"}
 )";
 
+// Under the asan preset the preloaded shim comes before the ASan runtime in the library list,
+// which ASan refuses unless told that this order is intended (the variable is ignored otherwise).
 std::string with_shim(const std::string& env, const std::string& args) {
-  return "env LD_PRELOAD=" + shell_quote(IL_TEST_KILL_SHIM) + " " + env + " " + shell_quote(runner()) + " " + args;
+  return "env LD_PRELOAD=" + shell_quote(IL_TEST_KILL_SHIM) +
+         " \"ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}verify_asan_link_order=0\" " + env + " " +
+         shell_quote(runner()) + " " + args;
 }
 
 // The write_file_atomic / AtomicFile temporaries (".<name>.tmp.<pid>.<n>") under `dir`.
