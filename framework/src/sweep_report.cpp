@@ -181,7 +181,6 @@ void write_sweep_report(const fs::path& sweep_dir, PluginRegistry* registry) {
       const std::string name = order.size() == 1 ? "seeds" : "setting_" + std::to_string(i);
       ReportOptions ro;
       ro.registry = registry;
-      ro.video = false;  // a video is per run
       ro.quiet = true;
       ro.out = out / name;
       try {
