@@ -24,13 +24,13 @@ using il::welch_difference;
 // The question of the study in a few sentences, from the same numbers as the tables: is DAgger's
 // reward above BC's (Welch 95 % interval of the difference over episodes; over runs, paired by
 // run), how far each is from the expert, and the shift ratio before and after DAgger.
-void answer_section(Page& page) {
+void answer_section(Page& page, const Roles& roles) {
   struct Line {
     std::string lead, rest;
   };
   std::vector<Line> lines;
   // Per-episode rewards (one run) or per-run means (several runs) of a role, paired by run.
-  auto samples = [&](const char* role) {
+  auto samples = [&](const std::string& role) {
     std::vector<double> v;
     if (!page.multi()) {
       if (const auto* e = page.runs()[0].eval(role)) v = e->rewards;
@@ -40,7 +40,7 @@ void answer_section(Page& page) {
     }
     return v;
   };
-  auto diff = [&](const char* a, const char* b) -> std::optional<Difference> {
+  auto diff = [&](const std::string& a, const std::string& b) -> std::optional<Difference> {
     auto x = samples(a), y = samples(b);
     if (x.empty() || y.empty()) return std::nullopt;
     if (!page.multi()) {
@@ -65,37 +65,40 @@ void answer_section(Page& page) {
   auto ci = [](const Difference& d) {
     return fmt("%+.1f", d.diff) + " (95 % CI [" + fmt("%.1f", d.lo) + ", " + fmt("%.1f", d.hi) + "])";
   };
-  auto over = [&](const char* a, const char* b) -> std::string {
+  auto over = [&](const std::string& a, const std::string& b) -> std::string {
     if (page.multi()) return " over " + std::to_string(page.runs().size()) + " runs, paired by run";
     const auto *ea = page.runs()[0].eval(a), *eb = page.runs()[0].eval(b);
     return ea && eb && !ea->seeds.empty() && ea->seeds == eb->seeds ? ", paired by evaluation seed"
                                                                     : ", Welch interval over episodes";
   };
-  auto mean_of = [&](const char* role) -> std::optional<double> {
+  auto mean_of = [&](const std::string& role) -> std::optional<double> {
     auto v = samples(role);
     if (v.empty()) return std::nullopt;
     return summarize(v).mean;
   };
   auto rel = [&](const Difference& d) {
-    auto m = mean_of(kExpert);
+    auto m = mean_of(roles.expert);
     return m && *m != 0 ? " = " + fmt("%.1f", 100 * std::fabs(d.diff / *m)) + " % of the expert's reward"
                         : std::string();
   };
-  if (auto d = diff(kDAgger, kBC)) {
+  if (auto d = diff(roles.dagger, roles.bc)) {
     if (d->lo > 0)
-      lines.push_back({"Yes: DAgger beats BC.", "DAgger - BC reward " + ci(*d) + over(kDAgger, kBC) + rel(*d) + "."});
+      lines.push_back(
+          {"Yes: DAgger beats BC.", "DAgger - BC reward " + ci(*d) + over(roles.dagger, roles.bc) + rel(*d) + "."});
     else if (d->hi < 0)
-      lines.push_back({"No: BC beats DAgger.", "DAgger - BC reward " + ci(*d) + over(kDAgger, kBC) + rel(*d) + "."});
+      lines.push_back(
+          {"No: BC beats DAgger.", "DAgger - BC reward " + ci(*d) + over(roles.dagger, roles.bc) + rel(*d) + "."});
     else
-      lines.push_back({"No significant difference between DAgger and BC.",
-                       "DAgger - BC reward " + ci(*d) + over(kDAgger, kBC) + rel(*d) + "; the interval contains 0."});
+      lines.push_back(
+          {"No significant difference between DAgger and BC.",
+           "DAgger - BC reward " + ci(*d) + over(roles.dagger, roles.bc) + rel(*d) + "; the interval contains 0."});
   } else {
     lines.push_back({"Not answered:", std::string("the ") + (page.multi() ? "runs lack" : "run lacks") +
                                           " a BC or a DAgger evaluation."});
   }
-  auto ex = diff(kBC, kExpert), dx = diff(kDAgger, kExpert);
-  auto me = mean_of(kExpert), mb = mean_of(kBC), md = mean_of(kDAgger);
-  auto vs_expert = [&](const char* name, const char* role, const std::optional<Difference>& d,
+  auto ex = diff(roles.bc, roles.expert), dx = diff(roles.dagger, roles.expert);
+  auto me = mean_of(roles.expert), mb = mean_of(roles.bc), md = mean_of(roles.dagger);
+  auto vs_expert = [&](const char* name, const std::string& role, const std::optional<Difference>& d,
                        const std::optional<double>& m) {
     if (!d || !me || !m) return;
     std::string where = d->hi < 0   ? "below the expert"
@@ -103,10 +106,10 @@ void answer_section(Page& page) {
                                     : "not significantly different from the expert";
     lines.push_back({std::string(name) + " vs expert:", fmt("%.1f", *m) + " against " + fmt("%.1f", *me) + ", " +
                                                             where + " (" + name + " - expert " + ci(*d) +
-                                                            over(role, kExpert) + ")."});
+                                                            over(role, roles.expert) + ")."});
   };
-  vs_expert("BC", kBC, ex, mb);
-  vs_expert("DAgger", kDAgger, dx, md);
+  vs_expert("BC", roles.bc, ex, mb);
+  vs_expert("DAgger", roles.dagger, dx, md);
   if (ex && ex->hi < 0 && me && mb && md)
     lines.push_back({"Gap closed:",
                      "DAgger recovers " + fmt("%.0f", 100 * (*md - *mb) / (*me - *mb)) + " % of the expert - BC gap."});

@@ -19,7 +19,7 @@ using namespace il::report;
 using il::summarize;
 using il::Summary;
 
-void dagger_figure(Page& page) {
+void dagger_figure(Page& page, const Roles& roles) {
   std::vector<std::map<double, double>> mean, lo, hi, labels;
   for (const auto& r : page.runs()) {
     mean.push_back(series(r, find_stages(r).dagger, "eval/mean_reward", "dagger/round"));
@@ -54,7 +54,8 @@ void dagger_figure(Page& page) {
   for (const auto& b : m)
     for (double v : {b.mean, band ? b.lo : b.mean, band ? b.hi : b.mean})
       if (std::isfinite(v)) ylo = std::min(ylo, v), yhi = std::max(yhi, v);
-  for (const auto& [role, color, name] : {std::tuple{kExpert, kGreen, "expert"}, std::tuple{kBC, kRed, "BC"}}) {
+  for (const auto& [role, color, name] :
+       {std::tuple{roles.expert, kGreen, "expert"}, std::tuple{roles.bc, kRed, "BC"}}) {
     std::vector<double> means;
     double clo = 0, chi = 0;
     for (const auto& r : page.runs())
@@ -82,13 +83,14 @@ void dagger_figure(Page& page) {
 
 // Several runs: reward against the number of expert labels, one point per run and method (the
 // classic DAgger plot when the runs differ in their label budgets).
-void label_budget_figure(Page& page) {
+void label_budget_figure(Page& page, const Roles& roles) {
   if (!page.multi()) return;
   std::string data = "# one block per method (gnuplot index i): expert labels, mean reward, ci95_low, ci95_high, run\n";
   std::string pl = "plot ";
   int block = 0;
   std::set<double> xs;
-  for (const auto& [role, color, name] : {std::tuple{kBC, kRed, "BC"}, std::tuple{kDAgger, kBlue, "DAgger"}}) {
+  for (const auto& [role, color, name] :
+       {std::tuple{roles.bc, kRed, "BC"}, std::tuple{roles.dagger, kBlue, "DAgger"}}) {
     std::string rows;
     for (const auto& r : page.runs())
       if (const auto* e = r.eval(role); e && e->labels && *e->labels > 0) {
@@ -111,7 +113,7 @@ void label_budget_figure(Page& page) {
   body += "set title 'Reward against the expert-label budget (one point per run)'\n";
   std::vector<double> expert;
   for (const auto& r : page.runs())
-    if (const auto* e = r.eval(kExpert)) expert.push_back(e->mean);
+    if (const auto* e = r.eval(roles.expert)) expert.push_back(e->mean);
   if (!expert.empty()) {
     double m = summarize(expert).mean;
     pl += ", " + gnuplot::number(m) + " with lines dt 2 lw 2 lc rgb '" + kGreen + "' title 'expert (mean over runs) " +

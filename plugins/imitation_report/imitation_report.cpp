@@ -38,36 +38,56 @@ namespace {
 
 class ImitationReport final : public il::report::Contributor {
  public:
+  explicit ImitationReport(Roles roles) : roles_(std::move(roles)) {}
   std::string role_title(const std::string& role) const override {
-    if (role == kExpert) return "Expert";
-    if (role == kBC) return "BC";
-    if (role == kDAgger) return "DAgger";
+    if (role == roles_.expert) return "Expert";
+    if (role == roles_.bc) return "BC";
+    if (role == roles_.dagger) return "DAgger";
     return "";
   }
   void contribute(Page& page) override {
-    answer_section(page);
-    shift_table(page);
+    answer_section(page, roles_);
+    shift_table(page, roles_);
     training_figures(page);
     samples_figure(page);
-    dagger_figure(page);
+    dagger_figure(page, roles_);
     shift_figure(page);
-    label_budget_figure(page);
-    video_figure(page);
+    label_budget_figure(page, roles_);
+    video_figure(page, roles_);
   }
+
+ private:
+  Roles roles_;
 };
 
-void describe(il::Schema&) {}
-il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new ImitationReport(); }
+void describe(il::Schema& s) {
+  const Roles d;
+  s.add_string("expert", d.expert, "The compare: role of the expert's evaluation");
+  s.add_string("bc", d.bc, "The compare: role of the behavioural-cloning learner's evaluation");
+  s.add_string("dagger", d.dagger, "The compare: role of the DAgger learner's evaluation");
+}
+// Three different, non-empty role names.
+void validate(const il::Params& p) {
+  const std::string e = p.get_string("expert"), b = p.get_string("bc"), g = p.get_string("dagger");
+  if (e.empty() || b.empty() || g.empty() || e == b || e == g || b == g)
+    throw il::Error("imitation_report: expert, bc and dagger must name three different compare: roles, got '" + e +
+                    "', '" + b + "', '" + g + "'");
+}
+il::PluginObject* create(const il::Params& p, const il::CreateContext&) {
+  return new ImitationReport(Roles{p.get_string("expert"), p.get_string("bc"), p.get_string("dagger")});
+}
 
 }  // namespace
 
 }  // namespace imitation_report
 
-IL_PLUGIN(il::PluginKind::Report,
-          "Report sections of the imitation study: DAgger vs BC answer, shift diagnostic, DAgger curve, video",
-          "Adds to a run's report, for the roles declared by compare: {expert: STAGE, bc: STAGE, dagger: STAGE}: "
-          "the answer to 'did DAgger fix BC's distribution shift?', the distribution-shift table and figure "
-          "(shift/* metrics), the PPO expert's training grid (train/approx_kl, ...), BC's loss (val/loss), the "
-          "demonstrations' samples.png, the DAgger learning curve (dagger/round), the label budget over several "
-          "runs and the expert | BC | DAgger video. Name it in a spec: report_sections: [{plugin: imitation_report}].",
-          imitation_report::describe, imitation_report::create, nullptr)
+IL_PLUGIN_V(
+    il::PluginKind::Report,
+    "Report sections of the imitation study: DAgger vs BC answer, shift diagnostic, DAgger curve, video",
+    "Adds to a run's report, for the roles declared by compare: {expert: STAGE, bc: STAGE, dagger: STAGE}: "
+    "the answer to 'did DAgger fix BC's distribution shift?', the distribution-shift table and figure "
+    "(shift/* metrics), the PPO expert's training grid (train/approx_kl, ...), BC's loss (val/loss), the "
+    "demonstrations' samples.png, the DAgger learning curve (dagger/round), the label budget over several "
+    "runs and the expert | BC | DAgger video. Name it in a spec: report_sections: [{plugin: imitation_report}]; "
+    "other role names with its parameters, e.g. [{plugin: imitation_report, bc: clone}].",
+    imitation_report::describe, imitation_report::create, nullptr, imitation_report::validate)

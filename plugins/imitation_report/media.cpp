@@ -36,7 +36,7 @@ void samples_figure(Page& page) {
   page.missing("samples", "not in this run (no stage wrote a samples.png)");
 }
 
-void video_figure(Page& page) {
+void video_figure(Page& page, const Roles& roles) {
   const auto& opt = page.options();
   if (!opt.video) return page.note("video: skipped (--no-video)");
   if (page.multi()) return page.note("video: made per run (runner report RUN_DIR), not for an aggregate");
@@ -46,7 +46,7 @@ void video_figure(Page& page) {
   const fs::path mp4 = page.files_dir() / "video.mp4", poster = page.files_dir() / "video_poster.png";
   VideoOutcome v;
   try {
-    v = write_video(run, {run.eval(kExpert), run.eval(kBC), run.eval(kDAgger)}, opt, mp4, poster);
+    v = write_video(run, {run.eval(roles.expert), run.eval(roles.bc), run.eval(roles.dagger)}, opt, mp4, poster);
   } catch (const std::exception& e) {
     v.error = e.what();
   }

@@ -88,9 +88,9 @@ ShiftNumbers shift_at(const RunData& r, bool last) {
   return s;
 }
 
-void shift_table(Page& page) {
+void shift_table(Page& page, const Roles& roles) {
   // What the method is expected to do about the shift, with the numbers measured here.
-  auto reward_of = [&](const char* role) -> std::optional<double> {
+  auto reward_of = [&](const std::string& role) -> std::optional<double> {
     std::vector<std::optional<double>> v;
     for (const auto& r : page.runs())
       if (const auto* e = r.eval(role)) v.push_back(e->mean);
@@ -111,16 +111,16 @@ void shift_table(Page& page) {
     if (page.multi()) s += ", means over runs";
     return s;
   };
-  auto rw = [&](const char* role) {
+  auto rw = [&](const std::string& role) {
     auto v = reward_of(role);
     return v ? fmt("%.2f", *v) : std::string("—");
   };
   const std::vector<std::string> qh = {"Method", "Distribution shift (expected)", "Measured here", "Mean reward"};
   std::vector<Row> q = {
       {{"BC", "suffers from it: trained on expert states only, its errors compound on states the expert never visits",
-        measured(false), rw(kBC)}},
+        measured(false), rw(roles.bc)}},
       {{"DAgger", "mitigates it: the expert labels the states the learner itself visits, which are aggregated",
-        measured(true), rw(kDAgger)}}};
+        measured(true), rw(roles.dagger)}}};
   page.add_section(
       Page::Place::Body,
       {"Distribution shift",

@@ -12,10 +12,12 @@ namespace imitation_report {
 using il::report::Page;
 using il::report::RunData;
 
-// The roles this report compares (the spec's `compare: {expert: STAGE, bc: STAGE, dagger: STAGE}`).
-inline constexpr const char* kExpert = "expert";
-inline constexpr const char* kBC = "bc";
-inline constexpr const char* kDAgger = "dagger";
+// The roles this report compares: the spec's `compare: {expert: STAGE, bc: STAGE, dagger: STAGE}`,
+// or other role names given as the plugin's parameters (`report_sections: [{plugin:
+// imitation_report, bc: clone}]` for `compare: {..., clone: eval_clone}`).
+struct Roles {
+  std::string expert = "expert", bc = "bc", dagger = "dagger";
+};
 
 // A run's stages found by what they logged ("" : none): train/approx_kl (a PPO expert's training),
 // val/loss (BC's loss), dagger/round (the DAgger curve), a samples.png (the demonstrations).
@@ -35,13 +37,13 @@ ShiftNumbers shift_at(const RunData& r, bool last);
 // DAgger stage's step.
 std::map<double, double> shift_series(const RunData& r, const std::string& key);
 
-void answer_section(Page& page);       // "Did DAgger fix BC's distribution shift?"
-void shift_table(Page& page);          // "Distribution shift": BC vs DAgger, measured
-void training_figures(Page& page);     // ppo_metrics, bc_loss
-void samples_figure(Page& page);       // samples (the demonstrations' frames)
-void dagger_figure(Page& page);        // dagger_curve
-void shift_figure(Page& page);         // shift
-void label_budget_figure(Page& page);  // label_budget (several runs)
-void video_figure(Page& page);         // video: expert | BC | DAgger
+void answer_section(Page& page, const Roles& roles);       // "Did DAgger fix BC's distribution shift?"
+void shift_table(Page& page, const Roles& roles);          // "Distribution shift": BC vs DAgger, measured
+void training_figures(Page& page);                         // ppo_metrics, bc_loss
+void samples_figure(Page& page);                           // samples (the demonstrations' frames)
+void dagger_figure(Page& page, const Roles& roles);        // dagger_curve
+void shift_figure(Page& page);                             // shift
+void label_budget_figure(Page& page, const Roles& roles);  // label_budget (several runs)
+void video_figure(Page& page, const Roles& roles);         // video: expert | BC | DAgger
 
 }  // namespace imitation_report

@@ -613,6 +613,37 @@ TEST_F(Report, SectionsOfAReportPluginCanBeAskedForARunWhoseSpecNamesNone) {
   EXPECT_NE(il::read_file(c / "report.md").find("## Distribution shift"), std::string::npos);
 }
 
+// imitation_report compares the roles its parameters name, so a study may call them otherwise;
+// the same role twice is a spec error naming the plugin.
+TEST_F(Report, ImitationReportTakesItsRoleNamesAsParameters) {
+  fs::path d = copy("run_a");
+  set_report_sections(d, "[{plugin: imitation_report, expert: teacher, bc: clone}]");
+  std::string spec = il::read_file(d / "spec.yaml");
+  const auto at = spec.find("compare: {expert: eval_expert, bc: eval_bc,");
+  ASSERT_NE(at, std::string::npos) << spec;
+  spec.replace(at, 44, "compare: {teacher: eval_expert, clone: eval_bc,");
+  il::write_file_atomic(d / "spec.yaml", spec);
+  il::write_report(d, quiet());
+  std::string md = il::read_file(d / "report.md");
+  json s = json::parse(il::read_file(d / "summary.json"))["stages"];
+  EXPECT_NE(md.find("## Did DAgger fix BC's distribution shift?"), std::string::npos) << md;
+  EXPECT_NE(md.find("- **BC vs expert:** " + fmt1(s["eval_bc"]["mean_reward"], "%.1f") + " against " +
+                    fmt1(s["eval_expert"]["mean_reward"], "%.1f")),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| BC (cnn) | bc | "), std::string::npos) << md;  // the plugin's title for `clone`
+
+  // The same role twice: the plugin is refused (a note; `runner validate` refuses the spec).
+  set_report_sections(d, "[{plugin: imitation_report, bc: expert}]");
+  auto r = il::write_report(d, quiet());
+  ASSERT_FALSE(r.notes.empty());
+  std::string notes;
+  for (const auto& n : r.notes) notes += n + "\n";
+  EXPECT_NE(notes.find("imitation_report"), std::string::npos) << notes;
+  EXPECT_NE(notes.find("three different compare: roles"), std::string::npos) << notes;
+  EXPECT_EQ(il::read_file(d / "report.md").find("Did DAgger"), std::string::npos);
+}
+
 // A report plugin that cannot be loaded leaves the generic report, with a note naming it.
 TEST_F(Report, AnUnknownReportPluginIsANoteNotAFailure) {
   fs::path d = copy("run_b");
