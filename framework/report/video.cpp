@@ -15,6 +15,7 @@
 #include "il/policy.h"
 #include "il/registry.h"
 #include "il/report/video.h"
+#include "il/rollout.h"
 #include "il/spec.h"
 #include "mp4.h"
 
@@ -28,7 +29,8 @@ struct Player {
   std::shared_ptr<Policy> policy;
   ObservationBatch obs;
   Info info;
-  std::vector<float> action;
+  std::size_t action_dim = 0;
+  GuardedActions actions;  // the policy writes into a checked buffer, as in every rollout
   double reward = 0;
   int64_t steps = 0;
   bool done = false;
@@ -119,7 +121,7 @@ VideoOutcome write_video(const RunData& run, const std::vector<const EvalInfo*>&
 
   for (auto& p : players) {
     p.obs = ObservationBatch(p.env->observation_space(), 1);
-    p.action.assign(static_cast<std::size_t>(p.env->action_space().dim()), 0.f);
+    p.action_dim = static_cast<std::size_t>(p.env->action_space().dim());
     p.env->reset(static_cast<uint64_t>(seed), p.obs.at(0), p.info);
     p.frame = render(*p.env);
     if (p.frame.empty()) return fail("the env (" + p.env->component().plugin + ") has no rgb_array view (Env::render)");
@@ -153,8 +155,8 @@ VideoOutcome write_video(const RunData& run, const std::vector<const EvalInfo*>&
     if (all_done || t >= cap) break;
     for (auto& p : players) {
       if (p.done) continue;
-      p.policy->act(p.obs, p.action, true);
-      StepResult r = p.env->step(p.action, p.obs.at(0), p.info);
+      const std::span<const float> a = p.actions.act(*p.policy, p.obs, p.action_dim, true);
+      StepResult r = p.env->step(a, p.obs.at(0), p.info);
       p.reward += r.reward;
       ++p.steps;
       p.done = r.terminated || r.truncated || p.steps >= cap;
