@@ -26,7 +26,7 @@ set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "The runner executes YAML experiment specs 
 algorithms are shared-library plugins: CarRacing and point-mass envs, MLP/CNN
 policies (libtorch), PPO, CEM, behaviour cloning and DAgger, evaluation and
 reports. Includes the plugin SDK (headers, CMake package ILFramework with
-il::core, il::nn, il::imitation and il::report), the Python package il and
+il::sdk, il::host, il::nn, il::imitation and il::report), the Python package il and
 example specs in /usr/share/il/configs.")
 # Depends from the ELF files' needs (dpkg-shlibdeps, from dpkg-dev): libtorch, Box2D, OpenCV, HDF5...
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)

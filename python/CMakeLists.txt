@@ -42,7 +42,7 @@ target_compile_definitions(il_python PRIVATE
   IL_PY_INSTALL_PLUGIN_DIR="${_rel_plugins}"
   IL_PY_INSTALL_RUNNER="${_rel_runner}"
   IL_PY_VERSION="${PROJECT_VERSION}")
-target_link_libraries(il_python PRIVATE il::core il::warnings)
+target_link_libraries(il_python PRIVATE il::host il::warnings)
 # The runner is what il.run() starts; build it with the module.
 add_dependencies(il_python runner)
 

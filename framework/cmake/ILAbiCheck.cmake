@@ -1,6 +1,6 @@
 # The plugin ABI version must change whenever the plugin-facing headers do. framework/abi.lock
 # lists "VERSION HASH" lines, one per ABI version, oldest first; HASH is the SHA-256 of the
-# headers in framework/include/il (and of the further folders given after the lock file, e.g. the
+# headers in framework/sdk/include/il (and of the further folders given after the lock file, e.g. the
 # report library's il/report, whose Contributor report plugins implement; their headers count as
 # "FOLDER/NAME") with comments, the version number itself and runs of blank space removed (so
 # comment edits do not count). Configure fails when the headers' hash is not the last line's, or

@@ -7,7 +7,7 @@ function(il_add_plugin name)
   set_target_properties(${name} PROPERTIES PREFIX "lib" OUTPUT_NAME "il_${name}" CXX_VISIBILITY_PRESET hidden)
   target_compile_definitions(${name} PRIVATE IL_PLUGIN_NAME="${name}")
   # il::warnings: the one warning set, for in-tree and out-of-tree plugins alike.
-  target_link_libraries(${name} PRIVATE il::core il::warnings ${ARG_LIBRARIES})
+  target_link_libraries(${name} PRIVATE il::sdk il::warnings ${ARG_LIBRARIES})
   if(DEFINED IL_PLUGIN_BUILD_DIR)
     set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${IL_PLUGIN_BUILD_DIR})
   endif()

@@ -8,7 +8,7 @@ set_target_properties(il_imitation PROPERTIES OUTPUT_NAME il_imitation EXPORT_NA
   INSTALL_RPATH "$ORIGIN")
 target_include_directories(il_imitation PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(il_imitation PUBLIC il_core il_nn)
+target_link_libraries(il_imitation PUBLIC il_sdk il_nn)
 target_link_libraries(il_imitation PRIVATE il::warnings)
 
 # Exported with il::nn (the torch export set): found only where Torch is.

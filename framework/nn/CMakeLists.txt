@@ -1,5 +1,5 @@
 # il_nn: the libtorch layer shared by the neural policy plugins and trainers (PPO, BC, DAgger).
-# Its headers include torch; il_core's headers never do, so only torch users pay the compile cost.
+# Its headers include torch; il_sdk's headers never do, so only torch users pay the compile cost.
 # GLOBAL: the imported torch targets are linked by plugins and tests in other directories.
 find_package(Torch REQUIRED GLOBAL)
 
@@ -9,20 +9,20 @@ set_target_properties(il_nn PROPERTIES OUTPUT_NAME il_nn VERSION ${PROJECT_VERSI
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 target_include_directories(il_nn PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(il_nn PUBLIC il_core ${TORCH_LIBRARIES})
+target_link_libraries(il_nn PUBLIC il_sdk ${TORCH_LIBRARIES})
 target_link_libraries(il_nn PRIVATE il::warnings)
 
 # Exports a policy checkpoint to a TorchScript file that Python's torch.jit.load runs.
 add_executable(torchscript_export tools/torchscript_export.cpp)
 set_target_properties(torchscript_export PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_link_libraries(torchscript_export PRIVATE il_nn)
+target_link_libraries(torchscript_export PRIVATE il_nn il_host)
 target_link_libraries(torchscript_export PRIVATE il::warnings)
 
 # The machine's sgemm peak through libtorch and a finished run's training rate and time split
 # against it (docs/libtorch.md, "Measuring a run against the peak"). Uses the host's registry to load a run's learners.
 add_executable(peak_bench tools/peak_bench.cpp)
 set_target_properties(peak_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-target_link_libraries(peak_bench PRIVATE il_nn)
+target_link_libraries(peak_bench PRIVATE il_nn il_host)
 target_link_libraries(peak_bench PRIVATE il::warnings)
 
 # Installed and exported (il::nn) so the installed torch plugins load and out-of-tree plugins can

@@ -1,7 +1,7 @@
 # il_report: result reports of runs. Generic sections (evaluations, stage metric curves, stages),
 # the report page (Markdown + HTML), the one gnuplot driver (also the sweep report's), tables, run
 # loading, the side-by-side video (OpenCV) and the contribution interface of report plugins
-# (il/report/page.h). Kept out of il_core so the core stays free of OpenCV; used by `runner report`,
+# (il/report/page.h). Kept out of il_sdk so the core stays free of OpenCV; used by `runner report`,
 # the `report` stage plugin and report plugins (e.g. imitation_report).
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc videoio)
 add_library(il_report SHARED
@@ -14,7 +14,7 @@ target_include_directories(il_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SO
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(il_report PRIVATE ${OpenCV_INCLUDE_DIRS})
 # yaml-cpp is public: RunData (il/report/run_data.h) carries the run's spec.yaml.
-target_link_libraries(il_report PUBLIC il_core yaml-cpp PRIVATE opencv_core opencv_imgcodecs opencv_imgproc opencv_videoio)
+target_link_libraries(il_report PUBLIC il_sdk yaml-cpp PRIVATE opencv_core opencv_imgcodecs opencv_imgproc opencv_videoio)
 target_link_libraries(il_report PRIVATE il::warnings)
 # Exported (il::report) for out-of-tree report plugins; OpenCV stays private, so not needed there.
 set_target_properties(il_report PROPERTIES EXPORT_NAME report INSTALL_RPATH "$ORIGIN")

@@ -9,9 +9,8 @@
 #include <memory>
 
 #include "il/error.h"
-#include "il/registry.h"
+#include "il/factory.h"
 #include "il/report/page.h"
-#include "il/spec.h"
 #include "sections.h"
 
 namespace il {
@@ -42,13 +41,13 @@ std::vector<Loaded> load_contributors(const std::vector<RunData>& runs, const Re
   for (const auto& n : o.sections) want(n, "{plugin: " + n + "}");
   std::vector<Loaded> out;
   for (const auto& [name, yaml] : wanted) {
-    if (!o.registry) {
+    if (!o.plugins) {
       notes.push_back("report plugin " + name + ": not loaded (no plugin registry), its sections are missing");
       continue;
     }
     try {
-      ComponentSpec spec = component_from_yaml(yaml, PluginKind::Report, "report_sections (" + name + ")", *o.registry);
-      out.push_back({name, o.registry->create_as<Contributor>(spec)});
+      ComponentSpec spec = o.plugins->parse_component(yaml, PluginKind::Report, "report_sections (" + name + ")");
+      out.push_back({name, o.plugins->create_as<Contributor>(spec)});
     } catch (const std::exception& e) {
       notes.push_back("report plugin " + name + ": not loaded, its sections are missing: " + e.what());
       std::cerr << "report: warning: report plugin " << name << " not loaded: " << e.what() << "\n";

@@ -11,12 +11,11 @@
 #include "il/checkpoint.h"
 #include "il/env.h"
 #include "il/error.h"
+#include "il/factory.h"
 #include "il/observation.h"
 #include "il/policy.h"
-#include "il/registry.h"
 #include "il/report/video.h"
 #include "il/rollout.h"
-#include "il/spec.h"
 #include "mp4.h"
 
 namespace il::report {
@@ -91,15 +90,14 @@ VideoOutcome write_video(const RunData& run, const std::vector<const EvalInfo*>&
   };
   std::vector<Player> players;
   int64_t seed = options.video_seed;
-  if (!options.registry) return fail("no plugin registry to load the policies");
-  PluginRegistry& reg = *options.registry;
+  if (!options.plugins) return fail("no plugin factory to load the policies");
+  PluginFactory& reg = *options.plugins;
   for (const EvalInfo* e : evals) {
     if (!e) continue;
     if (!e->env) return fail("no env component for stage " + e->stage + " (spec.yaml)");
     Player p;
     p.label = e->title;
-    ComponentSpec env_spec =
-        component_from_yaml(YAML::Dump(e->env), PluginKind::Env, (run.dir / "spec.yaml").string(), reg);
+    ComponentSpec env_spec = reg.parse_component(YAML::Dump(e->env), PluginKind::Env, (run.dir / "spec.yaml").string());
     p.env = reg.create_as<Env>(env_spec);
     if (!e->checkpoint.empty()) {
       if (!is_policy_checkpoint(e->checkpoint))
@@ -107,7 +105,7 @@ VideoOutcome write_video(const RunData& run, const std::vector<const EvalInfo*>&
       p.policy = load_policy(e->checkpoint, reg);
     } else if (e->policy) {
       ComponentSpec ps =
-          component_from_yaml(YAML::Dump(e->policy), PluginKind::Policy, (run.dir / "spec.yaml").string(), reg);
+          reg.parse_component(YAML::Dump(e->policy), PluginKind::Policy, (run.dir / "spec.yaml").string());
       CreateContext c{&p.env->observation_space(), &p.env->action_space()};
       p.policy = reg.create_as<Policy>(ps, c);
     } else {

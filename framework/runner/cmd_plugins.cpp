@@ -70,6 +70,7 @@ int run_plugins(const RunnerContext& context) {
                         : pd.type == ParamType::Component
                             ? "default {plugin: " + std::get<std::string>(pd.default_value) + "}"
                             : "default " + value_str(pd.default_value);
+      if (!pd.unless_given.empty() && !pd.required) def += ", none when " + pd.unless_given + " is given";
       std::cout << "  " << pd.name << " (" << type_name(pd.type) << ", " << def << ")\n      " << pd.doc;
       ParamDef tmp = pd;
       std::string exp = tmp.expected();

@@ -62,7 +62,7 @@ int run_report(const RunnerContext& context) {
   il::PluginRegistry reg = context.registry();
   il::ReportOptions o;
   o.video = !g_args.no_video;
-  o.registry = &reg;
+  o.plugins = &reg;
   o.video_seed = g_args.video_seed;
   o.video_max_steps = g_args.video_steps;
   o.video_codec = g_args.video_codec;

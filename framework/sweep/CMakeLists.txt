@@ -1,13 +1,12 @@
 # il_sweep: hyperparameter sweeps (`runner sweep`): the spec grammar and expansion, the manifest,
 # trial processes, the local and Slurm launchers and the sweep report. Linked by the runner (and
-# the sweep tests) only: il_core, which every plugin links, holds no fork/exec, flock or Slurm code,
-# and the headers live here, not among the plugin-facing ones in framework/include/il.
-# The sweep report's source stays in framework/src (sweep_report.cpp) for now; it is compiled here
-# and draws its figures with il_report's gnuplot driver.
+# the sweep tests) only: il_sdk, which every plugin links, holds no fork/exec, flock or Slurm code,
+# and the headers live here, not among the plugin-facing ones in framework/sdk/include/il.
+# The sweep report (src/report.cpp) draws its figures with il_report's gnuplot driver.
 add_library(il_sweep STATIC
   src/spec.cpp src/manifest.cpp src/prepare.cpp src/trial.cpp src/launcher.cpp src/local_launcher.cpp
-  src/slurm_launcher.cpp ${CMAKE_CURRENT_SOURCE_DIR}/../src/sweep_report.cpp)
+  src/slurm_launcher.cpp src/report.cpp)
 add_library(il::sweep ALIAS il_sweep)
 target_include_directories(il_sweep PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/../src)  # ../src: provenance.h of il_core
-target_link_libraries(il_sweep PUBLIC il_core PRIVATE il_report yaml-cpp il::warnings)
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR}/../host/src ${CMAKE_CURRENT_SOURCE_DIR}/../sdk/src)  # provenance.h, sysinfo.h
+target_link_libraries(il_sweep PUBLIC il_host PRIVATE il_report yaml-cpp il::warnings)

@@ -29,46 +29,76 @@ std::vector<std::string> learner_parts(const il::ComponentSpec& policy) {
   return {};
 }
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct BcArgs {
+  int64_t epochs = 20;
+  int64_t batch_size = 64;
+  double learning_rate = 3e-4;
+  double val_fraction = 0.1;
+  int64_t patience = 0;
+  bool keep_best = true;
+  int64_t episodes = 0;
+  int64_t torch_threads = 0;
+  int64_t bench_batches = 0;
+  template <class F>
+  void fields(F& f) {
+    f("epochs", epochs, "Passes over the training split").range(0, 100000);
+    f("batch_size", batch_size, "Minibatch size").range(1, 1 << 20);
+    f("learning_rate", learning_rate, "Adam learning rate").range(0, 10);
+    f("val_fraction", val_fraction, "Fraction of the episodes held out for validation (the last ones)").range(0, 0.9);
+    f("patience", patience, "Early stopping: stop after this many epochs without a better val loss (0: off)")
+        .range(0, 100000);
+    f("keep_best", keep_best, "End with the weights of the best validation epoch (when there is a validation split)");
+    f("episodes", episodes, "Use only the first N episodes of the dataset (0: all); for label-budget studies")
+        .range(0, 1 << 30);
+    f("torch_threads", torch_threads, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
+    f("bench_batches", bench_batches,
+      "Before training, time this many batches of the raw loop vs the pipeline (0: off)")
+        .range(0, 1 << 20);
+  }
+};
+
 class Bc final : public il::Algorithm {
  public:
   void run(il::StageContext& ctx) override {
     const auto& p = ctx.params();
+    const auto a = il::read_fields<BcArgs>(p);
     il::nn::configure_torch(im::torch_threads(ctx));
     auto t0 = std::chrono::steady_clock::now();
-    const auto path = ctx.input_path("dataset");
-    il::Dataset ds = il::Dataset::load(path, learner_parts(p.get_component("policy")));
-    const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // A saved learner (`checkpoint`) replaces `policy`: it is loaded first, so the dataset part
+    // read is the one it acts on.
     std::shared_ptr<il::Policy> policy;
-    if (p.has("checkpoint")) {
-      policy = ctx.load_policy(ctx.input_path("checkpoint"));
-    } else {
-      policy = ctx.make_policy("policy", ds.observation_space(), ds.action_space());
-    }
+    if (p.has("checkpoint")) policy = ctx.load_policy(ctx.input_path("checkpoint"));
+    const auto path = ctx.input_path("dataset");
+    il::Dataset ds = il::Dataset::load(
+        path, policy ? std::vector<std::string>{policy->observation_part()} : learner_parts(p.get_component("policy")));
+    const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!policy) policy = ctx.make_policy("policy", ds.observation_space(), ds.action_space());
     auto* net = dynamic_cast<il::nn::ActionRegressor*>(policy.get());
     if (!net)
       throw il::Error(ctx.name() + ": policy '" + policy->component().plugin +
                       "' is not an action regressor (behaviour cloning needs e.g. cnn or mlp)");
     policy->seed(il::mix_seed(ctx.seed(), "init"));
     const il::Transitions& t = ds.transitions();
-    auto episodes = im::first_episodes(ds.episode_rows(), p.get_int("episodes"));
-    im::Split split = im::split_by_episode(episodes, p.get_float("val_fraction"));
+    auto episodes = im::first_episodes(ds.episode_rows(), a.episodes);
+    im::Split split = im::split_by_episode(episodes, a.val_fraction);
     auto obs = im::obs_tensor(t, policy->observation_part());
     auto labels = im::label_tensor(t);
     ctx.log().info("{}: {} transitions ({} episodes) for training, {} ({} episodes) held out; loaded in {:.1f} s",
                    ctx.name(), split.train.size(), split.train_episodes, split.val.size(), split.val_episodes, load_s);
 
     im::TrainOptions o;
-    o.epochs = p.get_int("epochs");
-    o.batch_size = p.get_int("batch_size");
-    o.lr = p.get_float("learning_rate");
-    o.patience = p.get_int("patience");
-    o.keep_best = p.get_bool("keep_best");
+    o.epochs = a.epochs;
+    o.batch_size = a.batch_size;
+    o.lr = a.learning_rate;
+    o.patience = a.patience;
+    o.keep_best = a.keep_best;
     o.seed = il::mix_seed(ctx.seed(), "shuffle");
 
     double bench_s = 0;
-    if (p.get_int("bench_batches") > 0) {
+    if (a.bench_batches > 0) {
       auto tb = std::chrono::steady_clock::now();
-      auto b = im::bench_throughput(*net, obs, labels, split.train, o.batch_size, p.get_int("bench_batches"), o.lr,
+      auto b = im::bench_throughput(*net, obs, labels, split.train, o.batch_size, a.bench_batches, o.lr,
                                     il::mix_seed(ctx.seed(), "bench"));
       ctx.summary()["bench"] = {{"raw_samples_per_s", b.raw},
                                 {"pipeline_samples_per_s", b.pipeline},
@@ -114,20 +144,11 @@ class Bc final : public il::Algorithm {
 
 void describe(il::Schema& s) {
   s.add_artifact("dataset", "Expert demonstrations: '@collect_stage/dataset' or a path to a dataset .h5");
-  s.add_component("policy", il::PluginKind::Policy, "The learner (an action regressor)").default_plugin("cnn");
+  s.add_component("policy", il::PluginKind::Policy, "The learner (an action regressor)")
+      .default_plugin("cnn")
+      .unless_given("checkpoint");
   s.add_artifact("checkpoint", "Start from this saved learner instead of a fresh `policy`").optional();
-  s.add_int("epochs", 20, "Passes over the training split").range(0, 100000);
-  s.add_int("batch_size", 64, "Minibatch size").range(1, 1 << 20);
-  s.add_float("learning_rate", 3e-4, "Adam learning rate").range(0, 10);
-  s.add_float("val_fraction", 0.1, "Fraction of the episodes held out for validation (the last ones)").range(0, 0.9);
-  s.add_int("patience", 0, "Early stopping: stop after this many epochs without a better val loss (0: off)")
-      .range(0, 100000);
-  s.add_bool("keep_best", true, "End with the weights of the best validation epoch (when there is a validation split)");
-  s.add_int("episodes", 0, "Use only the first N episodes of the dataset (0: all); for label-budget studies")
-      .range(0, 1 << 30);
-  s.add_int("torch_threads", 0, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
-  s.add_int("bench_batches", 0, "Before training, time this many batches of the raw loop vs the pipeline (0: off)")
-      .range(0, 1 << 20);
+  il::declare_fields<BcArgs>(s);
 }
 
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Bc(); }

@@ -21,6 +21,27 @@ using nlohmann::json;
 
 constexpr int kPixelsBytes = car_racing::STATE_H * car_racing::STATE_W * 3;
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct CarRacingArgs {
+  double lap_complete_percent = 0.95;
+  bool domain_randomize = false;
+  bool continuous = true;
+  int64_t max_episode_steps = car_racing::MAX_EPISODE_STEPS;
+  template <class F>
+  void fields(F& f) {
+    f("lap_complete_percent", lap_complete_percent,
+      "Fraction of tiles that must be visited before returning to the start tile ends the lap")
+        .range(0, 1);
+    f("domain_randomize", domain_randomize,
+      "Random road, background and grass colours at every reset (docs/car_racing.md §5.6)");
+    f("continuous", continuous,
+      "Box([-1,0,0],[1,1,1]) actions [steer, gas, brake] if true, Discrete(5) "
+      "(nothing, right, left, gas, brake) if false");
+    f("max_episode_steps", max_episode_steps, "Truncation after this many steps (gym.make's TimeLimit); 0 disables it")
+        .range(0, 100000000);
+  }
+};
+
 class CarRacingEnv final : public il::Env {
  public:
   explicit CarRacingEnv(const il::Params& p) : sim_(options(p)) {
@@ -111,11 +132,12 @@ class CarRacingEnv final : public il::Env {
 
  private:
   static car_racing::SimOptions options(const il::Params& p) {
+    const auto a = il::read_fields<CarRacingArgs>(p);
     car_racing::SimOptions o;
-    o.lap_complete_percent = p.get_float("lap_complete_percent");
-    o.domain_randomize = p.get_bool("domain_randomize");
-    o.continuous = p.get_bool("continuous");
-    o.max_episode_steps = static_cast<int>(p.get_int("max_episode_steps"));
+    o.lap_complete_percent = a.lap_complete_percent;
+    o.domain_randomize = a.domain_randomize;
+    o.continuous = a.continuous;
+    o.max_episode_steps = static_cast<int>(a.max_episode_steps);
     o.time_limit = o.max_episode_steps > 0;
     return o;
   }
@@ -191,19 +213,7 @@ class CarRacingEnv final : public il::Env {
   bool want_pixels_ = true, want_state_ = true;
 };
 
-void describe(il::Schema& s) {
-  s.add_float("lap_complete_percent", 0.95,
-              "Fraction of tiles that must be visited before returning to the start tile ends the lap")
-      .range(0, 1);
-  s.add_bool("domain_randomize", false,
-             "Random road, background and grass colours at every reset (docs/car_racing.md §5.6)");
-  s.add_bool("continuous", true,
-             "Box([-1,0,0],[1,1,1]) actions [steer, gas, brake] if true, Discrete(5) "
-             "(nothing, right, left, gas, brake) if false");
-  s.add_int("max_episode_steps", car_racing::MAX_EPISODE_STEPS,
-            "Truncation after this many steps (gym.make's TimeLimit); 0 disables it")
-      .range(0, 100000000);
-}
+void describe(il::Schema& s) { il::declare_fields<CarRacingArgs>(s); }
 
 il::PluginObject* create(const il::Params& p, const il::CreateContext&) { return new CarRacingEnv(p); }
 

@@ -20,19 +20,38 @@
 
 namespace {
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct CemArgs {
+  int64_t iterations = 20;
+  int64_t population = 32;
+  double elite_frac = 0.2;
+  int64_t episodes = 4;
+  double init_std = 0.5;
+  double extra_std = 0.01;
+  template <class F>
+  void fields(F& f) {
+    f("iterations", iterations, "CEM iterations").range(1, 100000);
+    f("population", population, "Candidates per iteration").range(2, 100000);
+    f("elite_frac", elite_frac, "Fraction of candidates kept to refit the distribution").range(0.01, 1);
+    f("episodes", episodes, "Episodes per candidate").range(1, 1000);
+    f("init_std", init_std, "Initial standard deviation of every parameter").range(0, 100);
+    f("extra_std", extra_std, "Noise added to the refit std (keeps exploring)").range(0, 100);
+  }
+};
+
 class Cem final : public il::Algorithm {
  public:
   void run(il::StageContext& ctx) override {
-    const auto& p = ctx.params();
-    const int64_t iters = p.get_int("iterations"), pop = p.get_int("population"), episodes = p.get_int("episodes");
-    const int64_t n_elite = std::max<int64_t>(1, std::llround(p.get_float("elite_frac") * static_cast<double>(pop)));
-    const double extra_std = p.get_float("extra_std");
+    const auto a = il::read_fields<CemArgs>(ctx.params());
+    const int64_t iters = a.iterations, pop = a.population, episodes = a.episodes;
+    const int64_t n_elite = std::max<int64_t>(1, std::llround(a.elite_frac * static_cast<double>(pop)));
+    const double extra_std = a.extra_std;
     il::EnvFactory envs = ctx.env_factory();
     auto make = [&] { return ctx.make_policy("policy", envs.observation_space(), envs.action_space()); };
     auto policy = make();
     std::vector<double> mean = policy->parameters();
     if (mean.empty()) throw il::Error("cem: policy '" + policy->component().plugin + "' has no flat parameter vector");
-    std::vector<double> stdv(mean.size(), p.get_float("init_std"));
+    std::vector<double> stdv(mean.size(), a.init_std);
     std::mt19937_64 rng(ctx.seed());
     std::normal_distribution<double> normal(0.0, 1.0);
     const int threads = std::max(1, std::min<int>(ctx.threads(), static_cast<int>(pop)));
@@ -92,12 +111,7 @@ class Cem final : public il::Algorithm {
 void describe(il::Schema& s) {
   s.add_component("env", il::PluginKind::Env, "Environment to train on (default: the experiment's env)");
   s.add_component("policy", il::PluginKind::Policy, "Policy with a flat parameter vector").default_plugin("linear");
-  s.add_int("iterations", 20, "CEM iterations").range(1, 100000);
-  s.add_int("population", 32, "Candidates per iteration").range(2, 100000);
-  s.add_float("elite_frac", 0.2, "Fraction of candidates kept to refit the distribution").range(0.01, 1);
-  s.add_int("episodes", 4, "Episodes per candidate").range(1, 1000);
-  s.add_float("init_std", 0.5, "Initial standard deviation of every parameter").range(0, 100);
-  s.add_float("extra_std", 0.01, "Noise added to the refit std (keeps exploring)").range(0, 100);
+  il::declare_fields<CemArgs>(s);
 }
 
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Cem(); }

@@ -27,12 +27,25 @@ struct NetImpl : torch::nn::Module {
 };
 TORCH_MODULE(Net);
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct CnnArgs {
+  std::string observation = "pixels";
+  std::string action_mapping = "clip";
+  bool channels_last = true;
+  template <class F>
+  void fields(F& f) {
+    f("observation", observation, "Observation part to read (uint8 HxWxC image)");
+    f("action_mapping", action_mapping, "tanh output -> env bounds: clip (tutorial) or affine")
+        .choices({"clip", "affine"});
+    f("channels_last", channels_last, "channels_last memory format (measured ~3x faster training with oneDNN)");
+  }
+};
+
 class Cnn final : public il::nn::ActionRegressor {
  public:
-  Cnn(const il::Params& p, const il::CreateContext& ctx)
-      : ActionRegressor(ctx, p.get_string("observation")),
-        channels_last_(p.get_bool("channels_last")),
-        affine_(p.get_string("action_mapping") == "affine") {
+  Cnn(const il::Params& p, const il::CreateContext& ctx) : Cnn(il::read_fields<CnnArgs>(p), ctx) {}
+  Cnn(const CnnArgs& a, const il::CreateContext& ctx)
+      : ActionRegressor(ctx, a.observation), channels_last_(a.channels_last), affine_(a.action_mapping == "affine") {
     const auto& box = observation_box();
     if (box.dtype != il::DType::UInt8 || box.shape.size() != 3)
       throw il::Error("cnn needs a uint8 HxWxC image part, '" + observation_part() + "' is " + box.str());
@@ -71,12 +84,7 @@ class Cnn final : public il::nn::ActionRegressor {
   Net net_{nullptr};
 };
 
-void describe(il::Schema& s) {
-  s.add_string("observation", "pixels", "Observation part to read (uint8 HxWxC image)");
-  s.add_string("action_mapping", "clip", "tanh output -> env bounds: clip (tutorial) or affine")
-      .choices({"clip", "affine"});
-  s.add_bool("channels_last", true, "channels_last memory format (measured ~3x faster training with oneDNN)");
-}
+void describe(il::Schema& s) { il::declare_fields<CnnArgs>(s); }
 il::PluginObject* create(const il::Params& p, const il::CreateContext& c) { return new Cnn(p, c); }
 
 }  // namespace

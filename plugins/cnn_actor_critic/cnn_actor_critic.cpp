@@ -28,15 +28,31 @@ struct NetImpl : torch::nn::Module {
 };
 TORCH_MODULE(Net);
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct CnnActorCriticArgs {
+  std::string observation = "pixels";
+  int64_t features_dim = 512;
+  double log_std_init = 0.0;
+  bool channels_last = true;
+  template <class F>
+  void fields(F& f) {
+    f("observation", observation, "Observation part to read (uint8 HxWxC image)");
+    f("features_dim", features_dim, "NatureCNN output features").range(1, 100000);
+    f("log_std_init", log_std_init, "Initial log standard deviation of the Gaussian").range(-20, 5);
+    f("channels_last", channels_last, "channels_last memory format (measured faster with oneDNN)");
+  }
+};
+
 class CnnActorCritic final : public il::nn::ActorCritic {
  public:
   CnnActorCritic(const il::Params& p, const il::CreateContext& ctx)
-      : ActorCritic(ctx, p.get_string("observation")), channels_last_(p.get_bool("channels_last")) {
+      : CnnActorCritic(il::read_fields<CnnActorCriticArgs>(p), ctx) {}
+  CnnActorCritic(const CnnActorCriticArgs& a, const il::CreateContext& ctx)
+      : ActorCritic(ctx, a.observation), channels_last_(a.channels_last) {
     const auto& box = observation_box();
     if (box.dtype != il::DType::UInt8 || box.shape.size() != 3)
       throw il::Error("cnn_actor_critic needs a uint8 HxWxC image part, '" + observation_part() + "' is " + box.str());
-    net_ = Net(box.shape[2], box.shape[0], box.shape[1], action_space().box.numel(), p.get_int("features_dim"),
-               p.get_float("log_std_init"));
+    net_ = Net(box.shape[2], box.shape[0], box.shape[1], action_space().box.numel(), a.features_dim, a.log_std_init);
     after_load();
   }
   torch::nn::Module& module() override { return *net_; }
@@ -61,12 +77,7 @@ class CnnActorCritic final : public il::nn::ActorCritic {
   Net net_{nullptr};
 };
 
-void describe(il::Schema& s) {
-  s.add_string("observation", "pixels", "Observation part to read (uint8 HxWxC image)");
-  s.add_int("features_dim", 512, "NatureCNN output features").range(1, 100000);
-  s.add_float("log_std_init", 0.0, "Initial log standard deviation of the Gaussian").range(-20, 5);
-  s.add_bool("channels_last", true, "channels_last memory format (measured faster with oneDNN)");
-}
+void describe(il::Schema& s) { il::declare_fields<CnnActorCriticArgs>(s); }
 il::PluginObject* create(const il::Params& p, const il::CreateContext& c) { return new CnnActorCritic(p, c); }
 
 }  // namespace

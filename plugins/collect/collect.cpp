@@ -14,7 +14,6 @@
 #include "il/dataset.h"
 #include "il/progress.h"
 #include "il/rollout.h"
-#include "il/spec.h"
 #include "il/stage.h"
 
 namespace {
@@ -38,27 +37,47 @@ void write_samples(const il::Transitions& t, int64_t rows, const std::filesystem
   cv::imwrite(path.string(), big);
 }
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct CollectArgs {
+  std::vector<std::string> parts;
+  bool deterministic = true;
+  int64_t parallel_envs = 8;
+  bool minari = true;
+  std::string dataset_id;
+  template <class F>
+  void fields(F& f) {
+    f("parts", parts, "Observation parts to store (empty: all)");
+    f("deterministic", deterministic, "Demonstrator acts with its mean/greedy action");
+    f("parallel_envs", parallel_envs, "Environment copies stepped together").range(1, 1024);
+    f("minari", minari,
+      "Write a Minari dataset folder (dataset/data/main_data.hdf5 + metadata.json); false: the single file "
+      "dataset.h5 of earlier versions");
+    f("dataset_id", dataset_id, "Minari dataset id in metadata.json (default: <env plugin>/<stage>-v0)");
+  }
+};
+
 class Collect final : public il::Algorithm {
  public:
   void run(il::StageContext& ctx) override {
     const auto& p = ctx.params();
+    const auto a = il::read_fields<CollectArgs>(p);
     il::EnvFactory envs = ctx.env_factory();
     auto policy = ctx.policy_or_checkpoint("policy", "checkpoint", envs);
     auto seeds = p.get_seeds("seeds");
-    auto parts = p.get_string_list("parts");
+    auto parts = a.parts;
     if (parts.empty()) parts = envs.observation_space().names();
     il::DatasetMeta meta;
     meta.env = il::component_to_yaml(p.get_component("env"));
     meta.source = il::component_to_yaml(policy->component());
     meta.algorithm = "collect";
-    meta.layout = p.get_bool("minari") ? il::DatasetLayout::Minari : il::DatasetLayout::SingleFile;
-    meta.dataset_id = il::default_dataset_id(p.get_string("dataset_id"), p.get_component("env").plugin, ctx.name());
+    meta.layout = a.minari ? il::DatasetLayout::Minari : il::DatasetLayout::SingleFile;
+    meta.dataset_id = il::default_dataset_id(a.dataset_id, p.get_component("env").plugin, ctx.name());
     auto out = ctx.output_path("dataset", meta.layout == il::DatasetLayout::Minari ? "dataset" : "dataset.h5");
     il::DatasetWriter writer(out, envs.observation_space(), envs.action_space(), meta, parts);
     il::RolloutOptions ro;
-    ro.parallel_envs = static_cast<int>(p.get_int("parallel_envs"));
+    ro.parallel_envs = static_cast<int>(a.parallel_envs);
     ro.threads = ctx.threads();
-    ro.deterministic = p.get_bool("deterministic");
+    ro.deterministic = a.deterministic;
     ro.extra_parts = parts;
     std::vector<int> handle(static_cast<std::size_t>(ro.parallel_envs), -1);
     std::vector<std::vector<float>> pending(handle.size());
@@ -125,18 +144,12 @@ void describe(il::Schema& s) {
       .optional();
   s.add_artifact("checkpoint", "The demonstrator as a saved policy: '@stage/policy' or a path").optional();
   s.add_seeds("seeds", "0:50", "One episode per seed; keep them disjoint from the evaluation seeds");
-  s.add_string_list("parts", {}, "Observation parts to store (empty: all)");
-  s.add_bool("deterministic", true, "Demonstrator acts with its mean/greedy action");
-  s.add_int("parallel_envs", 8, "Environment copies stepped together").range(1, 1024);
-  s.add_bool("minari", true,
-             "Write a Minari dataset folder (dataset/data/main_data.hdf5 + metadata.json); false: the single file "
-             "dataset.h5 of earlier versions");
-  s.add_string("dataset_id", "", "Minari dataset id in metadata.json (default: <env plugin>/<stage>-v0)");
+  il::declare_fields<CollectArgs>(s);
 }
 
 void validate(const il::Params& p) {
   il::require_one_of(p, "policy", "checkpoint");
-  if (!p.get_string("dataset_id").empty()) il::check_dataset_id(p.get_string("dataset_id"));
+  if (const auto a = il::read_fields<CollectArgs>(p); !a.dataset_id.empty()) il::check_dataset_id(a.dataset_id);
 }
 
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Collect(); }

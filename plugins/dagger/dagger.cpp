@@ -30,9 +30,8 @@
 #include "il/checkpoint.h"
 #include "il/files.h"
 #include "il/imitation.h"
-#include "il/registry.h"
 #include "il/rollout.h"
-#include "il/spec.h"
+#include "il/stage.h"
 
 namespace {
 
@@ -48,10 +47,76 @@ std::vector<std::string> unique(std::vector<std::string> v) {
 
 json num(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct DaggerArgs {
+  int64_t demo_episodes = 0;
+  int64_t rounds = 5;
+  int64_t episodes_per_round = 10;
+  std::string beta_schedule = "constant";
+  double beta = 0.0;
+  double beta_p = 0.5;
+  int64_t epochs = 5;
+  double learning_rate = 1e-4;
+  bool warm_start = true;
+  int64_t bc_epochs = 20;
+  double bc_learning_rate = 3e-4;
+  int64_t batch_size = 64;
+  double val_fraction = 0.1;
+  int64_t patience = 0;
+  bool keep_best = false;
+  std::string evaluator = "evaluator";
+  int64_t eval_parallel_envs = 8;
+  bool evaluate_initial = true;
+  bool shift = true;
+  int64_t parallel_envs = 8;
+  bool save_dataset = false;
+  bool minari = true;
+  std::string dataset_id;
+  int64_t reserve_episode_steps = 1000;
+  int64_t torch_threads = 0;
+  template <class F>
+  void fields(F& f) {
+    f("demo_episodes", demo_episodes, "Use only the first N demo episodes (0: all); for label-budget studies")
+        .range(0, 1 << 30);
+    f("rounds", rounds, "DAgger rounds R").range(0, 10000);
+    f("episodes_per_round", episodes_per_round, "Mixture-policy episodes per round").range(1, 1 << 20);
+    f("beta_schedule", beta_schedule, "beta_i schedule").choices({"constant", "linear", "exponential"});
+    f("beta", beta, "beta0: constant value, or the linear schedule's round-1 value").range(0, 1);
+    f("beta_p", beta_p, "Exponential schedule: beta_i = beta_p^i").range(0, 1);
+    f("epochs", epochs, "Epochs of retraining per round (over the whole aggregate)").range(0, 100000);
+    f("learning_rate", learning_rate, "Adam learning rate of the per-round retraining").range(0, 10);
+    f("warm_start", warm_start,
+      "Keep the learner's weights between rounds (false: retrain a fresh `policy`, or a fresh copy of the "
+      "`checkpoint`'s plugin)");
+    f("bc_epochs", bc_epochs, "Initial BC epochs (without 'checkpoint')").range(0, 100000);
+    f("bc_learning_rate", bc_learning_rate, "Initial BC learning rate").range(0, 10);
+    f("batch_size", batch_size, "Minibatch size").range(1, 1 << 20);
+    f("val_fraction", val_fraction, "Demo episodes held out (the last ones): validation and the shift diagnostic")
+        .range(0, 0.9);
+    f("patience", patience, "Early stopping within a round's training (0: off)").range(0, 100000);
+    f("keep_best", keep_best, "End each round's training with its best-validation weights");
+    f("evaluator", evaluator, "Evaluator plugin scoring the learner after each round (deterministic actions)");
+    f("eval_parallel_envs", eval_parallel_envs, "The evaluator's parallel_envs").range(1, 1024);
+    f("evaluate_initial", evaluate_initial, "Evaluate and diagnose the initial learner too (round 0)");
+    f("shift", shift, "Run the distribution-shift diagnostic after each round");
+    f("parallel_envs", parallel_envs, "Environment copies stepped together").range(1, 1024);
+    f("save_dataset", save_dataset, "Write the DAgger-collected episodes as a dataset (output 'dataset')");
+    f("minari", minari,
+      "save_dataset writes a Minari dataset folder (dagger_dataset/, expert labels in infos/expert_actions); "
+      "false: the single file dagger_dataset.h5 of earlier versions");
+    f("dataset_id", dataset_id, "Minari dataset id of the saved dataset (default: <env plugin>/<stage>-v0)");
+    f("reserve_episode_steps", reserve_episode_steps,
+      "Memory reserved per round episode (steps), to avoid re-copying the aggregate")
+        .range(0, 1 << 20);
+    f("torch_threads", torch_threads, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
+  }
+};
+
 class Dagger final : public il::Algorithm {
  public:
   void run(il::StageContext& ctx) override {
     const auto& p = ctx.params();
+    const auto a = il::read_fields<DaggerArgs>(p);
     il::nn::configure_torch(im::torch_threads(ctx));
     il::EnvFactory envs = ctx.env_factory();
     const auto& space = envs.observation_space();
@@ -61,18 +126,26 @@ class Dagger final : public il::Algorithm {
     std::shared_ptr<il::Policy> learner;
     const bool warm = p.has("checkpoint");
     learner = warm ? ctx.load_policy(ctx.input_path("checkpoint")) : ctx.make_policy("policy", space, aspace);
+    // warm_start false: each round retrains a fresh `policy`, or (with a `checkpoint`, which
+    // replaces `policy`) a fresh object of the checkpoint's plugin and parameters.
+    const il::ComponentSpec learner_component = learner->component();
+    auto fresh_learner = [&](int64_t round) -> std::shared_ptr<il::Policy> {
+      if (p.has("policy")) return ctx.make_policy("policy", space, aspace);
+      const il::CreateContext c{&space, &aspace, il::mix_seed(ctx.seed(), "policy/fresh/" + std::to_string(round))};
+      return ctx.plugins().create_as<il::Policy>(learner_component, c);
+    };
     auto* net = as_regressor(ctx, learner);
     learner->seed(il::mix_seed(ctx.seed(), "init"));
     const std::string part = learner->observation_part();
 
-    const int64_t rounds = p.get_int("rounds"), per_round = p.get_int("episodes_per_round");
+    const int64_t rounds = a.rounds, per_round = a.episodes_per_round;
     auto seeds = p.get_seeds("seeds");
     if (static_cast<int64_t>(seeds.size()) < rounds * per_round)
       throw il::Error(ctx.name() + ": 'seeds' holds " + std::to_string(seeds.size()) + " seeds, " +
                       std::to_string(rounds * per_round) + " needed (rounds x episodes_per_round)");
     const auto eval_seeds = p.get_seeds("eval_seeds");
     const auto shift_seeds = p.get_seeds("shift_seeds");
-    const auto schedule = im::parse_beta_schedule(p.get_string("beta_schedule"));
+    const auto schedule = im::parse_beta_schedule(a.beta_schedule);
 
     // The aggregate: demos (if any) first, then each round's episodes.
     il::Transitions agg(space, {part}, aspace.dim());
@@ -80,9 +153,8 @@ class Dagger final : public il::Algorithm {
     int64_t demo_transitions = 0;
     if (p.has("dataset")) {
       il::Dataset demos = il::Dataset::load(ctx.input_path("dataset"), {part});
-      auto split = im::split_by_episode(im::first_episodes(demos.episode_rows(), p.get_int("demo_episodes")),
-                                        p.get_float("val_fraction"));
-      agg.reserve(demos.transitions().size() + rounds * per_round * p.get_int("reserve_episode_steps"));
+      auto split = im::split_by_episode(im::first_episodes(demos.episode_rows(), a.demo_episodes), a.val_fraction);
+      agg.reserve(demos.transitions().size() + rounds * per_round * a.reserve_episode_steps);
       agg.append(demos.transitions());
       train_rows = split.train, val_rows = split.val;
       demo_transitions = static_cast<int64_t>(split.train.size() + split.val.size());
@@ -92,21 +164,21 @@ class Dagger final : public il::Algorithm {
     // The same evaluator plugin as the evaluation stages (built here: as a nested component its
     // stage-level rule "policy or checkpoint" would not hold).
     il::ComponentSpec ev;
-    ev.plugin = p.get_string("evaluator");
+    ev.plugin = a.evaluator;
     ev.kind = il::PluginKind::Evaluator;
     ev.key_path = ctx.name() + ".evaluator";
-    ev.params.set("parallel_envs", p.get_int("eval_parallel_envs"));
+    ev.params.set("parallel_envs", a.eval_parallel_envs);
     ev.params.set("deterministic", true);
     auto evaluator = ctx.plugins().create_as<il::Evaluator>(ev);
 
     im::MixtureOptions mix;
-    mix.parallel_envs = static_cast<int>(p.get_int("parallel_envs"));
+    mix.parallel_envs = static_cast<int>(a.parallel_envs);
     mix.threads = ctx.threads();
     mix.store_parts = {part};
 
     std::unique_ptr<il::DatasetWriter> writer;
     std::vector<std::string> writer_parts;
-    if (p.get_bool("save_dataset")) {
+    if (a.save_dataset) {
       writer_parts = unique({part, expert->observation_part()});
       il::DatasetMeta meta;
       meta.env = il::component_to_yaml(p.get_component("env"));
@@ -114,8 +186,8 @@ class Dagger final : public il::Algorithm {
       std::vector<int64_t> used(seeds.begin(), seeds.begin() + rounds * per_round);
       meta.seeds = used;
       meta.algorithm = "dagger";
-      meta.layout = p.get_bool("minari") ? il::DatasetLayout::Minari : il::DatasetLayout::SingleFile;
-      meta.dataset_id = il::default_dataset_id(p.get_string("dataset_id"), p.get_component("env").plugin, ctx.name());
+      meta.layout = a.minari ? il::DatasetLayout::Minari : il::DatasetLayout::SingleFile;
+      meta.dataset_id = il::default_dataset_id(a.dataset_id, p.get_component("env").plugin, ctx.name());
       const bool minari = meta.layout == il::DatasetLayout::Minari;
       writer = std::make_unique<il::DatasetWriter>(
           ctx.output_path("dataset", minari ? "dagger_dataset" : "dagger_dataset.h5"), space, aspace, meta,
@@ -131,10 +203,10 @@ class Dagger final : public il::Algorithm {
     auto train = [&](int64_t epochs, double lr, int64_t round) {
       im::TrainOptions o;
       o.epochs = epochs;
-      o.batch_size = p.get_int("batch_size");
+      o.batch_size = a.batch_size;
       o.lr = lr;
-      o.patience = p.get_int("patience");
-      o.keep_best = p.get_bool("keep_best");
+      o.patience = a.patience;
+      o.keep_best = a.keep_best;
       o.seed = il::mix_seed(ctx.seed(), "shuffle/" + std::to_string(round));
       auto obs = im::obs_tensor(agg, part);
       auto labels = im::label_tensor(agg);
@@ -192,7 +264,7 @@ class Dagger final : public il::Algorithm {
         ctx.log().info("{}: round {} eval mean reward {:.1f} +/- {:.1f} (95% CI [{:.1f}, {:.1f}]) in {:.0f} s",
                        ctx.name(), round, r.mean_reward, r.std_reward, r.ci95_low, r.ci95_high, since(t0));
       }
-      if (p.get_bool("shift")) {
+      if (a.shift) {
         auto t0 = Clock::now();
         auto obs = im::obs_tensor(agg, part);
         auto labels = im::label_tensor(agg);
@@ -219,12 +291,12 @@ class Dagger final : public il::Algorithm {
     if (!warm) {
       if (train_rows.empty())
         throw il::Error(ctx.name() + ": without a 'checkpoint', a 'dataset' of demonstrations is needed");
-      bc_result = train(p.get_int("bc_epochs"), p.get_float("bc_learning_rate"), 0);
+      bc_result = train(a.bc_epochs, a.bc_learning_rate, 0);
     }
-    if (p.get_bool("evaluate_initial")) report(0, 1.0, warm ? nullptr : &bc_result, nullptr);
+    if (a.evaluate_initial) report(0, 1.0, warm ? nullptr : &bc_result, nullptr);
 
     for (int64_t i = 1; i <= rounds && !il::StageContext::stop_requested(); ++i) {
-      const double beta = im::beta_for_round(schedule, i, rounds, p.get_float("beta"), p.get_float("beta_p"));
+      const double beta = im::beta_for_round(schedule, i, rounds, a.beta, a.beta_p);
       std::vector<int64_t> round_seeds(seeds.begin() + (i - 1) * per_round, seeds.begin() + i * per_round);
       im::MixtureOptions o = mix;
       o.beta = beta;
@@ -241,12 +313,12 @@ class Dagger final : public il::Algorithm {
           "{}: round {} beta {:.3f}: {} new labelled states ({:.0f} % expert-driven) in {:.0f} s, {} in total",
           ctx.name(), i, beta, roll.data.size(),
           100.0 * static_cast<double>(roll.expert_steps) / std::max<int64_t>(1, roll.steps), since(t0), agg.size());
-      if (!p.get_bool("warm_start")) {
-        learner = ctx.make_policy("policy", space, aspace);
+      if (!a.warm_start) {
+        learner = fresh_learner(i);
         net = as_regressor(ctx, learner);
         learner->seed(il::mix_seed(ctx.seed(), "init/" + std::to_string(i)));
       }
-      auto tr = train(p.get_int("epochs"), p.get_float("learning_rate"), i);
+      auto tr = train(a.epochs, a.learning_rate, i);
       report(i, beta, &tr, &roll);
     }
     if (writer) writer->commit();
@@ -282,54 +354,24 @@ void describe(il::Schema& s) {
   s.add_component("env", il::PluginKind::Env, "Environment (default: the experiment's env)");
   s.add_artifact("dataset", "Expert demonstrations ('@collect_stage/dataset'); aggregated with the DAgger data")
       .optional();
-  s.add_int("demo_episodes", 0, "Use only the first N demo episodes (0: all); for label-budget studies")
-      .range(0, 1 << 30);
   s.add_component("policy", il::PluginKind::Policy,
                   "The learner (an action regressor), trained from scratch by BC first")
-      .default_plugin("cnn");
+      .default_plugin("cnn")
+      .unless_given("checkpoint");
   s.add_artifact("checkpoint", "Warm start: a saved learner (e.g. '@bc/policy') instead of the initial BC").optional();
   s.add_component("expert", il::PluginKind::Policy, "The expert labelling every state, as a policy plugin").optional();
   s.add_artifact("expert_checkpoint", "The expert as a saved policy ('@stage/policy' or a path)").optional();
-  s.add_int("rounds", 5, "DAgger rounds R").range(0, 10000);
-  s.add_int("episodes_per_round", 10, "Mixture-policy episodes per round").range(1, 1 << 20);
   s.add_seeds("seeds", "2000000:2001000", "Rollout seeds; round i uses the i-th block of episodes_per_round");
-  s.add_string("beta_schedule", "constant", "beta_i schedule").choices({"constant", "linear", "exponential"});
-  s.add_float("beta", 0.0, "beta0: constant value, or the linear schedule's round-1 value").range(0, 1);
-  s.add_float("beta_p", 0.5, "Exponential schedule: beta_i = beta_p^i").range(0, 1);
-  s.add_int("epochs", 5, "Epochs of retraining per round (over the whole aggregate)").range(0, 100000);
-  s.add_float("learning_rate", 1e-4, "Adam learning rate of the per-round retraining").range(0, 10);
-  s.add_bool("warm_start", true, "Keep the learner's weights between rounds (false: retrain a fresh `policy`)");
-  s.add_int("bc_epochs", 20, "Initial BC epochs (without 'checkpoint')").range(0, 100000);
-  s.add_float("bc_learning_rate", 3e-4, "Initial BC learning rate").range(0, 10);
-  s.add_int("batch_size", 64, "Minibatch size").range(1, 1 << 20);
-  s.add_float("val_fraction", 0.1, "Demo episodes held out (the last ones): validation and the shift diagnostic")
-      .range(0, 0.9);
-  s.add_int("patience", 0, "Early stopping within a round's training (0: off)").range(0, 100000);
-  s.add_bool("keep_best", false, "End each round's training with its best-validation weights");
-  s.add_string("evaluator", "evaluator",
-               "Evaluator plugin scoring the learner after each round (deterministic actions)");
-  s.add_int("eval_parallel_envs", 8, "The evaluator's parallel_envs").range(1, 1024);
   s.add_seeds("eval_seeds", "1000000:1000050", "Evaluation seeds per round (empty list: no evaluation)");
-  s.add_bool("evaluate_initial", true, "Evaluate and diagnose the initial learner too (round 0)");
-  s.add_bool("shift", true, "Run the distribution-shift diagnostic after each round");
   s.add_seeds("shift_seeds", "3000000:3000004", "Learner-driven episodes of the shift diagnostic");
-  s.add_int("parallel_envs", 8, "Environment copies stepped together").range(1, 1024);
-  s.add_bool("save_dataset", false, "Write the DAgger-collected episodes as a dataset (output 'dataset')");
-  s.add_bool("minari", true,
-             "save_dataset writes a Minari dataset folder (dagger_dataset/, expert labels in infos/expert_actions); "
-             "false: the single file dagger_dataset.h5 of earlier versions");
-  s.add_string("dataset_id", "", "Minari dataset id of the saved dataset (default: <env plugin>/<stage>-v0)");
-  s.add_int("reserve_episode_steps", 1000,
-            "Memory reserved per round episode (steps), to avoid re-copying the aggregate")
-      .range(0, 1 << 20);
-  s.add_int("torch_threads", 0, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
+  il::declare_fields<DaggerArgs>(s);
 }
 
 void validate(const il::Params& p) {
   il::require_one_of(p, "expert", "expert_checkpoint");
   if (!p.has("dataset") && !p.has("checkpoint"))
     throw il::Error("give 'dataset' (demonstrations for the initial BC) and/or 'checkpoint' (a BC warm start)");
-  if (!p.get_string("dataset_id").empty()) il::check_dataset_id(p.get_string("dataset_id"));
+  if (const auto a = il::read_fields<DaggerArgs>(p); !a.dataset_id.empty()) il::check_dataset_id(a.dataset_id);
 }
 
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Dagger(); }

@@ -19,16 +19,27 @@ namespace {
 
 using nlohmann::json;
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct EvaluatorArgs {
+  bool deterministic = true;
+  int64_t parallel_envs = 8;
+  template <class F>
+  void fields(F& f) {
+    f("deterministic", deterministic, "Mean/greedy actions (false: sample)");
+    f("parallel_envs", parallel_envs, "Environment copies stepped together (batched policy calls)").range(1, 1024);
+  }
+};
+
 class Evaluator final : public il::Evaluator {
  public:
-  explicit Evaluator(const il::Params& p) : params_(p) {}
+  explicit Evaluator(const il::Params& p) : args_(il::read_fields<EvaluatorArgs>(p)) {}
 
   il::EvalResult evaluate(il::Policy& policy, const il::EnvFactory& envs, const std::vector<int64_t>& seeds,
                           il::StageContext* ctx) override {
     il::RolloutOptions ro;
-    ro.parallel_envs = static_cast<int>(params_.get_int("parallel_envs"));
+    ro.parallel_envs = static_cast<int>(args_.parallel_envs);
     ro.threads = ctx ? ctx->threads() : 1;
-    ro.deterministic = params_.get_bool("deterministic");
+    ro.deterministic = args_.deterministic;
     return il::evaluate_episodes(policy, envs, seeds, ro);
   }
 
@@ -59,7 +70,7 @@ class Evaluator final : public il::Evaluator {
   }
 
  private:
-  il::Params params_;
+  EvaluatorArgs args_;
 };
 
 void describe(il::Schema& s) {
@@ -68,8 +79,7 @@ void describe(il::Schema& s) {
       .optional();
   s.add_artifact("checkpoint", "A policy checkpoint to evaluate: '@stage/policy' or a path").optional();
   s.add_seeds("seeds", "1000000:1000050", "Evaluation seeds, one episode each; keep them disjoint from training seeds");
-  s.add_bool("deterministic", true, "Mean/greedy actions (false: sample)");
-  s.add_int("parallel_envs", 8, "Environment copies stepped together (batched policy calls)").range(1, 1024);
+  il::declare_fields<EvaluatorArgs>(s);
 }
 
 void validate(const il::Params& p) {

@@ -60,21 +60,17 @@ class ImitationReport final : public il::report::Contributor {
   Roles roles_;
 };
 
-void describe(il::Schema& s) {
-  const Roles d;
-  s.add_string("expert", d.expert, "The compare: role of the expert's evaluation");
-  s.add_string("bc", d.bc, "The compare: role of the behavioural-cloning learner's evaluation");
-  s.add_string("dagger", d.dagger, "The compare: role of the DAgger learner's evaluation");
-}
+void describe(il::Schema& s) { il::declare_fields<Roles>(s); }
 // Three different, non-empty role names.
 void validate(const il::Params& p) {
-  const std::string e = p.get_string("expert"), b = p.get_string("bc"), g = p.get_string("dagger");
-  if (e.empty() || b.empty() || g.empty() || e == b || e == g || b == g)
-    throw il::Error("imitation_report: expert, bc and dagger must name three different compare: roles, got '" + e +
-                    "', '" + b + "', '" + g + "'");
+  const auto r = il::read_fields<Roles>(p);
+  if (r.expert.empty() || r.bc.empty() || r.dagger.empty() || r.expert == r.bc || r.expert == r.dagger ||
+      r.bc == r.dagger)
+    throw il::Error("imitation_report: expert, bc and dagger must name three different compare: roles, got '" +
+                    r.expert + "', '" + r.bc + "', '" + r.dagger + "'");
 }
 il::PluginObject* create(const il::Params& p, const il::CreateContext&) {
-  return new ImitationReport(Roles{p.get_string("expert"), p.get_string("bc"), p.get_string("dagger")});
+  return new ImitationReport(il::read_fields<Roles>(p));
 }
 
 }  // namespace

@@ -40,7 +40,7 @@ void video_figure(Page& page, const Roles& roles) {
   const auto& opt = page.options();
   if (!opt.video) return page.note("video: skipped (--no-video)");
   if (page.multi()) return page.note("video: made per run (runner report RUN_DIR), not for an aggregate");
-  if (!opt.registry) return page.note("video: skipped (no plugin registry to load the policies)");
+  if (!opt.plugins) return page.note("video: skipped (no plugin factory to load the policies)");
   page.say("video: rendering one evaluation episode per policy");
   const RunData& run = page.runs()[0];
   const fs::path mp4 = page.files_dir() / "video.mp4", poster = page.files_dir() / "video_poster.png";

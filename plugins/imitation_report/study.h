@@ -17,6 +17,13 @@ using il::report::RunData;
 // imitation_report, bc: clone}]` for `compare: {..., clone: eval_clone}`).
 struct Roles {
   std::string expert = "expert", bc = "bc", dagger = "dagger";
+  // The plugin's options (il::declare_fields): each role is a parameter of the same name.
+  template <class F>
+  void fields(F& f) {
+    f("expert", expert, "The compare: role of the expert's evaluation");
+    f("bc", bc, "The compare: role of the behavioural-cloning learner's evaluation");
+    f("dagger", dagger, "The compare: role of the DAgger learner's evaluation");
+  }
 };
 
 // A run's stages found by what they logged ("" : none): train/approx_kl (a PPO expert's training),

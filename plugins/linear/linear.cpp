@@ -8,9 +8,18 @@
 
 namespace {
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct LinearArgs {
+  std::string observation = "state";
+  template <class F>
+  void fields(F& f) {
+    f("observation", observation, "Observation part to read (float32)");
+  }
+};
+
 class Linear final : public il::Policy {
  public:
-  Linear(const il::Params& p, const il::CreateContext& ctx) : part_(p.get_string("observation")) {
+  Linear(const il::Params& p, const il::CreateContext& ctx) : part_(il::read_fields<LinearArgs>(p).observation) {
     if (!ctx.observation_space || !ctx.action_space) throw il::Error("linear needs the environment's spaces");
     const auto& box = ctx.observation_space->at(part_).box;
     if (box.dtype != il::DType::Float32)
@@ -64,7 +73,7 @@ class Linear final : public il::Policy {
   std::vector<double> w_;  // out rows of (in weights, bias)
 };
 
-void describe(il::Schema& s) { s.add_string("observation", "state", "Observation part to read (float32)"); }
+void describe(il::Schema& s) { il::declare_fields<LinearArgs>(s); }
 il::PluginObject* create(const il::Params& p, const il::CreateContext& c) { return new Linear(p, c); }
 
 }  // namespace

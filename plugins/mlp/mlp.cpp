@@ -19,15 +19,28 @@ struct NetImpl : torch::nn::Module {
 };
 TORCH_MODULE(Net);
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct MlpArgs {
+  std::string observation = "state";
+  std::vector<int64_t> layers{64, 64};
+  std::string activation = "relu";
+  template <class F>
+  void fields(F& f) {
+    f("observation", observation, "Observation part to read (float32)");
+    f("layers", layers, "Hidden layer sizes").min(1);
+    f("activation", activation, "Hidden activation").choices({"relu", "tanh"});
+  }
+};
+
 class Mlp final : public il::nn::ActionRegressor {
  public:
-  Mlp(const il::Params& p, const il::CreateContext& ctx)
-      : ActionRegressor(ctx, p.get_string("observation")), activation_(p.get_string("activation")) {
+  Mlp(const il::Params& p, const il::CreateContext& ctx) : Mlp(il::read_fields<MlpArgs>(p), ctx) {}
+  Mlp(const MlpArgs& a, const il::CreateContext& ctx) : ActionRegressor(ctx, a.observation), activation_(a.activation) {
     const auto& box = observation_box();
     if (box.dtype != il::DType::Float32)
       throw il::Error("mlp needs a float32 observation part, '" + observation_part() + "' is " +
                       il::dtype_name(box.dtype));
-    hidden_ = p.get_int_list("layers");
+    hidden_ = a.layers;
     net_ = Net(box.numel(), action_space().box.numel(), hidden_, activation_);
   }
   torch::nn::Module& module() override { return *net_; }
@@ -57,11 +70,7 @@ class Mlp final : public il::nn::ActionRegressor {
   Net net_{nullptr};
 };
 
-void describe(il::Schema& s) {
-  s.add_string("observation", "state", "Observation part to read (float32)");
-  s.add_int_list("layers", {64, 64}, "Hidden layer sizes").min(1);
-  s.add_string("activation", "relu", "Hidden activation").choices({"relu", "tanh"});
-}
+void describe(il::Schema& s) { il::declare_fields<MlpArgs>(s); }
 il::PluginObject* create(const il::Params& p, const il::CreateContext& c) { return new Mlp(p, c); }
 
 }  // namespace

@@ -35,18 +35,40 @@ struct NetImpl : torch::nn::Module {
 };
 TORCH_MODULE(Net);
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct MlpActorCriticArgs {
+  std::string observation = "state";
+  std::vector<int64_t> pi_layers{64, 64};
+  std::vector<int64_t> vf_layers{64, 64};
+  std::string activation = "tanh";
+  double log_std_init = 0.0;
+  bool normalize_observations = false;
+  template <class F>
+  void fields(F& f) {
+    f("observation", observation, "Observation part to read (float32)");
+    f("pi_layers", pi_layers, "Hidden layer sizes of the policy network (SB3 net_arch pi)").range(1, 100000);
+    f("vf_layers", vf_layers, "Hidden layer sizes of the value network (SB3 net_arch vf)").range(1, 100000);
+    f("activation", activation, "Hidden activation (SB3 MlpPolicy default: tanh)").choices({"tanh", "relu"});
+    f("log_std_init", log_std_init, "Initial log standard deviation of the Gaussian").range(-20, 5);
+    f("normalize_observations", normalize_observations,
+      "Normalise observations with running mean/std (clip 10) kept in the model; PPO updates them");
+  }
+};
+
 class MlpActorCritic final : public il::nn::ActorCritic {
  public:
   MlpActorCritic(const il::Params& p, const il::CreateContext& ctx)
-      : ActorCritic(ctx, p.get_string("observation")), activation_(p.get_string("activation")) {
+      : MlpActorCritic(il::read_fields<MlpActorCriticArgs>(p), ctx) {}
+  MlpActorCritic(const MlpActorCriticArgs& a, const il::CreateContext& ctx)
+      : ActorCritic(ctx, a.observation), activation_(a.activation) {
     const auto& box = observation_box();
     if (box.dtype != il::DType::Float32)
       throw il::Error("mlp_actor_critic needs a float32 observation part, '" + observation_part() + "' is " +
                       il::dtype_name(box.dtype));
-    pi_ = p.get_int_list("pi_layers");
-    vf_ = p.get_int_list("vf_layers");
-    net_ = Net(box.numel(), action_space().box.numel(), pi_, vf_, activation_, p.get_float("log_std_init"),
-               p.get_bool("normalize_observations"));
+    pi_ = a.pi_layers;
+    vf_ = a.vf_layers;
+    net_ =
+        Net(box.numel(), action_space().box.numel(), pi_, vf_, activation_, a.log_std_init, a.normalize_observations);
   }
   torch::nn::Module& module() override { return *net_; }
   il::nn::RunningMeanStdImpl* obs_normalizer() override { return net_->obs_rms ? net_->obs_rms.get() : nullptr; }
@@ -79,15 +101,7 @@ class MlpActorCritic final : public il::nn::ActorCritic {
   Net net_{nullptr};
 };
 
-void describe(il::Schema& s) {
-  s.add_string("observation", "state", "Observation part to read (float32)");
-  s.add_int_list("pi_layers", {64, 64}, "Hidden layer sizes of the policy network (SB3 net_arch pi)").range(1, 100000);
-  s.add_int_list("vf_layers", {64, 64}, "Hidden layer sizes of the value network (SB3 net_arch vf)").range(1, 100000);
-  s.add_string("activation", "tanh", "Hidden activation (SB3 MlpPolicy default: tanh)").choices({"tanh", "relu"});
-  s.add_float("log_std_init", 0.0, "Initial log standard deviation of the Gaussian").range(-20, 5);
-  s.add_bool("normalize_observations", false,
-             "Normalise observations with running mean/std (clip 10) kept in the model; PPO updates them");
-}
+void describe(il::Schema& s) { il::declare_fields<MlpActorCriticArgs>(s); }
 il::PluginObject* create(const il::Params& p, const il::CreateContext& c) { return new MlpActorCritic(p, c); }
 
 }  // namespace

@@ -21,14 +21,32 @@ struct SplitMix64 {
   double uniform(double lo, double hi) { return lo + (hi - lo) * static_cast<double>(next() >> 11) * 0x1.0p-53; }
 };
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct PointMassArgs {
+  int64_t max_steps = 200;
+  double dt = 0.1;
+  double damping = 0.5;
+  double goal_radius = 0.05;
+  double action_cost = 0.01;
+  template <class F>
+  void fields(F& f) {
+    f("max_steps", max_steps, "Episode length limit (truncation)").range(1, 100000);
+    f("dt", dt, "Integration time step (s)").range(1e-4, 1);
+    f("damping", damping, "Velocity damping coefficient").range(0, 100);
+    f("goal_radius", goal_radius, "Distance at which the goal counts as reached (terminates, +10)").range(1e-4, 2);
+    f("action_cost", action_cost, "Penalty per unit squared force").range(0, 100);
+  }
+};
+
 class PointMass final : public il::Env {
  public:
-  explicit PointMass(const il::Params& p)
-      : max_steps_(p.get_int("max_steps")),
-        dt_(p.get_float("dt")),
-        damping_(p.get_float("damping")),
-        goal_radius_(p.get_float("goal_radius")),
-        action_cost_(p.get_float("action_cost")) {
+  explicit PointMass(const il::Params& p) : PointMass(il::read_fields<PointMassArgs>(p)) {}
+  explicit PointMass(const PointMassArgs& a)
+      : max_steps_(a.max_steps),
+        dt_(a.dt),
+        damping_(a.damping),
+        goal_radius_(a.goal_radius),
+        action_cost_(a.action_cost) {
     obs_.parts.push_back({"state", il::Box{{6}, il::DType::Float32, {-4.0f}, {4.0f}}});
     act_.box = il::Box{{2}, il::DType::Float32, {-1.0f}, {1.0f}};
     rng_.s = 0x5eed;
@@ -89,13 +107,7 @@ class PointMass final : public il::Env {
   int64_t t_ = 0;
 };
 
-void describe(il::Schema& s) {
-  s.add_int("max_steps", 200, "Episode length limit (truncation)").range(1, 100000);
-  s.add_float("dt", 0.1, "Integration time step (s)").range(1e-4, 1);
-  s.add_float("damping", 0.5, "Velocity damping coefficient").range(0, 100);
-  s.add_float("goal_radius", 0.05, "Distance at which the goal counts as reached (terminates, +10)").range(1e-4, 2);
-  s.add_float("action_cost", 0.01, "Penalty per unit squared force").range(0, 100);
-}
+void describe(il::Schema& s) { il::declare_fields<PointMassArgs>(s); }
 
 il::PluginObject* create(const il::Params& p, const il::CreateContext&) { return new PointMass(p); }
 

@@ -36,24 +36,75 @@ namespace {
 using torch::Tensor;
 using json = nlohmann::json;
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct PpoArgs {
+  int64_t total_timesteps = 100000;
+  int64_t n_envs = 8;
+  int64_t n_steps = 2048;
+  int64_t batch_size = 64;
+  int64_t n_epochs = 10;
+  double learning_rate = 3e-4;
+  std::string lr_schedule = "constant";
+  double gamma = 0.99;
+  double gae_lambda = 0.95;
+  double clip_range = 0.2;
+  double clip_range_vf = 0.0;
+  bool normalize_advantage = true;
+  double ent_coef = 0.0;
+  double vf_coef = 0.5;
+  double max_grad_norm = 0.5;
+  double target_kl = 0.0;
+  bool normalize_reward = false;
+  int64_t checkpoint_every = 10;
+  int64_t env_threads = 0;
+  // Measured: the MLP's small matrix products are fastest on 1 thread (2 OpenMP threads made a
+  // point_mass update 30x slower on a loaded machine); the CNN gains from 2 on an idle machine.
+  int64_t torch_threads = 1;
+  template <class F>
+  void fields(F& f) {
+    f("total_timesteps", total_timesteps, "Environment steps to train for (all copies)").range(1, 1e12);
+    f("n_envs", n_envs, "Environment copies (vector env)").range(1, 4096);
+    f("n_steps", n_steps, "Steps per copy per rollout").range(1, 1e7);
+    f("batch_size", batch_size, "Minibatch size").range(1, 1e8);
+    f("n_epochs", n_epochs, "Passes over each rollout").range(1, 1000);
+    f("learning_rate", learning_rate, "Adam learning rate (initial value for the linear schedule)").range(0, 1);
+    f("lr_schedule", lr_schedule, "constant, or linear decay to 0 over total_timesteps")
+        .choices({"constant", "linear"});
+    f("gamma", gamma, "Discount factor").range(0, 1);
+    f("gae_lambda", gae_lambda, "GAE lambda").range(0, 1);
+    f("clip_range", clip_range, "Policy ratio clip").range(0, 10);
+    f("clip_range_vf", clip_range_vf, "Value clip around the old values (0: no value clipping, SB3's None)")
+        .range(0, 1e9);
+    f("normalize_advantage", normalize_advantage, "Normalise advantages per minibatch");
+    f("ent_coef", ent_coef, "Entropy bonus coefficient").range(-10, 10);
+    f("vf_coef", vf_coef, "Value loss coefficient").range(0, 1e6);
+    f("max_grad_norm", max_grad_norm, "Gradient norm clip").range(0, 1e9);
+    f("target_kl", target_kl, "Stop an update's epochs when approx_kl > 1.5 target_kl (0: off, SB3's None)")
+        .range(0, 100);
+    f("normalize_reward", normalize_reward,
+      "Scale rewards by the running std of the discounted return (VecNormalize), clip 10");
+    f("checkpoint_every", checkpoint_every, "Rollout/update iterations between resumable checkpoints").range(1, 1e9);
+    f("env_threads", env_threads, "Threads stepping the environments (0: the run's threads)").range(0, 1024);
+    f("torch_threads", torch_threads, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
+  }
+};
+
 class Ppo final : public il::Algorithm {
  public:
   void run(il::StageContext& ctx) override {
     // ---- settings ----
-    const auto& p = ctx.params();
-    const int64_t total_timesteps = p.get_int("total_timesteps"), n_envs = p.get_int("n_envs"),
-                  n_steps = p.get_int("n_steps");
-    const int64_t batch_size = p.get_int("batch_size"), n_epochs = p.get_int("n_epochs");
-    const double lr0 = p.get_float("learning_rate"), gamma = p.get_float("gamma"), lam = p.get_float("gae_lambda");
-    const double clip = p.get_float("clip_range"), clip_vf = p.get_float("clip_range_vf");
-    const double ent_coef = p.get_float("ent_coef"), vf_coef = p.get_float("vf_coef"),
-                 max_grad_norm = p.get_float("max_grad_norm");
-    const double target_kl = p.get_float("target_kl");
-    const bool linear_lr = p.get_string("lr_schedule") == "linear", norm_adv = p.get_bool("normalize_advantage");
-    const bool norm_reward = p.get_bool("normalize_reward");
-    const int64_t checkpoint_every = p.get_int("checkpoint_every");
-    auto threads_or = [&](const char* k) { return p.get_int(k) > 0 ? static_cast<int>(p.get_int(k)) : ctx.threads(); };
-    il::nn::configure_torch(threads_or("torch_threads"));
+    const auto a = il::read_fields<PpoArgs>(ctx.params());
+    const int64_t total_timesteps = a.total_timesteps, n_envs = a.n_envs, n_steps = a.n_steps;
+    const int64_t batch_size = a.batch_size, n_epochs = a.n_epochs;
+    const double lr0 = a.learning_rate, gamma = a.gamma, lam = a.gae_lambda;
+    const double clip = a.clip_range, clip_vf = a.clip_range_vf;
+    const double ent_coef = a.ent_coef, vf_coef = a.vf_coef, max_grad_norm = a.max_grad_norm;
+    const double target_kl = a.target_kl;
+    const bool linear_lr = a.lr_schedule == "linear", norm_adv = a.normalize_advantage;
+    const bool norm_reward = a.normalize_reward;
+    const int64_t checkpoint_every = a.checkpoint_every;
+    auto threads_or = [&](int64_t n) { return n > 0 ? static_cast<int>(n) : ctx.threads(); };
+    il::nn::configure_torch(threads_or(a.torch_threads));
 
     // ---- env, policy, optimizer ----
     il::EnvFactory factory = ctx.env_factory();
@@ -62,7 +113,7 @@ class Ppo final : public il::Algorithm {
     if (!ac)
       throw il::Error("ppo: policy '" + policy->component().plugin +
                       "' is not an actor-critic (use mlp_actor_critic or cnn_actor_critic)");
-    il::VecEnv envs(factory, static_cast<int>(n_envs), threads_or("env_threads"), {ac->observation_part()});
+    il::VecEnv envs(factory, static_cast<int>(n_envs), threads_or(a.env_threads), {ac->observation_part()});
     at::Generator shuffle_gen = at::detail::createCPUGenerator(il::mix_seed(ctx.seed(), "ppo/minibatches"));
     // SB3 ActorCriticPolicy: Adam with eps 1e-5.
     torch::optim::Adam optimizer(ac->module().parameters(), torch::optim::AdamOptions(lr0).eps(1e-5));
@@ -323,32 +374,7 @@ class Ppo final : public il::Algorithm {
 void describe(il::Schema& s) {
   s.add_component("env", il::PluginKind::Env, "Environment to train on (default: the experiment's env)");
   s.add_component("policy", il::PluginKind::Policy, "An actor-critic policy").default_plugin("mlp_actor_critic");
-  s.add_int("total_timesteps", 100000, "Environment steps to train for (all copies)").range(1, 1e12);
-  s.add_int("n_envs", 8, "Environment copies (vector env)").range(1, 4096);
-  s.add_int("n_steps", 2048, "Steps per copy per rollout").range(1, 1e7);
-  s.add_int("batch_size", 64, "Minibatch size").range(1, 1e8);
-  s.add_int("n_epochs", 10, "Passes over each rollout").range(1, 1000);
-  s.add_float("learning_rate", 3e-4, "Adam learning rate (initial value for the linear schedule)").range(0, 1);
-  s.add_string("lr_schedule", "constant", "constant, or linear decay to 0 over total_timesteps")
-      .choices({"constant", "linear"});
-  s.add_float("gamma", 0.99, "Discount factor").range(0, 1);
-  s.add_float("gae_lambda", 0.95, "GAE lambda").range(0, 1);
-  s.add_float("clip_range", 0.2, "Policy ratio clip").range(0, 10);
-  s.add_float("clip_range_vf", 0.0, "Value clip around the old values (0: no value clipping, SB3's None)")
-      .range(0, 1e9);
-  s.add_bool("normalize_advantage", true, "Normalise advantages per minibatch");
-  s.add_float("ent_coef", 0.0, "Entropy bonus coefficient").range(-10, 10);
-  s.add_float("vf_coef", 0.5, "Value loss coefficient").range(0, 1e6);
-  s.add_float("max_grad_norm", 0.5, "Gradient norm clip").range(0, 1e9);
-  s.add_float("target_kl", 0.0, "Stop an update's epochs when approx_kl > 1.5 target_kl (0: off, SB3's None)")
-      .range(0, 100);
-  s.add_bool("normalize_reward", false,
-             "Scale rewards by the running std of the discounted return (VecNormalize), clip 10");
-  s.add_int("checkpoint_every", 10, "Rollout/update iterations between resumable checkpoints").range(1, 1e9);
-  s.add_int("env_threads", 0, "Threads stepping the environments (0: the run's threads)").range(0, 1024);
-  // Measured: the MLP's small matrix products are fastest on 1 thread (2 OpenMP threads made a
-  // point_mass update 30x slower on a loaded machine); the CNN gains from 2 on an idle machine.
-  s.add_int("torch_threads", 1, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
+  il::declare_fields<PpoArgs>(s);
 }
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Ppo(); }
 const char* const kOutputs[] = {"policy", nullptr};

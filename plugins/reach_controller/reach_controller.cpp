@@ -5,9 +5,22 @@
 
 namespace {
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct ReachArgs {
+  double kp = 3.0;
+  double kd = 1.5;
+  template <class F>
+  void fields(F& f) {
+    f("kp", kp, "Proportional gain on the goal offset").range(0, 100);
+    f("kd", kd, "Derivative gain on the velocity").range(0, 100);
+  }
+};
+
 class ReachController final : public il::Policy {
  public:
-  ReachController(const il::Params& p, const il::CreateContext& ctx) : kp_(p.get_float("kp")), kd_(p.get_float("kd")) {
+  ReachController(const il::Params& p, const il::CreateContext& ctx)
+      : ReachController(il::read_fields<ReachArgs>(p), ctx) {}
+  ReachController(const ReachArgs& a, const il::CreateContext& ctx) : kp_(a.kp), kd_(a.kd) {
     if (ctx.observation_space) {
       const auto& part = ctx.observation_space->at("state");
       if (part.box.numel() != 6) throw il::Error("reach_controller needs point_mass's 6-value 'state' observation");
@@ -26,10 +39,7 @@ class ReachController final : public il::Policy {
   double kp_, kd_;
 };
 
-void describe(il::Schema& s) {
-  s.add_float("kp", 3.0, "Proportional gain on the goal offset").range(0, 100);
-  s.add_float("kd", 1.5, "Derivative gain on the velocity").range(0, 100);
-}
+void describe(il::Schema& s) { il::declare_fields<ReachArgs>(s); }
 
 il::PluginObject* create(const il::Params& p, const il::CreateContext& c) { return new ReachController(p, c); }
 

@@ -11,16 +11,33 @@
 
 namespace {
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct ReportArgs {
+  bool video = true;
+  int64_t video_seed = -1;
+  int64_t video_steps = 1000;
+  std::string video_codec = "h264";
+  template <class F>
+  void fields(F& f) {
+    f("video", video, "Let report plugins render their video (imitation_report: expert | BC | DAgger)");
+    f("video_seed", video_seed, "Episode seed of the video (-1: the expert evaluation's first seed)").min(-1);
+    f("video_steps", video_steps, "Cap on the video episode length").range(1, 100000);
+    f("video_codec", video_codec,
+      "h264: H.264, which browsers play (mp4v with a note when the encoder is missing); mp4v: MPEG-4 Part 2 only")
+        .choices({"h264", "mp4v"});
+  }
+};
+
 class ReportStage final : public il::Algorithm {
  public:
   void run(il::StageContext& ctx) override {
-    const auto& p = ctx.params();
+    const auto a = il::read_fields<ReportArgs>(ctx.params());
     il::ReportOptions o;
-    o.video = p.get_bool("video");
-    o.video_seed = p.get_int("video_seed");
-    o.video_max_steps = p.get_int("video_steps");
-    o.video_codec = p.get_string("video_codec");
-    o.registry = &ctx.plugins();
+    o.video = a.video;
+    o.video_seed = a.video_seed;
+    o.video_max_steps = a.video_steps;
+    o.video_codec = a.video_codec;
+    o.plugins = &ctx.plugins();
     o.quiet = true;
     auto r = il::write_report(ctx.run_dir(), o);
     for (const auto& m : r.missing) ctx.log().info("report: not in this run: {}", m);
@@ -34,15 +51,7 @@ class ReportStage final : public il::Algorithm {
   }
 };
 
-void describe(il::Schema& s) {
-  s.add_bool("video", true, "Let report plugins render their video (imitation_report: expert | BC | DAgger)");
-  s.add_int("video_seed", -1, "Episode seed of the video (-1: the expert evaluation's first seed)").min(-1);
-  s.add_int("video_steps", 1000, "Cap on the video episode length").range(1, 100000);
-  s.add_string("video_codec", "h264",
-               "h264: H.264, which browsers play (mp4v with a note when the encoder is missing); mp4v: MPEG-4 "
-               "Part 2 only")
-      .choices({"h264", "mp4v"});
-}
+void describe(il::Schema& s) { il::declare_fields<ReportArgs>(s); }
 
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new ReportStage(); }
 const char* const kOutputs[] = {nullptr};

@@ -20,10 +20,25 @@ using nlohmann::json;
 
 json num(double v) { return std::isnan(v) ? json(nullptr) : json(v); }
 
+// The options, each declared once (il::declare_fields): name, default, doc and range together.
+struct ShiftArgs {
+  double val_fraction = 0.1;
+  int64_t parallel_envs = 8;
+  int64_t torch_threads = 0;
+  template <class F>
+  void fields(F& f) {
+    f("val_fraction", val_fraction, "Held-out episodes: the last ceil(f * E), as bc/dagger hold out (1: all)")
+        .range(0, 1);
+    f("parallel_envs", parallel_envs, "Environment copies stepped together").range(1, 1024);
+    f("torch_threads", torch_threads, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
+  }
+};
+
 class Shift final : public il::Algorithm {
  public:
   void run(il::StageContext& ctx) override {
     const auto& p = ctx.params();
+    const auto a = il::read_fields<ShiftArgs>(p);
     il::nn::configure_torch(im::torch_threads(ctx));
     il::EnvFactory envs = ctx.env_factory();
     auto expert = ctx.policy_or_checkpoint("expert", "expert_checkpoint", envs);
@@ -33,11 +48,11 @@ class Shift final : public il::Algorithm {
       throw il::Error(ctx.name() + ": learner '" + learner->component().plugin + "' is not an action regressor");
     const std::string part = learner->observation_part();
     il::Dataset ds = il::Dataset::load(ctx.input_path("dataset"), {part});
-    const double frac = p.get_float("val_fraction");
+    const double frac = a.val_fraction;
     std::vector<int64_t> rows =
         frac >= 1.0 ? im::rows_of(ds.episode_rows()) : im::split_by_episode(ds.episode_rows(), frac).val;
     im::MixtureOptions o;
-    o.parallel_envs = static_cast<int>(p.get_int("parallel_envs"));
+    o.parallel_envs = static_cast<int>(a.parallel_envs);
     o.threads = ctx.threads();
     o.seed = il::mix_seed(ctx.seed(), "shift");
     auto t0 = std::chrono::steady_clock::now();
@@ -67,14 +82,11 @@ void describe(il::Schema& s) {
   s.add_component("env", il::PluginKind::Env, "Environment (default: the experiment's env)");
   s.add_artifact("checkpoint", "The learner: a saved action-regressor policy ('@bc/policy')");
   s.add_artifact("dataset", "Expert demonstrations holding the held-out expert states ('@demos/dataset')");
-  s.add_float("val_fraction", 0.1, "Held-out episodes: the last ceil(f * E), as bc/dagger hold out (1: all)")
-      .range(0, 1);
+  il::declare_fields<ShiftArgs>(s);
   s.add_component("expert", il::PluginKind::Policy, "The expert labelling the learner's states, as a policy plugin")
       .optional();
   s.add_artifact("expert_checkpoint", "The expert as a saved policy").optional();
   s.add_seeds("seeds", "3000000:3000004", "Episodes the learner drives alone (disjoint from evaluation seeds)");
-  s.add_int("parallel_envs", 8, "Environment copies stepped together").range(1, 1024);
-  s.add_int("torch_threads", 0, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
 }
 
 void validate(const il::Params& p) { il::require_one_of(p, "expert", "expert_checkpoint"); }

@@ -1,4 +1,4 @@
-"""Reading the framework's files: demonstration datasets (framework/include/il/dataset.h) with
+"""Reading the framework's files: demonstration datasets (framework/sdk/include/il/dataset.h) with
 h5py, in Minari's layout or the single-file layout of earlier versions, and a run's metrics.jsonl."""
 import json
 import os

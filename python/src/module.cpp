@@ -200,6 +200,7 @@ py::list plugins(bool load) {
       q["min"] = def.min ? py::object(py::float_(*def.min)) : py::object(py::none());
       q["max"] = def.max ? py::object(py::float_(*def.max)) : py::object(py::none());
       q["choices"] = def.choices;
+      q["unless_given"] = def.unless_given.empty() ? py::object(py::none()) : py::object(py::str(def.unless_given));
       params.append(q);
     }
     d["params"] = params;

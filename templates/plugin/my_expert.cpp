@@ -6,9 +6,19 @@
 
 namespace {
 
+// Options are declared once: name, default (the initialiser), doc and range together; describe()
+// declares them from this list and the constructor reads them back through it.
+struct Args {
+  double gain = 0.8;
+  template <class F>
+  void fields(F& f) {
+    f("gain", gain, "Action per unit of distance").range(0, 10);
+  }
+};
+
 class MyExpert final : public il::Policy {
  public:
-  MyExpert(const il::Params& p, const il::CreateContext& ctx) : gain_(p.get_float("gain")) {
+  MyExpert(const il::Params& p, const il::CreateContext& ctx) : gain_(il::read_fields<Args>(p).gain) {
     if (!ctx.observation_space || ctx.observation_space->at("position").box.numel() != 1 ||
         ctx.action_space->dim() != 1)
       throw il::Error("my_expert needs my_env's 1-value 'position' and a 1-D action");
@@ -24,7 +34,7 @@ class MyExpert final : public il::Policy {
   double gain_;
 };
 
-void describe(il::Schema& s) { s.add_float("gain", 0.8, "Action per unit of distance").range(0, 10); }
+void describe(il::Schema& s) { il::declare_fields<Args>(s); }
 il::PluginObject* create(const il::Params& p, const il::CreateContext& c) { return new MyExpert(p, c); }
 
 }  // namespace

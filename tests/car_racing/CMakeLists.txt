@@ -30,7 +30,7 @@ file(GLOB _env_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_env_*.cp
 if(_env_tests AND TARGET car_racing)
   add_executable(car_racing_env_tests ${_env_tests})
   find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
-  target_link_libraries(car_racing_env_tests PRIVATE il_core il_test_support car_racing_sim car_racing_render GTest::gtest_main
+  target_link_libraries(car_racing_env_tests PRIVATE il_host il_test_support car_racing_sim car_racing_render GTest::gtest_main
                         opencv_core opencv_imgcodecs)
   target_include_directories(car_racing_env_tests PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_link_libraries(car_racing_env_tests PRIVATE il::warnings)

@@ -3,7 +3,7 @@
 # comment-only edit passes, a changed declaration (in either folder) fails until the version is
 # bumped and the lock line appended.
 file(REMOVE_RECURSE ${WORK_DIR})
-file(COPY ${SOURCE_DIR}/framework/include/il DESTINATION ${WORK_DIR})
+file(COPY ${SOURCE_DIR}/framework/sdk/include/il DESTINATION ${WORK_DIR})
 file(COPY ${SOURCE_DIR}/framework/report/include/il/report DESTINATION ${WORK_DIR})
 file(COPY ${SOURCE_DIR}/framework/abi.lock DESTINATION ${WORK_DIR})
 function(check expect_ok what)

@@ -1,4 +1,4 @@
-// Reading files in a child process (framework/src/isolate.h) and Dataset::load's use of it: a
+// Reading files in a child process (framework/sdk/src/isolate.h) and Dataset::load's use of it: a
 // crafted HDF5 file that crashes libhdf5 is an error naming the file, not a dead runner.
 #include <gtest/gtest.h>
 

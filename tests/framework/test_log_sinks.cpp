@@ -331,13 +331,13 @@ TEST(Provenance, RunJsonRecordsCodeMachineCommandAndPlugins) {
   EXPECT_EQ(start.back(), 'Z');
   EXPECT_LE(start, end);
 
-  // The shared libraries by resolved file name: il_core's versioned file is among them.
+  // The shared libraries by resolved file name: il_sdk's versioned file is among them.
   bool core = false;
   for (const auto& l : j["libraries"]) {
     const std::string name = l["name"], path = l["path"];
     EXPECT_NE(name.find(".so"), std::string::npos) << name;
     EXPECT_TRUE(fs::exists(path)) << path;
-    core = core || name.rfind("libil_core.so.", 0) == 0;
+    core = core || name.rfind("libil_sdk.so.", 0) == 0;
   }
   EXPECT_TRUE(core) << j["libraries"].dump();
 

@@ -278,3 +278,61 @@ TEST(Seeds, EmptyNonNumericOrNegativeRangeIsAnError) {
   EXPECT_THROW(il::parse_seeds("a:b"), il::Error);
   EXPECT_THROW(il::parse_seeds("-1:3"), il::Error);
 }
+
+// One declaration per option (il::declare_fields / il::read_fields): the schema takes the names,
+// defaults, docs and ranges from the struct's list, and reading fills every member back.
+struct FieldsProbe {
+  bool flag = true;
+  int64_t count = 7;
+  double rate = 0.25;
+  std::string mode = "a";
+  std::vector<int64_t> sizes{1, 2};
+  std::vector<double> weights{0.5};
+  std::vector<std::string> names{"x"};
+  template <class F>
+  void fields(F& f) {
+    f("flag", flag, "a flag");
+    f("count", count, "a count").range(1, 10);
+    f("rate", rate, "a rate").range(0, 1);
+    f("mode", mode, "a mode").choices({"a", "b"});
+    f("sizes", sizes, "sizes").min(1);
+    f("weights", weights, "weights");
+    f("names", names, "names");
+  }
+};
+
+TEST(Params, FieldsDeclareTheSchemaAndReadTheValuesBack) {
+  il::Schema s;
+  il::declare_fields<FieldsProbe>(s);
+  ASSERT_EQ(s.names(), (std::vector<std::string>{"flag", "count", "rate", "mode", "sizes", "weights", "names"}));
+  const il::ParamDef* count = s.find("count");
+  EXPECT_EQ(count->type, il::ParamType::Int);
+  EXPECT_EQ(std::get<int64_t>(count->default_value), 7);
+  EXPECT_EQ(count->doc, "a count");
+  EXPECT_EQ(*count->min, 1);
+  EXPECT_EQ(*count->max, 10);
+  EXPECT_EQ(s.find("mode")->choices, (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(s.find("sizes")->type, il::ParamType::IntList);
+  EXPECT_EQ(s.find("weights")->type, il::ParamType::FloatList);
+  EXPECT_EQ(s.find("names")->type, il::ParamType::StringList);
+
+  il::Params p;
+  p.set("flag", false);
+  p.set("count", int64_t{3});
+  p.set("rate", 0.75);
+  p.set("mode", std::string("b"));
+  p.set("sizes", std::vector<int64_t>{4});
+  p.set("weights", std::vector<double>{1.5, 2.5});
+  p.set("names", std::vector<std::string>{"y", "z"});
+  const auto v = il::read_fields<FieldsProbe>(p);
+  EXPECT_FALSE(v.flag);
+  EXPECT_EQ(v.count, 3);
+  EXPECT_EQ(v.rate, 0.75);
+  EXPECT_EQ(v.mode, "b");
+  EXPECT_EQ(v.sizes, (std::vector<int64_t>{4}));
+  EXPECT_EQ(v.weights, (std::vector<double>{1.5, 2.5}));
+  EXPECT_EQ(v.names, (std::vector<std::string>{"y", "z"}));
+  // A value of another type than declared is the plugin's bug, reported by name.
+  p.set("count", 1.5);
+  EXPECT_THROW(il::read_fields<FieldsProbe>(p), il::Error);
+}

@@ -1,6 +1,8 @@
 // Vector env: next-step autoreset, episode statistics, results independent of thread count.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "il/registry.h"
 #include "il/vec_env.h"
 #include "il_test/support.h"

@@ -4,7 +4,7 @@
 // entry's stage.json and a TensorBoard event file; the files of the parts present are written into
 // a fresh run directory, which is read by il::read_metrics (metrics.jsonl), the report's
 // il::report::load_run (framework/report/run_data.cpp), the runner's resume readers
-// (framework/src/run_state.h) and, last, `resume --only eval`'s rewrite of the logs
+// (framework/host/src/run_state.h) and, last, `resume --only eval`'s rewrite of the logs
 // (il::detail::drop_stage_records). Expected outcomes: the data, or il::Error.
 #include <cstdint>
 

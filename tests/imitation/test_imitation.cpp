@@ -444,3 +444,51 @@ TEST(Imitation, MiniStudyEndToEndFinishesEveryStageWithItsOutputs) {
   }
   EXPECT_TRUE(peak["run"]["categories"]["training"]["share"].is_number());
 }
+
+// A saved learner replaces bc's and dagger's default `policy` (cnn, which reads pixels): on a
+// state-only env a spec giving only `checkpoint` validates, resolves without the default and
+// trains; giving both is an error naming the key.
+TEST(Imitation, ACheckpointReplacesTheDefaultLearnerOnAStateOnlyEnv) {
+  TempDir d;
+  const std::string spec = R"(experiment: warm_pm
+seed: 1
+threads: 2
+env: {plugin: point_mass, max_steps: 20}
+stages: [demos, pre, bc, dagger]
+demos: {plugin: collect, policy: {plugin: reach_controller}, seeds: "0:4"}
+pre: {plugin: bc, dataset: "@demos/dataset", policy: {plugin: mlp, layers: [8]}, epochs: 2}
+bc: {plugin: bc, dataset: "@demos/dataset", checkpoint: "@pre/policy", epochs: 2}
+dagger:
+  plugin: dagger
+  checkpoint: "@bc/policy"
+  expert: {plugin: reach_controller}
+  rounds: 1
+  episodes_per_round: 2
+  warm_start: false
+  epochs: 1
+  eval_seeds: "1000:1002"
+  shift: false
+)";
+  il::ExperimentSpec s = il::parse_spec(spec, "warm.yaml", {}, registry());
+  for (const char* st : {"bc", "dagger"}) {
+    EXPECT_FALSE(s.stage(st)->component.params.has("policy")) << st;
+  }
+  EXPECT_EQ(s.resolved_yaml.find("cnn"), std::string::npos) << s.resolved_yaml;
+
+  { std::ofstream(d.path / "spec.yaml") << spec; }
+  auto [rc, out] = run_command(il::test::runner() + " " + (d.path / "spec.yaml").string() +
+                               " results_dir=" + (d.path / "results").string());
+  ASSERT_EQ(rc, 0) << out;
+  fs::path run = run_dir_of(d.path / "results", "warm_pm");
+  // warm_start false retrains a fresh object of the checkpoint's plugin each round.
+  for (const char* st : {"bc", "dagger"})
+    EXPECT_EQ(il::load_policy(run / st / "policy", registry())->component().plugin, "mlp") << st;
+
+  try {
+    il::parse_spec(spec, "warm.yaml", {"bc.policy={plugin: mlp}"}, registry());
+    FAIL() << "both policy and checkpoint were accepted";
+  } catch (const il::SpecErrors& e) {
+    EXPECT_NE(std::string(e.what()).find("bc.policy: give 'policy' or 'checkpoint', not both"), std::string::npos)
+        << e.what();
+  }
+}

@@ -109,7 +109,8 @@ foreach(p point_mass car_racing evaluator collect ${TORCH_PLUGINS})
     fail("plugin ${p} was not built into ${BUILD_DIR}/plugins")
   endif()
 endforeach()
-set(files usr/bin/runner usr/${LIBDIR}/libil_core.so.0 usr/${LIBDIR}/libil_report.so.0 usr/include/il/plugin.h
+set(files usr/bin/runner usr/${LIBDIR}/libil_sdk.so.0 usr/${LIBDIR}/libil_host.so.0 usr/${LIBDIR}/libil_report.so.0 usr/include/il/plugin.h
+    usr/include/il/factory.h usr/include/il/registry.h
     usr/include/il/report.h usr/${LIBDIR}/cmake/ILFramework/ILFrameworkConfig.cmake
     usr/${LIBDIR}/cmake/ILFramework/ILPlugin.cmake usr/share/doc/il/copyright usr/share/doc/il/README.md
     usr/share/doc/il/docs/plugins.md usr/share/il/configs/point_mass.yaml usr/share/il/configs/bc_point_mass.yaml)
@@ -186,11 +187,11 @@ foreach(i RANGE ${last})
   endif()
 endforeach()
 if(own_libs LESS 2)
-  fail("run.json lists ${own_libs} of the framework's libraries (expected il_core and more)")
+  fail("run.json lists ${own_libs} of the framework's libraries (expected il_sdk, il_host and more)")
 endif()
 
 # The CMake package in the root is relocatable and offers the SDK's targets.
-set(targets il::core il::warnings il::report)
+set(targets il::sdk il::host il::warnings il::report)
 if(TORCH_PLUGINS)
   list(APPEND targets il::nn il::imitation)
 endif()
@@ -202,11 +203,11 @@ foreach(t ${targets})
     message(FATAL_ERROR \"find_package(ILFramework) gave no \${t}\")
   endif()
 endforeach()
-get_target_property(inc il::core INTERFACE_INCLUDE_DIRECTORIES)
-message(STATUS \"il::core includes: \${inc}\")
+get_target_property(inc il::sdk INTERFACE_INCLUDE_DIRECTORIES)
+message(STATUS \"il::sdk includes: \${inc}\")
 ")
 run(${CMAKE_COMMAND} -S ${WORK_DIR}/consumer -B ${WORK_DIR}/consumer/build -DCMAKE_PREFIX_PATH=${root}/usr)
-if(NOT OUT MATCHES "il::core includes: ${root}/usr/include")
+if(NOT OUT MATCHES "il::sdk includes: ${root}/usr/include")
   fail("the extracted CMake package points elsewhere than ${root}/usr/include:\n${OUT}")
 endif()
 # The Python package there finds the extracted plugins and runner, not the build tree's.

@@ -2,7 +2,7 @@
 if(TARGET il_report)
   find_package(OpenCV REQUIRED COMPONENTS core imgcodecs videoio)  # to decode the report's video
   add_executable(report_tests test_report.cpp test_video.cpp)
-  target_link_libraries(report_tests PRIVATE il_report il_core il_test_support GTest::gtest_main)
+  target_link_libraries(report_tests PRIVATE il_report il_host il_test_support GTest::gtest_main)
   target_include_directories(report_tests PRIVATE ${OpenCV_INCLUDE_DIRS} ${PROJECT_SOURCE_DIR}/framework/report)
   target_link_libraries(report_tests PRIVATE opencv_core opencv_imgcodecs opencv_videoio)
   target_link_libraries(report_tests PRIVATE il::warnings)

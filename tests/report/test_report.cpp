@@ -38,7 +38,7 @@ class Report : public ::testing::Test {
     il::ReportOptions o;
     o.video = false;
     o.quiet = true;
-    o.registry = &reg_;
+    o.plugins = &reg_;
     return o;
   }
   il::PluginRegistry reg_{

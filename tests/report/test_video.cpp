@@ -146,7 +146,7 @@ class ReportVideo : public ::testing::Test {
     const fs::path d = pilot_run(name);
     il::ReportOptions o;
     o.quiet = true;
-    o.registry = &reg_;
+    o.plugins = &reg_;
     o.video_max_steps = kSteps;
     o.video_codec = codec;
     return il::write_report(d, o);

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "il/rollout.h"
+#include "il/stage.h"
 
 namespace il::imitation {
 

@@ -26,15 +26,15 @@
 
 namespace il {
 
-class PluginRegistry;
+class PluginFactory;
 
 struct ReportOptions {
-  PluginRegistry* registry = nullptr;  // to load report plugins (and a video's policies and env)
+  PluginFactory* plugins = nullptr;  // to load report plugins (and a video's policies and env)
   // Report plugins to run besides those the runs' specs name (`runner report --sections NAME`),
   // e.g. for a run made before its spec named them.
   std::vector<std::string> sections;
   // The video options are for report plugins that make one.
-  bool video = true;               // needs `registry`; skipped (with a note) without one
+  bool video = true;               // needs `plugins`; skipped (with a note) without one
   int64_t video_seed = -1;         // -1: the first seed of the first evaluation shown
   int64_t video_max_steps = 1000;  // cap on the episode length of the video
   int video_fps = 50;

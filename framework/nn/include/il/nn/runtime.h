@@ -1,5 +1,5 @@
 // libtorch runtime set-up and zero-copy tensors over observation batches. Includes torch: only
-// torch users include il/nn headers (il_core's headers never include torch).
+// torch users include il/nn headers (il_sdk's headers never include torch).
 #pragma once
 #include <torch/torch.h>
 

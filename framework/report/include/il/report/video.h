@@ -18,7 +18,7 @@ struct VideoOutcome {
   std::string note;       // why the video is not H.264 ("" when it is)
   bool fallback = false;  // H.264 was asked for but its encoder is missing
 };
-// `evals` left to right (each titled by its EvalInfo::title); needs options.registry to load the
+// `evals` left to right (each titled by its EvalInfo::title); needs options.plugins to load the
 // envs and policies. The seed: options.video_seed, else the first evaluation's first seed.
 VideoOutcome write_video(const RunData& run, const std::vector<const EvalInfo*>& evals, const ReportOptions& options,
                          const fs::path& mp4, const fs::path& poster);

@@ -1,0 +1,41 @@
+# The layers, checked on the sources (README "Layout"): the SDK (framework/sdk) includes nothing of
+# the host, the sweeps or the libraries above it; plugins include only the SDK and the nn,
+# imitation and report libraries, never the host (registry, spec, run) or the sweeps, and link no
+# host library. Benchmark and tuning programs beside a plugin (executables, not plugins) may.
+set(bad 0)
+function(forbid files pattern why)
+  foreach(f IN LISTS files)
+    file(STRINGS ${f} hits REGEX "${pattern}")
+    if(hits)
+      message(SEND_ERROR "${f}: ${why}: ${hits}")
+      set(bad 1 PARENT_SCOPE)
+    endif()
+  endforeach()
+endfunction()
+
+file(GLOB_RECURSE sdk ${SOURCE_DIR}/framework/sdk/*.h ${SOURCE_DIR}/framework/sdk/*.cpp)
+forbid("${sdk}" "#include [<\"]il/(registry|spec|run|sweep/|report|nn/|imitation)"
+  "the SDK includes a header of a layer above it")
+file(GLOB_RECURSE plugin_sources ${SOURCE_DIR}/plugins/*.h ${SOURCE_DIR}/plugins/*.cpp)
+list(FILTER plugin_sources EXCLUDE REGEX "(_bench|tune_pilot|/bench/)[^/]*$|/bench/")
+forbid("${plugin_sources}" "#include [<\"]il/(registry|spec|run|sweep/)"
+  "a plugin includes a host header (it reaches the host only through il::PluginFactory)")
+file(GLOB_RECURSE plugin_lists ${SOURCE_DIR}/plugins/*/CMakeLists.txt)
+foreach(f IN LISTS plugin_lists)
+  file(STRINGS ${f} lines REGEX "il_add_plugin\\(")
+  foreach(l IN LISTS lines)
+    if(l MATCHES "(il_host|il::host|il_sweep|il::sweep)")
+      message(SEND_ERROR "${f}: a plugin links a host library: ${l}")
+      set(bad 1)
+    endif()
+  endforeach()
+endforeach()
+list(LENGTH sdk n_sdk)
+list(LENGTH plugin_sources n_plugins)
+if(n_sdk LESS 20 OR n_plugins LESS 20)
+  message(FATAL_ERROR "found only ${n_sdk} SDK and ${n_plugins} plugin sources under ${SOURCE_DIR}")
+endif()
+if(bad)
+  message(FATAL_ERROR "layer violations (see above)")
+endif()
+message(STATUS "layers: ${n_sdk} SDK files and ${n_plugins} plugin files include and link only what their layer may")
