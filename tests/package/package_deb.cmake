@@ -109,7 +109,8 @@ foreach(p point_mass car_racing evaluator collect ${TORCH_PLUGINS})
     fail("plugin ${p} was not built into ${BUILD_DIR}/plugins")
   endif()
 endforeach()
-set(files usr/bin/runner usr/${LIBDIR}/libil_sdk.so.0 usr/${LIBDIR}/libil_host.so.0 usr/${LIBDIR}/libil_report.so.0 usr/include/il/plugin.h
+set(files usr/bin/runner usr/${LIBDIR}/libil_sdk.so.0 usr/${LIBDIR}/libil_host.so.0 usr/${LIBDIR}/libil_sweep.so.0
+    usr/${LIBDIR}/libil_report.so.0 usr/include/il/plugin.h
     usr/include/il/factory.h usr/include/il/registry.h
     usr/include/il/report.h usr/${LIBDIR}/cmake/ILFramework/ILFrameworkConfig.cmake
     usr/${LIBDIR}/cmake/ILFramework/ILPlugin.cmake usr/share/doc/il/copyright usr/share/doc/il/README.md
@@ -191,7 +192,7 @@ if(own_libs LESS 2)
 endif()
 
 # The CMake package in the root is relocatable and offers the SDK's targets.
-set(targets il::sdk il::host il::warnings il::report)
+set(targets il::sdk il::host il::sweep il::warnings il::report)
 if(TORCH_PLUGINS)
   list(APPEND targets il::nn il::imitation)
 endif()
