@@ -5,7 +5,10 @@
 
 #include <hdf5.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstring>
+#include <thread>
 
 #include "dataset_sample.h"
 #include "il/dataset.h"
@@ -140,4 +143,34 @@ TEST(Dataset, MissingFileIsAClearError) {
   TempDir d;
   std::string e = load_error(d.path / "missing.h5");
   EXPECT_NE(e.find("does not exist"), std::string::npos) << e;
+}
+
+// A dataset loaded again in the same process (bc, shift and dagger all read the demos) is the
+// same dataset; a file replaced since (new contents, a new inode) is read again, and another
+// choice of parts gives those parts.
+TEST(Dataset, LoadingAgainGivesTheSameDatasetAndAReplacedFileIsReadAgain) {
+  TempDir d;
+  write_sample(d.path / "demo.h5");
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // older than a clock tick: may be kept
+  const auto a = il::Dataset::load(d.path / "demo.h5");
+  const auto b = il::Dataset::load(d.path / "demo.h5");
+  ASSERT_EQ(a.episodes().size(), b.episodes().size());
+  for (std::size_t i = 0; i < a.episodes().size(); ++i) EXPECT_EQ(a.episodes()[i].ret, b.episodes()[i].ret);
+  ASSERT_EQ(a.transitions().size(), b.transitions().size());
+  for (const auto& part : a.transitions().parts())
+    EXPECT_EQ(std::memcmp(a.transitions().part(part), b.transitions().part(part),
+                          a.transitions().part_bytes(part) * a.transitions().size()),
+              0)
+        << part;
+  EXPECT_EQ(b.episodes()[1].ret, 2.5);  // 5 steps of 0.5
+
+  il::DatasetMeta meta;
+  meta.layout = il::DatasetLayout::SingleFile;
+  il::test::write_sample_dataset(d.path / "next.h5", meta, false, /*growing_reward=*/true);
+  fs::rename(d.path / "next.h5", d.path / "demo.h5");
+  const auto c = il::Dataset::load(d.path / "demo.h5");
+  EXPECT_EQ(c.episodes()[1].ret, 0.5 * (0 + 1 + 2 + 3 + 4));
+
+  const auto s = il::Dataset::load(d.path / "demo.h5", {"state"});
+  EXPECT_EQ(s.transitions().parts(), (std::vector<std::string>{"state"}));
 }

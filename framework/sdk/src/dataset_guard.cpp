@@ -10,7 +10,12 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <ctime>
+#include <memory>
+#include <mutex>
+#include <string>
 #include <type_traits>
+#include <vector>
 
 #include "il/dataset.h"
 #include "il/error.h"
@@ -140,119 +145,205 @@ void put(Out& o, const std::vector<std::string>& v) {
   for (const auto& s : v) o.str(s);
 }
 
+// Stages of one run often read the same dataset: bc, the shift diagnostic and dagger all read the
+// demos, 14-17 s each for the tutorial's 34 k frames (most of it inflating the gzip'ed images in
+// the child). The last dataset loaded stays in memory, and loading the same files with the same
+// parts again copies it (~0.3 s) instead. The key holds each file's size, modification time and
+// inode, so a rewritten file is read again. File times have the kernel's tick as resolution, so a
+// file changed in place within one tick of being read could keep its key (git's "racy" entries):
+// a dataset whose newest file is younger than kSettled when it is read is not kept.
+constexpr std::size_t kMaxCachedBytes = std::size_t{4} << 30;  // larger datasets are not kept twice
+constexpr double kSettled = 0.1;                               // seconds; ticks are <= 10 ms
+
+struct CacheKey {
+  std::string key;          // "" when a file cannot be identified: then nothing is cached
+  double newest_mtime = 0;  // Unix time of the newest file
+};
+
+void add_file(const std::filesystem::path& f, CacheKey& k, std::error_code& ec) {
+  struct stat st {};
+  if (::stat(f.c_str(), &st) != 0) {
+    ec = std::error_code(errno, std::generic_category());
+    return;
+  }
+  k.key += f.string() + " " + std::to_string(st.st_size) + " " + std::to_string(st.st_mtim.tv_sec) + "." +
+           std::to_string(st.st_mtim.tv_nsec) + " " + std::to_string(st.st_ino) + "\n";
+  k.newest_mtime = std::max(k.newest_mtime, static_cast<double>(st.st_mtim.tv_sec) + 1e-9 * st.st_mtim.tv_nsec);
+}
+
+CacheKey cache_key(const std::filesystem::path& path, const std::vector<std::string>& parts) {
+  std::error_code ec;
+  CacheKey k;
+  const auto canon = std::filesystem::canonical(path, ec);
+  if (ec) return {};
+  if (std::filesystem::is_directory(canon, ec)) {
+    std::vector<std::filesystem::path> files;
+    for (auto it = std::filesystem::recursive_directory_iterator(canon, ec);
+         !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec))
+      if (it->is_regular_file(ec) && !it->is_symlink(ec)) files.push_back(it->path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) add_file(f, k, ec);
+  } else {
+    add_file(canon, k, ec);
+  }
+  if (ec || k.key.empty()) return {};
+  k.key += "parts:";
+  for (const auto& p : parts) k.key += " " + p;
+  return k;
+}
+
+double unix_now() {
+  timespec t{};
+  ::clock_gettime(CLOCK_REALTIME, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+std::size_t dataset_bytes(const Transitions& t) {
+  std::size_t n = sizeof(float) * static_cast<std::size_t>(t.action_dim());
+  for (const auto& name : t.parts()) n += t.part_bytes(name);
+  return n * static_cast<std::size_t>(t.size());
+}
+
+struct LastLoaded {
+  std::mutex m;
+  std::string key;
+  std::shared_ptr<const Dataset> data;
+};
+LastLoaded& last_loaded() {
+  static LastLoaded l;
+  return l;
+}
+
 }  // namespace
 
 Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::string>& parts) {
-  // Generous for any real file (gzip inflates well over 100 MB/s); what stops libhdf5's loops.
-  // A Minari dataset is a folder: its bytes are those of the regular files in it (a few), not
-  // following symlinks (the reader checks what it opens).
-  std::uintmax_t bytes = 0;
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    for (auto it = std::filesystem::recursive_directory_iterator(path, ec);
-         !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec))
-      if (it->is_regular_file(ec) && !it->is_symlink(ec)) bytes += it->file_size(ec);
-  } else {
-    bytes = std::filesystem::file_size(path, ec);
-    if (ec) bytes = 0;
+  const double read_at = unix_now();
+  const CacheKey k = cache_key(path, parts);
+  LastLoaded& cache = last_loaded();
+  if (!k.key.empty()) {
+    std::lock_guard lock(cache.m);
+    if (cache.data && cache.key == k.key) return *cache.data;
   }
-  const unsigned cpu_seconds =
-      60 + static_cast<unsigned>(std::min<std::uintmax_t>(bytes >> 22, std::uintmax_t{1} << 20));
-  const int fd =
-      detail::run_isolated_with_result(path.string(), "libhdf5 reading the dataset", cpu_seconds, [&](int out_fd) {
-        const Dataset d = load_in_process(path, parts);
-        const Transitions& t = d.transitions_;
-        Out o(out_fd);
-        put(o, d.obs_);
-        o.pod<uint8_t>(d.act_.discrete);
-        put(o, d.act_.box);
-        o.pod(d.act_.n);
-        o.str(d.meta_.env);
-        o.str(d.meta_.source);
-        o.vec(d.meta_.seeds);
-        o.pod(static_cast<uint8_t>(d.meta_.layout));
-        o.str(d.meta_.dataset_id);
-        o.str(d.meta_.algorithm);
-        o.pod<uint64_t>(d.episodes_.size());
-        for (const auto& e : d.episodes_) {
-          o.pod(e.seed), o.pod(e.length), o.pod(e.ret);
-          o.pod<uint8_t>(e.terminated), o.pod<uint8_t>(e.truncated);
-        }
-        o.pod<uint64_t>(d.rows_.size());
-        for (const auto& [b, e] : d.rows_) o.pod(b), o.pod(e);
-        put(o, t.space());
-        put(o, t.parts());
-        o.pod(t.action_dim());
-        o.pod(t.size());
-        for (const auto& name : t.parts()) o.bytes(t.part(name), t.part_bytes(name) * t.size());
-        o.bytes(t.actions(), sizeof(float) * t.action_dim() * t.size());
-        o.flush();
-      });
-  struct stat st {};
-  if (::fstat(fd, &st) != 0 || st.st_size <= 0) {
+  auto read = [&]() -> Dataset {
+    // Generous for any real file (gzip inflates well over 100 MB/s); what stops libhdf5's loops.
+    // A Minari dataset is a folder: its bytes are those of the regular files in it (a few), not
+    // following symlinks (the reader checks what it opens).
+    std::uintmax_t bytes = 0;
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) {
+      for (auto it = std::filesystem::recursive_directory_iterator(path, ec);
+           !ec && it != std::filesystem::recursive_directory_iterator(); it.increment(ec))
+        if (it->is_regular_file(ec) && !it->is_symlink(ec)) bytes += it->file_size(ec);
+    } else {
+      bytes = std::filesystem::file_size(path, ec);
+      if (ec) bytes = 0;
+    }
+    const unsigned cpu_seconds =
+        60 + static_cast<unsigned>(std::min<std::uintmax_t>(bytes >> 22, std::uintmax_t{1} << 20));
+    const int fd =
+        detail::run_isolated_with_result(path.string(), "libhdf5 reading the dataset", cpu_seconds, [&](int out_fd) {
+          const Dataset d = load_in_process(path, parts);
+          const Transitions& t = d.transitions_;
+          Out o(out_fd);
+          put(o, d.obs_);
+          o.pod<uint8_t>(d.act_.discrete);
+          put(o, d.act_.box);
+          o.pod(d.act_.n);
+          o.str(d.meta_.env);
+          o.str(d.meta_.source);
+          o.vec(d.meta_.seeds);
+          o.pod(static_cast<uint8_t>(d.meta_.layout));
+          o.str(d.meta_.dataset_id);
+          o.str(d.meta_.algorithm);
+          o.pod<uint64_t>(d.episodes_.size());
+          for (const auto& e : d.episodes_) {
+            o.pod(e.seed), o.pod(e.length), o.pod(e.ret);
+            o.pod<uint8_t>(e.terminated), o.pod<uint8_t>(e.truncated);
+          }
+          o.pod<uint64_t>(d.rows_.size());
+          for (const auto& [b, e] : d.rows_) o.pod(b), o.pod(e);
+          put(o, t.space());
+          put(o, t.parts());
+          o.pod(t.action_dim());
+          o.pod(t.size());
+          for (const auto& name : t.parts()) o.bytes(t.part(name), t.part_bytes(name) * t.size());
+          o.bytes(t.actions(), sizeof(float) * t.action_dim() * t.size());
+          o.flush();
+        });
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || st.st_size <= 0) {
+      ::close(fd);
+      throw Error(path.string() + ": the child that read the dataset handed nothing back");
+    }
+    const auto size = static_cast<std::size_t>(st.st_size);
+    void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
     ::close(fd);
-    throw Error(path.string() + ": the child that read the dataset handed nothing back");
-  }
-  const auto size = static_cast<std::size_t>(st.st_size);
-  void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-  ::close(fd);
-  if (map == MAP_FAILED) throw Error(path.string() + ": cannot map the dataset handed back: " + std::strerror(errno));
-  struct Unmap {
-    void* p;
-    std::size_t n;
-    ~Unmap() { ::munmap(p, n); }
-  } unmap{map, size};
-  try {
-    In in(static_cast<const char*>(map), size);
-    Dataset d;
-    d.obs_ = get_space(in);
-    d.act_.discrete = in.pod<uint8_t>() != 0;
-    d.act_.box = get_box(in);
-    d.act_.n = in.pod<int64_t>();
-    d.meta_.env = in.str();
-    d.meta_.source = in.str();
-    d.meta_.seeds = in.vec<int64_t>();
-    d.meta_.layout = static_cast<DatasetLayout>(in.pod<uint8_t>());
-    d.meta_.dataset_id = in.str();
-    d.meta_.algorithm = in.str();
-    const auto n_ep = in.pod<uint64_t>();
-    for (uint64_t i = 0; i < n_ep; ++i) {
-      DatasetEpisode e;
-      e.seed = in.pod<int64_t>(), e.length = in.pod<int64_t>(), e.ret = in.pod<double>();
-      e.terminated = in.pod<uint8_t>() != 0, e.truncated = in.pod<uint8_t>() != 0;
-      d.episodes_.push_back(e);
-    }
-    for (auto n = in.pod<uint64_t>(); n > 0; --n) {
-      const auto b = in.pod<int64_t>();
-      d.rows_.emplace_back(b, in.pod<int64_t>());
-    }
-    ObservationSpace space = get_space(in);
-    std::vector<std::string> names;
-    for (auto n = in.pod<uint64_t>(); n > 0; --n) names.push_back(in.str());
-    const auto dim = in.pod<int64_t>();
-    const auto rows = in.pod<int64_t>();
-    d.transitions_ = Transitions(space, names, dim);
-    std::vector<const char*> data;
-    for (const auto& name : names)
-      data.push_back(in.bytes(space.at(name).box.bytes() * static_cast<std::size_t>(rows)));
-    const char* labels = in.bytes(sizeof(float) * static_cast<std::size_t>(dim * rows));  // not aligned: memcpy
-    std::vector<float> label(static_cast<std::size_t>(dim));
-    d.transitions_.reserve(rows);
-    ObservationBatch one(space, 1);
-    Observation view = one.at(0);
-    for (int64_t r = 0; r < rows; ++r) {
-      for (std::size_t i = 0; i < names.size(); ++i) {
-        const std::size_t b = space.at(names[i]).box.bytes();
-        std::memcpy(view.bytes(view.index(names[i])), data[i] + static_cast<std::size_t>(r) * b, b);
+    if (map == MAP_FAILED) throw Error(path.string() + ": cannot map the dataset handed back: " + std::strerror(errno));
+    struct Unmap {
+      void* p;
+      std::size_t n;
+      ~Unmap() { ::munmap(p, n); }
+    } unmap{map, size};
+    try {
+      In in(static_cast<const char*>(map), size);
+      Dataset d;
+      d.obs_ = get_space(in);
+      d.act_.discrete = in.pod<uint8_t>() != 0;
+      d.act_.box = get_box(in);
+      d.act_.n = in.pod<int64_t>();
+      d.meta_.env = in.str();
+      d.meta_.source = in.str();
+      d.meta_.seeds = in.vec<int64_t>();
+      d.meta_.layout = static_cast<DatasetLayout>(in.pod<uint8_t>());
+      d.meta_.dataset_id = in.str();
+      d.meta_.algorithm = in.str();
+      const auto n_ep = in.pod<uint64_t>();
+      for (uint64_t i = 0; i < n_ep; ++i) {
+        DatasetEpisode e;
+        e.seed = in.pod<int64_t>(), e.length = in.pod<int64_t>(), e.ret = in.pod<double>();
+        e.terminated = in.pod<uint8_t>() != 0, e.truncated = in.pod<uint8_t>() != 0;
+        d.episodes_.push_back(e);
       }
-      std::memcpy(label.data(), labels + sizeof(float) * static_cast<std::size_t>(r * dim),
-                  sizeof(float) * label.size());
-      d.transitions_.add(view, label);
+      for (auto n = in.pod<uint64_t>(); n > 0; --n) {
+        const auto b = in.pod<int64_t>();
+        d.rows_.emplace_back(b, in.pod<int64_t>());
+      }
+      ObservationSpace space = get_space(in);
+      std::vector<std::string> names;
+      for (auto n = in.pod<uint64_t>(); n > 0; --n) names.push_back(in.str());
+      const auto dim = in.pod<int64_t>();
+      const auto rows = in.pod<int64_t>();
+      d.transitions_ = Transitions(space, names, dim);
+      std::vector<const char*> data;
+      for (const auto& name : names)
+        data.push_back(in.bytes(space.at(name).box.bytes() * static_cast<std::size_t>(rows)));
+      const char* labels = in.bytes(sizeof(float) * static_cast<std::size_t>(dim * rows));  // not aligned: memcpy
+      std::vector<float> label(static_cast<std::size_t>(dim));
+      d.transitions_.reserve(rows);
+      ObservationBatch one(space, 1);
+      Observation view = one.at(0);
+      for (int64_t r = 0; r < rows; ++r) {
+        for (std::size_t i = 0; i < names.size(); ++i) {
+          const std::size_t b = space.at(names[i]).box.bytes();
+          std::memcpy(view.bytes(view.index(names[i])), data[i] + static_cast<std::size_t>(r) * b, b);
+        }
+        std::memcpy(label.data(), labels + sizeof(float) * static_cast<std::size_t>(r * dim),
+                    sizeof(float) * label.size());
+        d.transitions_.add(view, label);
+      }
+      return d;
+    } catch (const Error& e) {
+      throw Error(path.string() + ": " + e.what());
     }
-    return d;
-  } catch (const Error& e) {
-    throw Error(path.string() + ": " + e.what());
+  };
+  Dataset d = read();
+  if (!k.key.empty() && read_at - k.newest_mtime > kSettled && dataset_bytes(d.transitions_) <= kMaxCachedBytes) {
+    auto kept = std::make_shared<const Dataset>(d);
+    std::lock_guard lock(cache.m);
+    cache.key = k.key;
+    cache.data = std::move(kept);
   }
+  return d;
 }
 
 }  // namespace il
