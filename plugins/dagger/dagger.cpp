@@ -151,11 +151,14 @@ class Dagger final : public il::Algorithm {
     il::Transitions agg(space, {part}, aspace.dim());
     std::vector<int64_t> train_rows, val_rows;
     int64_t demo_transitions = 0;
+    double load_s = 0;
     if (p.has("dataset")) {
+      const auto tl = std::chrono::steady_clock::now();
       il::Dataset demos = il::Dataset::load(ctx.input_path("dataset"), {part});
       auto split = im::split_by_episode(im::first_episodes(demos.episode_rows(), a.demo_episodes), a.val_fraction);
       agg.reserve(demos.transitions().size() + rounds * per_round * a.reserve_episode_steps);
       agg.append(demos.transitions());
+      load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tl).count();
       train_rows = split.train, val_rows = split.val;
       demo_transitions = static_cast<int64_t>(split.train.size() + split.val.size());
       ctx.log().info("{}: demos {} transitions for training ({} episodes), {} held out ({} episodes)", ctx.name(),
@@ -333,7 +336,8 @@ class Dagger final : public il::Algorithm {
     if (!curve.empty() && curve.back().contains("eval")) s["final_eval"] = curve.back()["eval"];
     s["training_samples"] = train_samples;
     if (train_s > 0) s["samples_per_s"] = static_cast<double>(train_samples) / train_s;
-    s["time_split"] = {{"training", train_s},
+    s["time_split"] = {{"loading", load_s},
+                       {"training", train_s},
                        {"validation", val_s},
                        {"rollouts", rollout_s},
                        {"evaluation", eval_s},

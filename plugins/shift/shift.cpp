@@ -47,7 +47,9 @@ class Shift final : public il::Algorithm {
     if (!net)
       throw il::Error(ctx.name() + ": learner '" + learner->component().plugin + "' is not an action regressor");
     const std::string part = learner->observation_part();
+    const auto tl = std::chrono::steady_clock::now();
     il::Dataset ds = il::Dataset::load(ctx.input_path("dataset"), {part});
+    const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tl).count();
     const double frac = a.val_fraction;
     std::vector<int64_t> rows =
         frac >= 1.0 ? im::rows_of(ds.episode_rows()) : im::split_by_episode(ds.episode_rows(), frac).val;
@@ -70,7 +72,7 @@ class Shift final : public il::Algorithm {
     il::write_file_atomic(ctx.output_path("shift", "shift.json"), j.dump(2) + "\n");
     ctx.log_metrics(0, im::shift_metrics(r));
     for (const auto& [k, v] : j.items()) ctx.summary()[k] = v;
-    ctx.summary()["time_split"] = {{"diagnostics", shift_s}};  // docs/plugins.md
+    ctx.summary()["time_split"] = {{"loading", load_s}, {"diagnostics", shift_s}};  // docs/plugins.md
     ctx.log().info(
         "{}: imitation loss on held-out expert states {:.5f} ({} states), on the learner's own states {:.5f} ({} "
         "states)",

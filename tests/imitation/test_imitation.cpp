@@ -414,10 +414,10 @@ TEST(Imitation, MiniStudyEndToEndFinishesEveryStageWithItsOutputs) {
   EXPECT_GT(dg["training_samples"].get<int64_t>(), 0);
   const std::map<std::string, std::vector<std::string>> categories = {
       {"bc", {"loading", "benchmark", "training", "validation"}},
-      {"dagger", {"training", "validation", "rollouts", "evaluation", "diagnostics"}},
+      {"dagger", {"training", "validation", "rollouts", "evaluation", "diagnostics", "loading"}},
       {"demos", {"rollouts"}},
       {"eval_bc", {"evaluation"}},
-      {"shift_bc", {"diagnostics"}}};
+      {"shift_bc", {"diagnostics", "loading"}}};
   for (const auto& [st, keys] : categories) {
     const json& split = summary["stages"][st]["time_split"];
     double sum = 0;
