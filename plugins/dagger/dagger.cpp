@@ -7,7 +7,10 @@
 //      learner's otherwise), label EVERY visited state with the expert's action, aggregate, and
 //      retrain on everything (epochs, learning_rate; warm_start keeps the weights, otherwise a
 //      fresh `policy` is trained from scratch); evaluate with the evaluator on `eval_seeds` and run
-//      the distribution-shift diagnostic (imitation.h) on `shift_seeds`.
+//      the distribution-shift diagnostic (imitation.h) on `shift_seeds`. `lr_decay` lowers the
+//      learning rate round by round; with `select_seeds` (validation tracks) the learner is scored
+//      after each round and the best round's weights become the policy (model selection on tracks
+//      that no evaluation uses, never on the held-out test seeds).
 // The expert (a policy plugin or a checkpoint) may read another observation part than the
 // learner: a privileged `state` expert labels a `pixels` learner. Validation (and the expert-state
 // half of the shift diagnostic) uses the held-out demo episodes (the last ceil(val_fraction * E),
@@ -16,16 +19,16 @@
 // beta schedules (imitation.h, beta_for_round): `constant` beta (beta = 0, the learner always
 // drives, is the tutorial's choice), `linear` beta * (1 - (i - 1) / R), `exponential` beta_p^i.
 //
-// Outputs: policy (the final learner), curve (curve.json: one record per round with beta, labels,
-// train/val loss, evaluation, shift), dataset (only with save_dataset: the DAgger-collected
-// episodes, a Minari dataset folder `dagger_dataset/` whose `actions` are the executed actions
-// and infos/expert_actions the expert's labels; with `minari: false` the single file
-// dagger_dataset.h5 with labels in `actions` and `actions_taken`; the aggregate is the demos
-// plus these episodes).
+// Outputs: policy (the last round's learner, or the selected round's), curve (curve.json: one record per round with
+// beta, labels, train/val loss, evaluation, shift), dataset (only with save_dataset: the DAgger-collected episodes, a
+// Minari dataset folder `dagger_dataset/` whose `actions` are the executed actions and infos/expert_actions the
+// expert's labels; with `minari: false` the single file dagger_dataset.h5 with labels in `actions` and `actions_taken`;
+// the aggregate is the demos plus these episodes).
 #include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "il/checkpoint.h"
 #include "il/files.h"
@@ -57,6 +60,7 @@ struct DaggerArgs {
   double beta_p = 0.5;
   int64_t epochs = 5;
   double learning_rate = 1e-4;
+  double lr_decay = 1.0;
   bool warm_start = true;
   int64_t bc_epochs = 20;
   double bc_learning_rate = 3e-4;
@@ -85,6 +89,8 @@ struct DaggerArgs {
     f("beta_p", beta_p, "Exponential schedule: beta_i = beta_p^i").range(0, 1);
     f("epochs", epochs, "Epochs of retraining per round (over the whole aggregate)").range(0, 100000);
     f("learning_rate", learning_rate, "Adam learning rate of the per-round retraining").range(0, 10);
+    f("lr_decay", lr_decay, "Round i retrains with learning_rate * lr_decay^(i-1) (1: the same in every round)")
+        .range(0, 1);
     f("warm_start", warm_start,
       "Keep the learner's weights between rounds (false: retrain a fresh `policy`, or a fresh copy of the "
       "`checkpoint`'s plugin)");
@@ -145,6 +151,7 @@ class Dagger final : public il::Algorithm {
                       std::to_string(rounds * per_round) + " needed (rounds x episodes_per_round)");
     const auto eval_seeds = p.get_seeds("eval_seeds");
     const auto shift_seeds = p.get_seeds("shift_seeds");
+    const auto select_seeds = p.has("select_seeds") ? p.get_seeds("select_seeds") : std::vector<int64_t>{};
     const auto schedule = im::parse_beta_schedule(a.beta_schedule);
 
     // The aggregate: demos (if any) first, then each round's episodes.
@@ -202,6 +209,10 @@ class Dagger final : public il::Algorithm {
     using Clock = std::chrono::steady_clock;
     auto since = [](Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); };
     double train_s = 0, val_s = 0, rollout_s = 0, eval_s = 0, shift_s = 0;
+    // Round selection (select_seeds): the best validation score so far and that round's weights.
+    double best_score = -std::numeric_limits<double>::infinity();
+    int64_t best_round = -1;
+    std::vector<torch::Tensor> best_weights;
     int64_t train_samples = 0;
     auto train = [&](int64_t epochs, double lr, int64_t round) {
       im::TrainOptions o;
@@ -285,6 +296,19 @@ class Dagger final : public il::Algorithm {
         ctx.log().info("{}: round {} imitation loss on expert states {:.5f}, on the learner's own states {:.5f}",
                        ctx.name(), round, s.expert_states_loss, s.learner_states_loss);
       }
+      if (!select_seeds.empty()) {
+        auto t0 = Clock::now();
+        auto r = evaluator->evaluate(*learner, envs, select_seeds, &ctx);
+        eval_s += since(t0);
+        rec["select_mean_reward"] = r.mean_reward;
+        m.emplace_back("dagger/select_mean_reward", r.mean_reward);
+        if (r.mean_reward > best_score) {
+          best_score = r.mean_reward, best_round = round;
+          best_weights = im::snapshot(net->module());
+        }
+        ctx.log().info("{}: round {} validation mean reward {:.1f} over {} tracks (best: round {})", ctx.name(), round,
+                       r.mean_reward, select_seeds.size(), best_round);
+      }
       ctx.log_metrics(round, m);
       curve.push_back(rec);
     };
@@ -321,10 +345,16 @@ class Dagger final : public il::Algorithm {
         net = as_regressor(ctx, learner);
         learner->seed(il::mix_seed(ctx.seed(), "init/" + std::to_string(i)));
       }
-      auto tr = train(a.epochs, a.learning_rate, i);
+      auto tr = train(a.epochs, a.learning_rate * std::pow(a.lr_decay, static_cast<double>(i - 1)), i);
       report(i, beta, &tr, &roll);
     }
     if (writer) writer->commit();
+    const int64_t last_round = curve.empty() ? -1 : curve.back()["round"].get<int64_t>();
+    if (best_round >= 0 && best_round != last_round) {
+      im::restore(net->module(), best_weights);
+      ctx.log().info("{}: the policy is round {}'s (validation mean reward {:.1f}), not the last round's", ctx.name(),
+                     best_round, best_score);
+    }
     il::save_policy(*learner, ctx.output_path("policy"), space, aspace);
     il::write_file_atomic(ctx.output_path("curve", "curve.json"), curve.dump(2) + "\n");
 
@@ -333,15 +363,18 @@ class Dagger final : public il::Algorithm {
     s["labels"] = agg.size();
     s["demo_transitions"] = demo_transitions;
     s["dagger_transitions"] = agg.size() - demo_transitions;
-    if (!curve.empty() && curve.back().contains("eval")) s["final_eval"] = curve.back()["eval"];
+    if (best_round >= 0) {
+      s["selected_round"] = best_round;
+      s["selected_validation_reward"] = best_score;
+    }
+    // The evaluation of the round whose weights are the output.
+    for (const auto& rec : curve)
+      if (rec["round"].get<int64_t>() == (best_round >= 0 ? best_round : last_round) && rec.contains("eval"))
+        s["final_eval"] = rec["eval"];
     s["training_samples"] = train_samples;
     if (train_s > 0) s["samples_per_s"] = static_cast<double>(train_samples) / train_s;
-    s["time_split"] = {{"loading", load_s},
-                       {"training", train_s},
-                       {"validation", val_s},
-                       {"rollouts", rollout_s},
-                       {"evaluation", eval_s},
-                       {"diagnostics", shift_s}};
+    s["time_split"] = {{"loading", load_s},     {"training", train_s},  {"validation", val_s},
+                       {"rollouts", rollout_s}, {"evaluation", eval_s}, {"diagnostics", shift_s}};
   }
 
  private:
@@ -368,6 +401,10 @@ void describe(il::Schema& s) {
   s.add_seeds("seeds", "2000000:2001000", "Rollout seeds; round i uses the i-th block of episodes_per_round");
   s.add_seeds("eval_seeds", "1000000:1000050", "Evaluation seeds per round (empty list: no evaluation)");
   s.add_seeds("shift_seeds", "3000000:3000004", "Learner-driven episodes of the shift diagnostic");
+  s.add_seeds("select_seeds", "",
+              "Validation tracks (keep them disjoint from every evaluation's seeds): the learner is scored on "
+              "them after each round and the best round's weights are the stage's policy (unset: the last round's)")
+      .optional();
   il::declare_fields<DaggerArgs>(s);
 }
 

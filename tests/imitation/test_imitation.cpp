@@ -492,3 +492,50 @@ dagger:
         << e.what();
   }
 }
+
+// DAgger's round selection: with select_seeds the learner is scored after every round, and the
+// stage's policy is the best round's (an evaluation of the saved policy on the same tracks gives
+// exactly that round's score, the best of all rounds).
+TEST(Imitation, DaggerKeepsTheRoundThatScoresBestOnTheValidationTracks) {
+  TempDir d;
+  // A large per-round learning rate makes the rounds uneven: here round 2 scores best, so the
+  // saved policy is an earlier round's weights put back.
+  const std::string spec = R"(experiment: select_pm
+seed: 3
+threads: 2
+env: {plugin: point_mass, max_steps: 25}
+stages: [demos, dagger, check]
+demos: {plugin: collect, policy: {plugin: reach_controller}, seeds: "0:3"}
+dagger:
+  plugin: dagger
+  dataset: "@demos/dataset"
+  policy: {plugin: mlp, layers: [8]}
+  expert: {plugin: reach_controller}
+  rounds: 3
+  episodes_per_round: 2
+  bc_epochs: 30
+  bc_learning_rate: 0.003
+  epochs: 1
+  learning_rate: 1
+  lr_decay: 0.9
+  eval_seeds: "1000:1002"
+  select_seeds: "5000:5004"
+  shift: false
+check: {plugin: evaluator, checkpoint: "@dagger/policy", seeds: "5000:5004"}
+)";
+  { std::ofstream(d.path / "spec.yaml") << spec; }
+  auto [rc, out] = run_command(il::test::runner() + " " + (d.path / "spec.yaml").string() +
+                               " results_dir=" + (d.path / "results").string());
+  ASSERT_EQ(rc, 0) << out;
+  fs::path run = run_dir_of(d.path / "results", "select_pm");
+  json dg = read_json(run / "summary.json")["stages"]["dagger"];
+  json curve = read_json(run / "dagger" / "curve.json");
+  ASSERT_EQ(curve.size(), 4u);  // round 0 (the initial BC) and 3 rounds
+  double best = -1e300;
+  for (const auto& r : curve) best = std::max(best, r["select_mean_reward"].get<double>());
+  const int64_t sel = dg["selected_round"].get<int64_t>();
+  EXPECT_LT(sel, 3) << "the last round was best: this spec no longer tests putting weights back";
+  EXPECT_EQ(curve[static_cast<std::size_t>(sel)]["select_mean_reward"].get<double>(), best);
+  EXPECT_EQ(dg["selected_validation_reward"].get<double>(), best);
+  EXPECT_EQ(read_json(run / "check" / "eval.json")["mean_reward"].get<double>(), best);
+}

@@ -93,6 +93,8 @@ double batched_mean(const std::vector<int64_t>& rows, int64_t batch, F&& f) {
   return sum / static_cast<double>(n);
 }
 
+}  // namespace
+
 std::vector<torch::Tensor> snapshot(torch::nn::Module& m) {
   std::vector<torch::Tensor> s;
   for (auto& p : m.parameters()) s.push_back(p.detach().clone());
@@ -105,7 +107,6 @@ void restore(torch::nn::Module& m, const std::vector<torch::Tensor>& s) {
   for (auto& p : m.parameters()) p.copy_(s[k++]);
   for (auto& b : m.buffers()) b.copy_(s[k++]);
 }
-}  // namespace
 
 double regression_loss(nn::ActionRegressor& policy, const torch::Tensor& obs, const torch::Tensor& labels,
                        const std::vector<int64_t>& rows, int64_t batch) {

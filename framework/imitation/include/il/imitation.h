@@ -67,6 +67,11 @@ struct TrainResult {
   int64_t samples = 0;  // samples through the optimizer, all epochs
 };
 
+// A copy of a module's parameters and buffers, and putting one back (keep_best, DAgger's round
+// selection).
+std::vector<torch::Tensor> snapshot(torch::nn::Module& m);
+void restore(torch::nn::Module& m, const std::vector<torch::Tensor>& s);
+
 // MSE between forward(obs) and to_network(label), Adam, minibatches gathered from the whole
 // dataset tensor with index_select over a seeded permutation per epoch.
 TrainResult train_regressor(nn::ActionRegressor& policy, const torch::Tensor& obs, const torch::Tensor& labels,
