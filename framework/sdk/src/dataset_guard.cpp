@@ -149,11 +149,12 @@ void put(Out& o, const std::vector<std::string>& v) {
 // demos, 14-17 s each for the tutorial's 34 k frames (most of it inflating the gzip'ed images in
 // the child). The last dataset loaded stays in memory, and loading the same files with the same
 // parts again copies it (~0.3 s) instead. The key holds each file's size, modification time and
-// inode, so a rewritten file is read again. File times have the kernel's tick as resolution, so a
-// file changed in place within one tick of being read could keep its key (git's "racy" entries):
-// a dataset whose newest file is younger than kSettled when it is read is not kept.
+// inode, so a rewritten file is read again. File times advance in kernel ticks (<= 10 ms), so a
+// file changed in place within the tick it was read in could keep its key (git's "racy" entries):
+// a dataset whose newest file is younger than two ticks when it is read is not kept. (The demos
+// are read ~40 ms after collect wrote their metadata.)
 constexpr std::size_t kMaxCachedBytes = std::size_t{4} << 30;  // larger datasets are not kept twice
-constexpr double kSettled = 0.1;                               // seconds; ticks are <= 10 ms
+constexpr double kSettled = 0.02;                              // seconds: two 10 ms ticks (HZ 100)
 
 struct CacheKey {
   std::string key;          // "" when a file cannot be identified: then nothing is cached
