@@ -44,6 +44,19 @@ fs::path run_dir_of(const fs::path& results, const std::string& experiment) {
   return found;
 }
 
+// Writes `spec` into d, runs it with the build's runner and returns the run directory of
+// `experiment`; "" with a test failure when the run fails.
+fs::path run_spec(const TempDir& d, const std::string& spec, const std::string& experiment) {
+  { std::ofstream(d.path / "spec.yaml") << spec; }
+  auto [rc, out] = run_command(il::test::runner() + " " + (d.path / "spec.yaml").string() +
+                               " results_dir=" + (d.path / "results").string());
+  if (rc != 0) {
+    ADD_FAILURE() << out;
+    return {};
+  }
+  return run_dir_of(d.path / "results", experiment);
+}
+
 std::shared_ptr<il::Policy> make(il::PluginRegistry& reg, const std::string& yaml, const il::ObservationSpace& obs,
                                  const il::ActionSpace& act) {
   auto spec = il::component_from_yaml(yaml, il::PluginKind::Policy, "test", reg);
@@ -268,11 +281,8 @@ dagger:
   save_dataset: true
   reserve_episode_steps: 25
 )";
-  { std::ofstream(d.path / "spec.yaml") << spec; }
-  auto [rc, out] = run_command(il::test::runner() + " " + (d.path / "spec.yaml").string() +
-                               " results_dir=" + (d.path / "results").string());
-  ASSERT_EQ(rc, 0) << out;
-  fs::path run = run_dir_of(d.path / "results", "dagger_pm");
+  const fs::path run = run_spec(d, spec, "dagger_pm");
+  ASSERT_FALSE(run.empty());
   il::PluginRegistry reg({il::test::plugin_dir()});
   il::Dataset demos = il::Dataset::load(run / "demos" / "dataset");
   il::Dataset agg = il::Dataset::load(run / "dagger" / "dagger_dataset");
@@ -475,11 +485,8 @@ dagger:
   }
   EXPECT_EQ(s.resolved_yaml.find("cnn"), std::string::npos) << s.resolved_yaml;
 
-  { std::ofstream(d.path / "spec.yaml") << spec; }
-  auto [rc, out] = run_command(il::test::runner() + " " + (d.path / "spec.yaml").string() +
-                               " results_dir=" + (d.path / "results").string());
-  ASSERT_EQ(rc, 0) << out;
-  fs::path run = run_dir_of(d.path / "results", "warm_pm");
+  const fs::path run = run_spec(d, spec, "warm_pm");
+  ASSERT_FALSE(run.empty());
   // warm_start false retrains a fresh object of the checkpoint's plugin each round.
   for (const char* st : {"bc", "dagger"})
     EXPECT_EQ(il::load_policy(run / st / "policy", registry())->component().plugin, "mlp") << st;
@@ -523,11 +530,8 @@ dagger:
   shift: false
 check: {plugin: evaluator, checkpoint: "@dagger/policy", seeds: "5000:5004"}
 )";
-  { std::ofstream(d.path / "spec.yaml") << spec; }
-  auto [rc, out] = run_command(il::test::runner() + " " + (d.path / "spec.yaml").string() +
-                               " results_dir=" + (d.path / "results").string());
-  ASSERT_EQ(rc, 0) << out;
-  fs::path run = run_dir_of(d.path / "results", "select_pm");
+  const fs::path run = run_spec(d, spec, "select_pm");
+  ASSERT_FALSE(run.empty());
   json dg = read_json(run / "summary.json")["stages"]["dagger"];
   json curve = read_json(run / "dagger" / "curve.json");
   ASSERT_EQ(curve.size(), 4u);  // round 0 (the initial BC) and 3 rounds
