@@ -412,7 +412,13 @@ void validate(const il::Params& p) {
   il::require_one_of(p, "expert", "expert_checkpoint");
   if (!p.has("dataset") && !p.has("checkpoint"))
     throw il::Error("give 'dataset' (demonstrations for the initial BC) and/or 'checkpoint' (a BC warm start)");
-  if (const auto a = il::read_fields<DaggerArgs>(p); !a.dataset_id.empty()) il::check_dataset_id(a.dataset_id);
+  const auto a = il::read_fields<DaggerArgs>(p);
+  if (!a.dataset_id.empty()) il::check_dataset_id(a.dataset_id);
+  // Round i rolls out the i-th block of episodes_per_round seeds: too few is a spec error, before
+  // BC has trained for minutes.
+  if (const auto n = static_cast<int64_t>(p.get_seeds("seeds").size()); n < a.rounds * a.episodes_per_round)
+    throw il::Error("seeds: holds " + std::to_string(n) + " seeds, rounds x episodes_per_round = " +
+                    std::to_string(a.rounds * a.episodes_per_round) + " needed");
 }
 
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Dagger(); }

@@ -543,3 +543,24 @@ check: {plugin: evaluator, checkpoint: "@dagger/policy", seeds: "5000:5004"}
   EXPECT_EQ(dg["selected_validation_reward"].get<double>(), best);
   EXPECT_EQ(read_json(run / "check" / "eval.json")["mean_reward"].get<double>(), best);
 }
+
+// Too few rollout seeds for rounds x episodes_per_round is a spec error at validation, not a
+// failure after BC has trained.
+TEST(Imitation, DaggerWithTooFewRolloutSeedsIsRefusedAtValidation) {
+  const std::string spec = R"(experiment: few
+env: {plugin: point_mass, max_steps: 20}
+stages: [demos, dagger]
+demos: {plugin: collect, policy: {plugin: reach_controller}, seeds: "0:2"}
+dagger: {plugin: dagger, dataset: "@demos/dataset", policy: {plugin: mlp}, expert: {plugin: reach_controller},
+         rounds: 3, episodes_per_round: 4, seeds: "0:12"}
+)";
+  EXPECT_NO_THROW(il::parse_spec(spec, "few.yaml", {}, registry()));
+  try {
+    il::parse_spec(spec, "few.yaml", {"dagger.rounds=4"}, registry());
+    FAIL() << "16 episodes from 12 seeds were accepted";
+  } catch (const il::SpecErrors& e) {
+    EXPECT_NE(std::string(e.what()).find("seeds: holds 12 seeds, rounds x episodes_per_round = 16 needed"),
+              std::string::npos)
+        << e.what();
+  }
+}
