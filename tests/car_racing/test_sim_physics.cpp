@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include "sim/car_racing_sim.h"
 #include "test_sim_common.h"
@@ -188,4 +189,70 @@ TEST(SimPhysics, RecordMatchesReadOuts) {
   EXPECT_EQ(r.wheels[3].y, sim.wheel_body(3).y);
   EXPECT_EQ(r.elapsed_steps, 1);
   EXPECT_EQ(r.t, sim.t());
+}
+
+// The car solver (sim/car_solver.h) against b2World::Step itself, in lockstep, to the bit: poses,
+// velocities, joint angles, wheel model, tiles, rewards and termination after every step. The
+// workloads cover what the solver must get right: random actions over the whole box (hard
+// braking, full steering lock resting on the joint limits, grass), driving off the playfield,
+// a car left standing long enough for its island to fall asleep and be woken again, several
+// episodes in one world, and a multi-word seed.
+TEST(SimPhysics, CarSolverMatchesBox2dStepByStep) {
+  SimOptions oracle_opts;
+  oracle_opts.box2d_solver = true;
+  CarRacingSim fast, oracle(oracle_opts);
+  auto same_body = [](const BodyState& a, const BodyState& b) { return std::memcmp(&a, &b, sizeof(BodyState)) == 0; };
+  uint64_t rng = 0x9E3779B97F4A7C15ULL;
+  auto uniform = [&](float lo, float hi) {
+    rng ^= rng << 13, rng ^= rng >> 7, rng ^= rng << 17;
+    return lo + (hi - lo) * static_cast<float>(rng >> 40) / static_cast<float>(1ULL << 24);
+  };
+  int steps = 0, fixed_points = 0, slept = 0;
+  for (int episode = 0; episode < 12; ++episode) {
+    SCOPED_TRACE("episode " + std::to_string(episode));
+    const uint64_t seed = 1000 + static_cast<uint64_t>(episode);
+    fast.reset(seed);
+    oracle.reset(seed);
+    for (int t = 0; t < 700; ++t) {
+      SCOPED_TRACE("step " + std::to_string(t));
+      Action a{uniform(-1, 1), uniform(0, 1), uniform(0, 1)};
+      if (episode % 4 == 1 && t < 80) a = {0, 0, 0};           // standing still: the island falls asleep
+      if (episode % 4 == 2) a = {uniform(-1, 1), 1.0f, 0.0f};  // full gas, random steering
+      if (episode % 4 == 3) a = {t % 100 < 50 ? 1.0f : -1.0f, 0.6f, t % 37 == 0 ? 1.0f : 0.0f};
+      const StepResult rf = fast.step(a.steer, a.gas, a.brake);
+      const StepResult ro = oracle.step(a.steer, a.gas, a.brake);
+      ++steps;
+      fixed_points += fast.last_velocity_iterations() < 180;
+      slept += !oracle.hull_b2()->IsAwake();
+      const SimRecord f = fast.record(), o = oracle.record();
+      ASSERT_TRUE(same_body(f.hull, o.hull)) << f.hull.x << " " << o.hull.x;
+      for (int k = 0; k < 4; ++k) {
+        ASSERT_TRUE(same_body(f.wheels[k], o.wheels[k])) << "wheel " << k;
+        ASSERT_EQ(std::memcmp(&f.joint_angle[k], &o.joint_angle[k], sizeof(float)), 0) << "joint " << k;
+        ASSERT_EQ(f.wheel_omega[k], o.wheel_omega[k]);
+        ASSERT_EQ(fast.wheel_on_grass(k), oracle.wheel_on_grass(k));
+      }
+      ASSERT_EQ(f.tile_visited_count, o.tile_visited_count);
+      ASSERT_EQ(f.reward_accumulated, o.reward_accumulated);
+      ASSERT_EQ(rf.reward, ro.reward);
+      ASSERT_EQ(rf.terminated, ro.terminated);
+      ASSERT_EQ(rf.truncated, ro.truncated);
+      ASSERT_EQ(fast.num_particles(), oracle.num_particles());
+      if (rf.terminated || rf.truncated) break;
+    }
+    for (int i = 0; i < fast.num_tiles(); ++i) ASSERT_EQ(fast.tile_color(i), oracle.tile_color(i)) << "tile " << i;
+  }
+  // One more episode with a seed of several words.
+  const std::array<uint32_t, 3> words{7, 0xdeadbeef, 42};
+  fast.reset_words(words);
+  oracle.reset_words(words);
+  for (int t = 0; t < 50; ++t) {
+    fast.step(0.3f, 0.8f, 0.0f);
+    oracle.step(0.3f, 0.8f, 0.0f);
+    ASSERT_TRUE(same_body(fast.hull(), oracle.hull()));
+  }
+  // The workloads must reach what they are meant to test.
+  EXPECT_GT(slept, 0) << "no episode let the car fall asleep";
+  EXPECT_GT(fixed_points, steps / 2) << "the velocity iterations rarely reached a fixed point";
+  std::printf("%d steps, %d solved before the 180th velocity iteration, %d asleep\n", steps, fixed_points, slept);
 }

@@ -54,8 +54,9 @@ b2MassData mass_23(const b2PolygonShape& s, float density) {
   return md;
 }
 
-// Box2D 2.3's b2Body::ResetMassData over the fixture list (newest first), with mass_23.
-void set_mass_23(b2Body* body) {
+// Box2D 2.3's b2Body::ResetMassData over the fixture list (newest first), with mass_23. Returns
+// what it passed to SetMassData.
+b2MassData set_mass_23(b2Body* body) {
   float mass = 0.0f, I = 0.0f;
   b2Vec2 local_center(0.0f, 0.0f);
   for (b2Fixture* f = body->GetFixtureList(); f; f = f->GetNext()) {
@@ -73,6 +74,17 @@ void set_mass_23(b2Body* body) {
   md.center = local_center;
   md.I = I;
   body->SetMassData(&md);
+  return md;
+}
+
+// The solver's copy of a body Box2D has just created or stepped.
+void pull(SolverBody& s, const b2Body* b) {
+  s.c = b->GetWorldCenter();
+  s.a = b->GetAngle();
+  s.v = b->GetLinearVelocity();
+  s.w = b->GetAngularVelocity();
+  s.xf = b->GetTransform();
+  s.awake = b->IsAwake();
 }
 
 double wrap_pi(double a) {
@@ -255,7 +267,9 @@ void CarRacingSim::create_car(double angle, double x, double y) {
     fd.density = 1.0f;
     hull_fixtures_[k] = hull_->CreateFixture(&fd);
   }
-  set_mass_23(hull_);
+  car_ = CarSolver{};
+  CarSolver::set_mass(car_.bodies[CarSolver::HULL], set_mass_23(hull_));
+  pull(car_.bodies[CarSolver::HULL], hull_);
 
   const b2PolygonShape wheel_shape = polygon(WHEEL_POLY);
   for (int k = 0; k < 4; ++k) {
@@ -277,7 +291,9 @@ void CarRacingSim::create_car(double angle, double x, double y) {
     fd.restitution = 0.0f;
     fd.userData.pointer = reinterpret_cast<uintptr_t>(&w.tag);
     w.body->CreateFixture(&fd);
-    set_mass_23(w.body);
+    SolverBody& sb = car_.bodies[1 + k];
+    CarSolver::set_mass(sb, set_mass_23(w.body));
+    pull(sb, w.body);
 
     b2RevoluteJointDef jd;
     jd.bodyA = hull_;
@@ -291,6 +307,15 @@ void CarRacingSim::create_car(double angle, double x, double y) {
     jd.lowerAngle = -0.4f;
     jd.upperAngle = +0.4f;
     w.joint = static_cast<b2RevoluteJoint*>(world_.CreateJoint(&jd));
+    SolverJoint& sj = car_.joints[k];
+    sj.body_b = 1 + k;
+    sj.local_anchor_a = jd.localAnchorA;
+    sj.local_anchor_b = jd.localAnchorB;
+    sj.reference_angle = jd.referenceAngle;
+    sj.lower_angle = jd.lowerAngle;
+    sj.upper_angle = jd.upperAngle;
+    sj.max_motor_torque = jd.maxMotorTorque;
+    sj.motor_speed = jd.motorSpeed;
   }
 }
 
@@ -309,18 +334,24 @@ void CarRacingSim::apply_controls(double steer, double gas, double brake) {
 void CarRacingSim::car_step(double dt) {
   const double wheel_rad = 1.0 * WHEEL_R * SIZE;
   const double tyre_k = 205000 * SIZE * SIZE;
-  for (Wheel& w : wheels_) {
-    const double angle = w.joint->GetJointAngle();
+  for (int k = 0; k < 4; ++k) {
+    Wheel& w = wheels_[k];
+    SolverBody& body = car_.bodies[1 + k];
+    const double angle = car_.joint_angle(k);
     const double dir = sign(w.steer - angle);
     const double val = std::abs(w.steer - angle);
-    w.joint->SetMotorSpeed(static_cast<float>(dir * std::min(50.0 * val, 3.0)));
+    const auto motor_speed = static_cast<float>(dir * std::min(50.0 * val, 3.0));
+    if (opts_.box2d_solver)
+      w.joint->SetMotorSpeed(motor_speed);
+    else
+      car_.set_motor_speed(k, motor_speed);
 
     double friction_limit = FRICTION_LIMIT * 0.6;
     if (w.tile_contacts > 0) friction_limit = std::max(friction_limit, FRICTION_LIMIT * 1.0);
 
-    const b2Vec2 forw = w.body->GetWorldVector(b2Vec2(0.0f, 1.0f));
-    const b2Vec2 side = w.body->GetWorldVector(b2Vec2(1.0f, 0.0f));
-    const b2Vec2 v = w.body->GetLinearVelocity();
+    const b2Vec2 forw = b2Mul(body.xf.q, b2Vec2(0.0f, 1.0f));  // b2Body::GetWorldVector
+    const b2Vec2 side = b2Mul(body.xf.q, b2Vec2(1.0f, 0.0f));
+    const b2Vec2 v = body.v;
     const double vf = static_cast<double>(forw.x) * v.x + static_cast<double>(forw.y) * v.y;
     const double vs = static_cast<double>(side.x) * v.x + static_cast<double>(side.y) * v.y;
 
@@ -342,7 +373,7 @@ void CarRacingSim::car_step(double dt) {
     p_force *= tyre_k;
     double force = std::sqrt(f_force * f_force + p_force * p_force);
     if (std::abs(force) > 2.0 * friction_limit) {
-      skid(w, w.tile_contacts == 0);
+      skid(k, w.tile_contacts == 0);
     } else {
       w.skid_start = false;
       w.skid_serial = 0;
@@ -355,14 +386,38 @@ void CarRacingSim::car_step(double dt) {
       p_force *= force;
     }
     w.omega -= dt * f_force * wheel_rad / WHEEL_MOMENT_OF_INERTIA;
-    w.body->ApplyForceToCenter(b2Vec2(static_cast<float>(p_force * side.x + f_force * forw.x),
-                                      static_cast<float>(p_force * side.y + f_force * forw.y)),
-                               true);
+    const b2Vec2 f(static_cast<float>(p_force * side.x + f_force * forw.x),
+                   static_cast<float>(p_force * side.y + f_force * forw.y));
+    if (opts_.box2d_solver)
+      w.body->ApplyForceToCenter(f, true);
+    else
+      body.apply_force_to_center(f);
   }
 }
 
-void CarRacingSim::skid(Wheel& w, bool grass) {
-  const b2Vec2 pos = w.body->GetPosition();
+// b2World::Step(1/FPS, 6 * 30, 2 * 30), as Gymnasium calls it.
+void CarRacingSim::solve_car() {
+  constexpr int velocity_iterations = 6 * 30, position_iterations = 2 * 30;
+  if (opts_.box2d_solver) {
+    world_.Step(static_cast<float>(DT), velocity_iterations, position_iterations);
+    for (int i = 0; i < 5; ++i) pull(car_.bodies[i], b2_body(i));
+    return;
+  }
+  // Box2D's Step updates contacts before it solves, at the poses of the previous step, and skips
+  // pairs whose bodies are both asleep: hand it the sleep states, then step it with dt = 0 (its
+  // contacts only), then solve the car and move Box2D's bodies to the new poses.
+  for (int i = 0; i < 5; ++i) {
+    b2Body* b = b2_body(i);
+    if (b->IsAwake() != car_.bodies[i].awake) b->SetAwake(car_.bodies[i].awake);
+  }
+  world_.Step(0.0f, velocity_iterations, position_iterations);
+  car_.step(static_cast<float>(DT), velocity_iterations, position_iterations, inv_dt0_);
+  for (int i = 0; i < 5; ++i) b2_body(i)->SetTransform(car_.bodies[i].xf.p, car_.bodies[i].a);
+}
+
+void CarRacingSim::skid(int k, bool grass) {
+  Wheel& w = wheels_[k];
+  const b2Vec2 pos = wheel_solver_body(k).xf.p;
   if (w.skid_serial != 0 && w.skid_grass == grass && w.skid_len < MAX_PARTICLE_POINTS) {
     const int slot = static_cast<int>(w.skid_serial % MAX_PARTICLES);
     if (particle_serial_[slot] == w.skid_serial) {
@@ -397,7 +452,7 @@ void CarRacingSim::skid(Wheel& w, bool grass) {
 
 StepResult CarRacingSim::physics_step(bool has_action) {
   car_step(DT);
-  world_.Step(static_cast<float>(DT), 6 * 30, 2 * 30);
+  solve_car();
   t_ += 1.0 / FPS;
   hud_score_ = reward_;  // the frame is rendered here, before this step's -0.1
   update_nearest(false);
@@ -411,7 +466,7 @@ StepResult CarRacingSim::physics_step(bool has_action) {
     r.terminated = true;
     r.lap_finished = true;
   }
-  const b2Vec2 p = hull_->GetPosition();
+  const b2Vec2 p = hull_body().xf.p;
   if (std::abs(static_cast<double>(p.x)) > PLAYFIELD || std::abs(static_cast<double>(p.y)) > PLAYFIELD) {
     r.terminated = true;
     r.lap_finished = false;
@@ -441,8 +496,8 @@ StepResult CarRacingSim::step_discrete(int a) {
 
 BodyState CarRacingSim::hull() const {
   BodyState s;
-  const b2Vec2 p = hull_->GetPosition(), v = hull_->GetLinearVelocity();
-  s = {p.x, p.y, hull_->GetAngle(), v.x, v.y, hull_->GetAngularVelocity()};
+  const SolverBody& b = hull_body();
+  s = {b.xf.p.x, b.xf.p.y, b.a, b.v.x, b.v.y, b.w};
   return s;
 }
 
@@ -454,7 +509,7 @@ SimRecord CarRacingSim::record() const {
     r.wheels[k] = wheel_body(k);
     r.wheel_omega[k] = wheels_[k].omega;
     r.wheel_phase[k] = wheels_[k].phase;
-    r.joint_angle[k] = wheels_[k].joint->GetJointAngle();
+    r.joint_angle[k] = car_.joint_angle(k);
   }
   r.tile_visited_count = tile_visited_count_;
   r.reward_accumulated = reward_;
@@ -464,9 +519,8 @@ SimRecord CarRacingSim::record() const {
 }
 
 BodyState CarRacingSim::wheel_body(int i) const {
-  const b2Body* b = wheels_[i].body;
-  const b2Vec2 p = b->GetPosition(), v = b->GetLinearVelocity();
-  return {p.x, p.y, b->GetAngle(), v.x, v.y, b->GetAngularVelocity()};
+  const SolverBody& b = wheel_solver_body(i);
+  return {b.xf.p.x, b.xf.p.y, b.a, b.v.x, b.v.y, b.w};
 }
 
 namespace {
@@ -487,29 +541,30 @@ void CarRacingSim::fill_scene(Scene& scene) const {
   scene.road = &road_;
   scene.t = t_;
   SceneCar& car = scene.car;
-  car.hull = to_tf(hull_->GetTransform());
+  const SolverBody& hull = hull_body();
+  car.hull = to_tf(hull.xf);
   for (int k = 0; k < 4; ++k) {
     car.hull_fixtures[k] = to_poly(hull_fixtures_[k]);
-    car.wheel[k] = to_tf(wheels_[k].body->GetTransform());
+    car.wheel[k] = to_tf(wheel_solver_body(k).xf);
     car.wheel_fixture[k] = to_poly(wheels_[k].body->GetFixtureList());
     car.wheel_phase[k] = wheels_[k].phase;
     scene.hud.wheel_omega[k] = wheels_[k].omega;
   }
-  car.hull_angle = hull_->GetAngle();
-  car.hull_x = hull_->GetPosition().x;
-  car.hull_y = hull_->GetPosition().y;
-  const b2Vec2 v = hull_->GetLinearVelocity();
+  car.hull_angle = hull.a;
+  car.hull_x = hull.xf.p.x;
+  car.hull_y = hull.xf.p.y;
+  const b2Vec2 v = hull.v;
   const double vx = v.x, vy = v.y;
   scene.hud.true_speed = std::sqrt(vx * vx + vy * vy);
-  scene.hud.steer_joint_angle = wheels_[0].joint->GetJointAngle();
-  scene.hud.hull_angular_velocity = hull_->GetAngularVelocity();
+  scene.hud.steer_joint_angle = car_.joint_angle(0);
+  scene.hud.hull_angular_velocity = hull.w;
   scene.hud.score = hud_score_;
 }
 
 // Nearest track point by hill climbing from the previous one (the car moves < 1 tile per step).
 void CarRacingSim::update_nearest(bool full_search) {
   const int n = num_tiles();
-  const b2Vec2 p = hull_->GetPosition();
+  const b2Vec2 p = hull_body().xf.p;
   auto d2 = [&](int i) {
     const TrackPoint& q = track_.points[i];
     const double dx = p.x - q.x, dy = p.y - q.y;
@@ -543,17 +598,18 @@ void CarRacingSim::update_nearest(bool full_search) {
 
 void CarRacingSim::state(std::span<float, STATE_DIM> out) const {
   if (!hull_) throw std::logic_error("CarRacingSim::state called before reset");
-  const b2Vec2 p = hull_->GetPosition(), v = hull_->GetLinearVelocity();
-  const double a = hull_->GetAngle();
+  const SolverBody& hull = hull_body();
+  const b2Vec2 p = hull.xf.p, v = hull.v;
+  const double a = hull.a;
   const double ca = std::cos(a), sa = std::sin(a);
   // right = (cos a, sin a), forward = (-sin a, cos a): Box2D local +x and +y.
   auto right_of = [&](double dx, double dy) { return dx * ca + dy * sa; };
   auto fwd_of = [&](double dx, double dy) { return -dx * sa + dy * ca; };
   out[0] = static_cast<float>(fwd_of(v.x, v.y));
   out[1] = static_cast<float>(right_of(v.x, v.y));
-  out[2] = hull_->GetAngularVelocity();
+  out[2] = hull.w;
   for (int k = 0; k < 4; ++k) out[3 + k] = static_cast<float>(wheels_[k].omega);
-  out[7] = wheels_[0].joint->GetJointAngle();
+  out[7] = car_.joint_angle(0);
   const int n = num_tiles();
   const TrackPoint& q = track_.points[nearest_];
   const double dx = p.x - q.x, dy = p.y - q.y;
@@ -570,12 +626,12 @@ void CarRacingSim::state(std::span<float, STATE_DIM> out) const {
 }
 
 void CarRacingSim::debug_translate_car(double dx, double dy) {
-  auto move = [&](b2Body* b) {
+  for (int i = 0; i < 5; ++i) {
+    b2Body* b = b2_body(i);
     const b2Vec2 p = b->GetPosition();
     b->SetTransform(b2Vec2(static_cast<float>(p.x + dx), static_cast<float>(p.y + dy)), b->GetAngle());
-  };
-  move(hull_);
-  for (Wheel& w : wheels_) move(w.body);
+    car_.bodies[i].set_transform(b->GetPosition(), b->GetAngle());
+  }
 }
 
 void CarRacingSim::debug_visit_tile(int i) {

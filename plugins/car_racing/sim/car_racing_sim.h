@@ -9,6 +9,8 @@
 //   SetMassData: pose identical to the reference for the first ~10 steps instead of ~1 (docs/car_racing.md §10.2);
 // - all tile sensors are fixtures of one static body instead of one body each (see road_body_);
 // - a wheel's tile set is a contact count (every tile has road_friction 1.0).
+// - the car's bodies and joints are stepped by CarSolver (sim/car_solver.h), Box2D's own step
+//   for them to the bit, without its fixed-point tail; Box2D keeps the contacts (§10.5).
 // Step k's trajectory then matches the reference rewards/tile counts exactly over the recorded 300
 // steps; the hull pose drifts by Box2D 2.4's revolute-joint solver (0.27 m @99, 0.85 m @299).
 #pragma once
@@ -24,6 +26,7 @@
 
 #include "constants.h"
 #include "render/scene.h"
+#include "sim/car_solver.h"
 #include "sim/numpy_rng.h"
 #include "sim/track.h"
 
@@ -36,6 +39,9 @@ struct SimOptions {
   // The registered env is wrapped in TimeLimit(1000); on by default so truncation is testable here.
   bool time_limit = true;
   int max_episode_steps = MAX_EPISODE_STEPS;
+  // Step the car with b2World::Step itself instead of CarSolver (sim/car_solver.h): the oracle
+  // the solver is tested against; results are bit-identical, only slower.
+  bool box2d_solver = false;
 };
 
 // What env.step returns (observation aside); truncated comes from the optional TimeLimit.
@@ -137,7 +143,9 @@ class CarRacingSim {
   double wheel_gas(int i) const { return wheels_[i].gas; }
   double wheel_steer(int i) const { return wheels_[i].steer; }  // steering target (front wheels)
   double wheel_brake(int i) const { return wheels_[i].brake; }
-  float joint_angle(int i) const { return wheels_[i].joint->GetJointAngle(); }
+  float joint_angle(int i) const { return car_.joint_angle(i); }
+  // Velocity iterations the last step's solve ran before its fixed point (0 with box2d_solver).
+  int last_velocity_iterations() const { return car_.last_velocity_iterations(); }
   bool wheel_on_grass(int i) const { return wheels_[i].tile_contacts == 0; }
   int tile_visited_count() const { return tile_visited_count_; }
   int num_tiles() const { return static_cast<int>(track_.points.size()); }
@@ -204,7 +212,11 @@ class CarRacingSim {
   void visit(TileRec& tile);
   void contact(b2Contact* c, bool begin);
   void update_nearest(bool full_search);
-  void skid(Wheel& w, bool grass);
+  void skid(int wheel, bool grass);
+  void solve_car();
+  const SolverBody& hull_body() const { return car_.bodies[CarSolver::HULL]; }
+  const SolverBody& wheel_solver_body(int k) const { return car_.bodies[1 + k]; }
+  b2Body* b2_body(int i) { return i == CarSolver::HULL ? hull_ : wheels_[i - 1].body; }
 
   SimOptions opts_;
   b2World world_;
@@ -225,6 +237,10 @@ class CarRacingSim {
   b2Body* hull_ = nullptr;
   std::array<b2Fixture*, 4> hull_fixtures_{};  // creation order POLY1..4
   std::array<Wheel, 4> wheels_{};
+  // The car's bodies and joints as the solver steps them; every read-out of the car comes from
+  // here. Box2D's bodies follow (SetTransform) so that its contact manager sees the car.
+  CarSolver car_;
+  float inv_dt0_ = 0.0f;  // b2World::m_inv_dt0 for the solver (the world outlives the car)
 
   double reward_ = 0, prev_reward_ = 0, hud_score_ = 0, t_ = 0;
   int tile_visited_count_ = 0, elapsed_steps_ = 0;
