@@ -44,6 +44,10 @@ same dagger_pixels_expert dagger experiment=dagger_pixels_expert \
   "~eval_expert.policy" "eval_expert.checkpoint=$ckpt" "~demos.policy" "demos.checkpoint=$ckpt" \
   "~shift_bc.expert" "shift_bc.expert_checkpoint=$ckpt" "~dagger.expert" "dagger.expert_checkpoint=$ckpt"
 
+same dagger_best dagger experiment=dagger_best \
+  "description=CarRacing imitation study tuned for the student to match its teacher - 8 DAgger rounds, decaying learning rate, round chosen on validation tracks" \
+  dagger.rounds=8 dagger.seeds=2000000:2000080 dagger.lr_decay=0.8 dagger.select_seeds=4000000:4000010
+
 same expert_state expert_state "train={$ppo_state}"
 same expert_pixels expert_pixels "train={$ppo_pixels}"
 exit $status
