@@ -191,8 +191,9 @@ TEST(SimPhysics, RecordMatchesReadOuts) {
   EXPECT_EQ(r.t, sim.t());
 }
 
-// The car solver (sim/car_solver.h) against b2World::Step itself, in lockstep, to the bit: poses,
-// velocities, joint angles, wheel model, tiles, rewards and termination after every step. The
+// The car solver (sim/car_solver.h) and the tile sensors (sim/tile_sensors.h) against
+// b2World::Step and Box2D's own sensor contacts, in lockstep, to the bit: poses, velocities, joint
+// angles, wheel model, every tile's colour and visit, rewards and termination after every step. The
 // workloads cover what the solver must get right: random actions over the whole box (hard
 // braking, full steering lock resting on the joint limits, grass), driving off the playfield,
 // a car left standing long enough for its island to fall asleep and be woken again, several
@@ -208,7 +209,7 @@ TEST(SimPhysics, CarSolverMatchesBox2dStepByStep) {
     return lo + (hi - lo) * static_cast<float>(rng >> 40) / static_cast<float>(1ULL << 24);
   };
   int steps = 0, fixed_points = 0, slept = 0;
-  for (int episode = 0; episode < 12; ++episode) {
+  for (int episode = 0; episode < 24; ++episode) {
     SCOPED_TRACE("episode " + std::to_string(episode));
     const uint64_t seed = 1000 + static_cast<uint64_t>(episode);
     fast.reset(seed);
@@ -238,9 +239,13 @@ TEST(SimPhysics, CarSolverMatchesBox2dStepByStep) {
       ASSERT_EQ(rf.terminated, ro.terminated);
       ASSERT_EQ(rf.truncated, ro.truncated);
       ASSERT_EQ(fast.num_particles(), oracle.num_particles());
+      ASSERT_EQ(fast.new_lap(), oracle.new_lap());
+      for (int i = 0; i < fast.num_tiles(); ++i) {
+        ASSERT_EQ(fast.tile_color(i), oracle.tile_color(i)) << "tile " << i;  // hull contacts recolour
+        ASSERT_EQ(fast.tile_visited(i), oracle.tile_visited(i)) << "tile " << i;
+      }
       if (rf.terminated || rf.truncated) break;
     }
-    for (int i = 0; i < fast.num_tiles(); ++i) ASSERT_EQ(fast.tile_color(i), oracle.tile_color(i)) << "tile " << i;
   }
   // One more episode with a seed of several words.
   const std::array<uint32_t, 3> words{7, 0xdeadbeef, 42};

@@ -120,6 +120,7 @@ CarRacingSim::CarRacingSim(SimOptions opts)
     : opts_(opts), world_(b2Vec2(0.0f, 0.0f)), listener_(std::make_unique<Listener>(this)) {
   world_.SetContactListener(listener_.get());
   tiles_.reserve(1024);
+  tile_shapes_.reserve(1024);
   road_.reserve(2048);
   track_scratch_.reserve(2600);
   // Gymnasium's constructor draws one DR colour set from an OS-entropy generator.
@@ -143,11 +144,14 @@ void CarRacingSim::contact(b2Contact* c, bool begin) {
   if (ua && ua->kind == Kind::Tile) tile_tag = ua, other = ub;
   if (ub && ub->kind == Kind::Tile) tile_tag = ub, other = ua;
   if (!tile_tag) return;
-  TileRec& tile = tiles_[tile_tag->index];
+  touch(tiles_[tile_tag->index], other && other->kind == Kind::Wheel ? &wheels_[other->index] : nullptr, begin);
+}
+
+void CarRacingSim::touch(TileRec& tile, Wheel* wheel, bool begin) {
   // Gymnasium recolours in place on begin and end, for the hull too: touched tiles lose their shade.
   tile.color = road_color_;
-  if (!other || other->kind != Kind::Wheel) return;
-  Wheel& w = wheels_[other->index];
+  if (!wheel) return;
+  Wheel& w = *wheel;
   if (begin) {
     w.tile_contacts += 1;
     if (!tile.visited) visit(tile);
@@ -169,6 +173,8 @@ void CarRacingSim::destroy_episode() {
   if (road_body_) world_.DestroyBody(road_body_);
   road_body_ = nullptr;
   tiles_.clear();
+  tile_shapes_.clear();
+  sensors_.clear();
   road_.clear();
   if (hull_) {
     world_.DestroyBody(hull_);
@@ -229,8 +235,9 @@ void CarRacingSim::create_tiles() {
   const int n = static_cast<int>(track_.points.size());
   // Sized before any address is taken: fixture user data and render-list colours point into it.
   tiles_.resize(n);
+  tile_shapes_.resize(n);
   b2BodyDef bd;  // static, at the origin
-  road_body_ = world_.CreateBody(&bd);
+  if (opts_.box2d_solver) road_body_ = world_.CreateBody(&bd);
   for (int i = 0; i < n; ++i) {
     TileRec& tile = tiles_[i];
     tile.tag = {Kind::Tile, i};
@@ -241,15 +248,34 @@ void CarRacingSim::create_tiles() {
     std::array<b2Vec2, 4> v;
     for (int k = 0; k < 4; ++k)
       v[k] = b2Vec2(static_cast<float>(track_.tile_quads[i][k][0]), static_cast<float>(track_.tile_quads[i][k][1]));
-    b2PolygonShape shape;
+    b2PolygonShape& shape = tile_shapes_[i];
     shape.Set(v.data(), 4);
-    b2FixtureDef fd;
-    fd.shape = &shape;
-    fd.isSensor = true;
-    fd.userData.pointer = reinterpret_cast<uintptr_t>(&tile.tag);
-    tile.fixture = road_body_->CreateFixture(&fd);
+    if (road_body_) {
+      b2FixtureDef fd;
+      fd.shape = &shape;
+      fd.isSensor = true;
+      fd.userData.pointer = reinterpret_cast<uintptr_t>(&tile.tag);
+      road_body_->CreateFixture(&fd);
+    }
     road_.push_back({track_.tile_quads[i], &tile.color});
     if (track_.border[i]) road_.push_back({track_.kerb_quads[i], i % 2 == 0 ? &KERB_WHITE : &KERB_RED});
+  }
+  if (!road_body_) {
+    sensors_.build(tile_shapes_);
+    sensors_.set_fixture_count(8);  // the hull's four, then the wheels'
+  }
+}
+
+// What b2World::Step does first (b2ContactManager::Collide): every fixture of an awake body
+// against the tiles at the current poses. A sleeping body's contacts are not updated.
+void CarRacingSim::update_tile_contacts() {
+  for (int f = 0; f < 8; ++f) {
+    const int body = f < 4 ? CarSolver::HULL : f - 3;
+    const SolverBody& b = car_.bodies[body];
+    if (!b.awake) continue;
+    const b2Fixture* fixture = f < 4 ? hull_fixtures_[f] : wheels_[f - 4].body->GetFixtureList();
+    Wheel* wheel = f < 4 ? nullptr : &wheels_[f - 4];
+    sensors_.update(f, *fixture->GetShape(), b.xf, [&](int tile, bool begin) { touch(tiles_[tile], wheel, begin); });
   }
 }
 
@@ -403,16 +429,9 @@ void CarRacingSim::solve_car() {
     for (int i = 0; i < 5; ++i) pull(car_.bodies[i], b2_body(i));
     return;
   }
-  // Box2D's Step updates contacts before it solves, at the poses of the previous step, and skips
-  // pairs whose bodies are both asleep: hand it the sleep states, then step it with dt = 0 (its
-  // contacts only), then solve the car and move Box2D's bodies to the new poses.
-  for (int i = 0; i < 5; ++i) {
-    b2Body* b = b2_body(i);
-    if (b->IsAwake() != car_.bodies[i].awake) b->SetAwake(car_.bodies[i].awake);
-  }
-  world_.Step(0.0f, velocity_iterations, position_iterations);
+  // Box2D's Step updates the contacts before it solves, at the poses of the previous step.
+  update_tile_contacts();
   car_.step(static_cast<float>(DT), velocity_iterations, position_iterations, inv_dt0_);
-  for (int i = 0; i < 5; ++i) b2_body(i)->SetTransform(car_.bodies[i].xf.p, car_.bodies[i].a);
 }
 
 void CarRacingSim::skid(int k, bool grass) {

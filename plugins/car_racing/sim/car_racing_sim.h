@@ -7,10 +7,11 @@
 // Deliberate deviations from a literal transcription, none observable in Gymnasium's outputs:
 // - hull and wheel mass data are computed the Box2D 2.3 way (pybox2d's core) and set with
 //   SetMassData: pose identical to the reference for the first ~10 steps instead of ~1 (docs/car_racing.md §10.2);
-// - all tile sensors are fixtures of one static body instead of one body each (see road_body_);
+// - the tiles are not Box2D fixtures: TileSensors (sim/tile_sensors.h) reports their contacts
+//   (with box2d_solver, the oracle: fixtures of one static body instead of one body each);
 // - a wheel's tile set is a contact count (every tile has road_friction 1.0).
 // - the car's bodies and joints are stepped by CarSolver (sim/car_solver.h), Box2D's own step
-//   for them to the bit, without its fixed-point tail; Box2D keeps the contacts (§10.5).
+//   for them to the bit, without its fixed-point tail (§10.5).
 // Step k's trajectory then matches the reference rewards/tile counts exactly over the recorded 300
 // steps; the hull pose drifts by Box2D 2.4's revolute-joint solver (0.27 m @99, 0.85 m @299).
 #pragma once
@@ -28,6 +29,7 @@
 #include "render/scene.h"
 #include "sim/car_solver.h"
 #include "sim/numpy_rng.h"
+#include "sim/tile_sensors.h"
 #include "sim/track.h"
 
 namespace car_racing {
@@ -151,9 +153,7 @@ class CarRacingSim {
   int num_tiles() const { return static_cast<int>(track_.points.size()); }
   bool tile_visited(int i) const { return tiles_[i].visited; }
   const std::array<double, 3>& tile_color(int i) const { return tiles_[i].color; }
-  const b2PolygonShape& tile_shape(int i) const {
-    return *static_cast<const b2PolygonShape*>(tiles_[i].fixture->GetShape());
-  }
+  const b2PolygonShape& tile_shape(int i) const { return tile_shapes_[i]; }
   double reward() const { return reward_; }  // env.reward (accumulated)
   double t() const { return t_; }
   int elapsed_steps() const { return elapsed_steps_; }  // step() calls since reset (TimeLimit)
@@ -184,7 +184,6 @@ class CarRacingSim {
     bool visited = false;
     double road_friction = 1.0;
     std::array<double, 3> color{};
-    b2Fixture* fixture = nullptr;
   };
   struct Wheel {
     Tag tag{Kind::Wheel, 0};
@@ -211,6 +210,8 @@ class CarRacingSim {
   StepResult physics_step(bool has_action);
   void visit(TileRec& tile);
   void contact(b2Contact* c, bool begin);
+  void touch(TileRec& tile, Wheel* wheel, bool begin);  // a tile contact began or ended
+  void update_tile_contacts();
   void update_nearest(bool full_search);
   void skid(int wheel, bool grass);
   void solve_car();
@@ -228,9 +229,11 @@ class CarRacingSim {
   Track track_;
   std::vector<TrackPoint> track_scratch_;
   std::vector<TileRec> tiles_;
-  // All tile sensors are fixtures of this one static body (pybox2d: one body per tile). Sensors
-  // never reach the solver, so physics and callbacks are unchanged, and Box2D does not walk
-  // ~300 static bodies several times per step (that walk costs ~10% of the step time).
+  std::vector<b2PolygonShape> tile_shapes_;  // world coordinates
+  TileSensors sensors_;                      // the tile contacts, unless box2d_solver
+  // With box2d_solver, all tile sensors are fixtures of this one static body (pybox2d: one body
+  // per tile). Sensors never reach the solver, so physics and callbacks are unchanged, and Box2D
+  // does not walk ~300 static bodies several times per step (~10% of the step time).
   b2Body* road_body_ = nullptr;
   std::vector<RoadQuad> road_;
 
