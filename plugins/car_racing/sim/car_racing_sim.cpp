@@ -226,6 +226,11 @@ void CarRacingSim::finish_reset() {
   create_tiles();
   const TrackPoint& p0 = track_.points[0];
   create_car(p0.beta, p0.x, p0.y);
+  // Box2D's broad phase keeps every new proxy in its move buffer until a step pairs it. The world
+  // is only stepped with box2d_solver, so flush the buffer here (the car's own fixtures never
+  // pair: joints and filters exclude it); otherwise it grows by 8 proxies an episode and every
+  // DestroyBody searches it.
+  if (!opts_.box2d_solver) world_.Step(0.0f, 0, 0);
   update_nearest(true);
   listening_ = true;
   physics_step(false);
