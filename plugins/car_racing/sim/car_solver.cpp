@@ -95,26 +95,19 @@ void solve_velocity(SolverJoint& j, const SolverBody& ba, const SolverBody& bb, 
     wA -= iA * impulse;
     wB += iB * impulse;
   }
-  {  // lower limit
-    const float C = j.angle - j.lower_angle;
-    const float Cdot = wB - wA;
-    float impulse = -j.axial_mass * (Cdot + b2Max(C, 0.0f) * inv_dt);
-    const float old_impulse = j.lower_impulse;
-    j.lower_impulse = b2Max(j.lower_impulse + impulse, 0.0f);
-    impulse = j.lower_impulse - old_impulse;
-    wA -= iA * impulse;
-    wB += iB * impulse;
-  }
-  {  // upper limit (signs flipped, as in Box2D)
-    const float C = j.upper_angle - j.angle;
-    const float Cdot = wA - wB;
-    float impulse = -j.axial_mass * (Cdot + b2Max(C, 0.0f) * inv_dt);
-    const float old_impulse = j.upper_impulse;
-    j.upper_impulse = b2Max(j.upper_impulse + impulse, 0.0f);
-    impulse = j.upper_impulse - old_impulse;
-    wA += iA * impulse;
-    wB -= iB * impulse;
-  }
+  // The two limits: the same update, C and Cdot signed so that C > 0 when satisfied (Box2D).
+  auto limit = [&](float C, float Cdot, float& accumulated) {
+    const float impulse = -j.axial_mass * (Cdot + b2Max(C, 0.0f) * inv_dt);
+    const float old_impulse = accumulated;
+    accumulated = b2Max(accumulated + impulse, 0.0f);
+    return accumulated - old_impulse;
+  };
+  const float lower = limit(j.angle - j.lower_angle, wB - wA, j.lower_impulse);
+  wA -= iA * lower;
+  wB += iB * lower;
+  const float upper = limit(j.upper_angle - j.angle, wA - wB, j.upper_impulse);
+  wA += iA * upper;
+  wB -= iB * upper;
   {  // point to point
     const b2Vec2 Cdot = vB + b2Cross(wB, j.r_b) - vA - b2Cross(wA, j.r_a);
     const b2Vec2 impulse = j.k.Solve(-Cdot);
