@@ -27,6 +27,7 @@ struct CarRacingArgs {
   bool domain_randomize = false;
   bool continuous = true;
   int64_t max_episode_steps = car_racing::MAX_EPISODE_STEPS;
+  std::string physics = "box2d-2.4";
   template <class F>
   void fields(F& f) {
     f("lap_complete_percent", lap_complete_percent,
@@ -39,6 +40,11 @@ struct CarRacingArgs {
       "(nothing, right, left, gas, brake) if false");
     f("max_episode_steps", max_episode_steps, "Truncation after this many steps (gym.make's TimeLimit); 0 disables it")
         .range(0, 100000000);
+    f("physics", physics,
+      "Whose float arithmetic steps the car: pybox2d (Box2D 2.3.0, Gymnasium's: poses equal the recordings to "
+      "the bit) or box2d-2.4 (Debian's Box2D 2.4.1; the default while the published results are measured with "
+      "it) (docs/car_racing.md §10.7)")
+        .choices({"box2d-2.4", "pybox2d"});
   }
 };
 
@@ -139,6 +145,7 @@ class CarRacingEnv final : public il::Env {
     o.continuous = a.continuous;
     o.max_episode_steps = static_cast<int>(a.max_episode_steps);
     o.time_limit = o.max_episode_steps > 0;
+    o.physics = a.physics == "pybox2d" ? car_racing::Box2DVersion::V2_3 : car_racing::Box2DVersion::V2_4;
     return o;
   }
 

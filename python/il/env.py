@@ -1,7 +1,7 @@
 """Gymnasium's Env API for any environment plugin of the framework.
 
-``il.make("CarRacing-v3")`` is the framework's ``car_racing`` plugin with Gymnasium's defaults
-(pixel-exact 96x96x3 frames); ``il.make("car_racing", obs="state")``, ``il.make("point_mass")``
+``il.make("CarRacing-v3")`` is the framework's ``car_racing`` plugin with Gymnasium's defaults and
+pybox2d's arithmetic (the same poses, rewards and pixel-exact 96x96x3 frames as Gymnasium); ``il.make("car_racing", obs="state")``, ``il.make("point_mass")``
 and every other env plugin work the same way, plugin parameters as keyword arguments.
 """
 import json
@@ -42,10 +42,12 @@ else:
             return f"EnvSpec(id={self.id!r}, kwargs={self.kwargs!r})"
 
 
-# Gymnasium ids -> (plugin, parameters, metadata). CarRacing-v3's parameters are the plugin's
-# defaults (continuous, lap_complete_percent 0.95, no domain randomisation, 1000-step limit).
+# Gymnasium ids -> (plugin, parameters, metadata). CarRacing-v3 is the plugin with Gymnasium's
+# defaults (continuous, lap_complete_percent 0.95, no domain randomisation, 1000-step limit) and
+# pybox2d's arithmetic (physics="pybox2d": every pose equals Gymnasium's to the bit); the plugin's
+# own default, used by the shipped specs, is Box2D 2.4.1's (docs/car_racing.md §10.7).
 ALIASES = {
-    "CarRacing-v3": ("car_racing", {}),
+    "CarRacing-v3": ("car_racing", {"physics": "pybox2d"}),
 }
 _RENDER_FPS = {"car_racing": 50}
 

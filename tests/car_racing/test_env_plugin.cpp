@@ -156,6 +156,24 @@ TEST(EnvPlugin, FramesEqualGymnasiumOutsideTheScore) {
   }
 }
 
+// With physics = pybox2d the car moves exactly as in Gymnasium, so every recorded frame (steps 0, 1,
+// 10, 50, 100, 200, 299) equals Gymnasium's outside the score glyphs.
+TEST(EnvPlugin, Pybox2dPhysicsFramesEqualGymnasiumAtEveryRecordedStep) {
+  Slot s(make_env({{"physics", il::Value(std::string("pybox2d"))}}));
+  for (int seed = 0; seed < 5; ++seed) {
+    s.reset(seed);
+    for (int k = 0; k < 300; ++k) {
+      s.step(action_at(k));
+      char name[32];
+      std::snprintf(name, sizeof(name), "/frames/step_%03d.png", k);
+      const std::string png = ref_dir(seed) + name;
+      if (!fs::exists(png)) continue;
+      const auto ref = load_png(png);
+      EXPECT_EQ(diff_outside_score(s.pixels(), ref.data()), 0) << "seed " << seed << ", " << name;
+    }
+  }
+}
+
 TEST(EnvPlugin, PixelsSkippedWhenOnlyStateRequestedAndCorrectWhenRequestedAgain) {
   Slot lazy(make_env()), full(make_env());
   lazy.env->request_parts({"state"});

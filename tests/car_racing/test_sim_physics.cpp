@@ -93,6 +93,8 @@ TEST(SimPhysics, AfterResetMatchesReference) {
   }
 }
 
+// The default physics (Box2D 2.4.1's arithmetic) against the recordings: exact rewards, tiles and
+// termination, a pose that drifts by 2.4's revolute joint (docs/car_racing.md §13.1).
 TEST(SimPhysics, TrajectoriesMatchReference) {
   CarRacingSim sim;
   for (int seed = 0; seed < 5; ++seed) {
@@ -152,6 +154,42 @@ TEST(SimPhysics, TrajectoriesMatchReference) {
     EXPECT_LT(max_early, 1e-4);
     EXPECT_LT(d49, 1e-3);
     EXPECT_LT(d299, 3.0);
+  }
+}
+
+// physics = pybox2d (the car solver in Box2D 2.3.0's arithmetic, docs/car_racing.md §10.7): every
+// recorded quantity of every step of the five recordings, to the bit.
+TEST(SimPhysics, Pybox2dPhysicsMatchesTheRecordingsToTheBit) {
+  SimOptions opts;
+  opts.physics = Box2DVersion::V2_3;
+  CarRacingSim sim(opts);
+  for (int seed = 0; seed < 5; ++seed) {
+    SCOPED_TRACE(seed);
+    const json traj = test::load_json(test::ref_dir(seed) + "/trajectory.json");
+    sim.reset(static_cast<uint64_t>(seed));
+    const json& steps = traj["steps"];
+    ASSERT_EQ(steps.size(), 300u);
+    for (int k = 0; k < static_cast<int>(steps.size()); ++k) {
+      SCOPED_TRACE("step " + std::to_string(k));
+      const Action a = scheduled(traj, k);
+      const StepResult r = sim.step(a.steer, a.gas, a.brake);
+      const json& rec = steps[k];
+      const BodyState h = sim.hull();
+      ASSERT_EQ(h.x, rec["hull_position"][0].get<float>());
+      ASSERT_EQ(h.y, rec["hull_position"][1].get<float>());
+      ASSERT_EQ(h.angle, rec["hull_angle"].get<float>());
+      ASSERT_EQ(h.vx, rec["hull_linear_velocity"][0].get<float>());
+      ASSERT_EQ(h.vy, rec["hull_linear_velocity"][1].get<float>());
+      ASSERT_EQ(h.angular_velocity, rec["hull_angular_velocity"].get<float>());
+      for (int w = 0; w < 4; ++w) {
+        ASSERT_EQ(sim.wheel_omega(w), rec["wheel_omega"][w].get<double>()) << "wheel " << w;
+        ASSERT_EQ(sim.joint_angle(w), rec["wheel_joint_angle"][w].get<float>()) << "wheel " << w;
+      }
+      ASSERT_EQ(sim.tile_visited_count(), rec["tile_visited_count"].get<int>());
+      ASSERT_EQ(r.reward, rec["reward"].get<double>());
+      ASSERT_EQ(sim.reward(), rec["reward_accumulated"].get<double>());
+      ASSERT_EQ(r.terminated, rec["terminated"].get<bool>());
+    }
   }
 }
 

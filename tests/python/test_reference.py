@@ -1,6 +1,7 @@
 """Frames and rewards from Python equal the Gymnasium CarRacing-v3 recordings (tests/data/car_racing_v3):
-frames pixel-exact outside the score glyphs, every reward of the 300-step open-loop drive, and the tile
-counts, as the C++ tests compare them (tests/car_racing/test_env_plugin.cpp)."""
+every recorded frame pixel-exact outside the score glyphs, every reward of the 300-step open-loop drive
+to the bit, and the tile counts, as the C++ tests compare them (tests/car_racing/test_env_plugin.cpp).
+il.make("CarRacing-v3") steps the car in pybox2d's arithmetic, so the car is where Gymnasium's is."""
 import os
 
 import numpy as np
@@ -17,15 +18,18 @@ def test_frames_rewards_and_tiles_equal_the_recording(il, seed):
     assert info == {}
     frames = os.path.join(REF, f"seed_{seed}", "frames")
     assert diff_outside_score(obs, read_png(os.path.join(frames, "reset.png"))) == 0
+    compared = 0
     for k, want in enumerate(traj["steps"]):
         obs, reward, terminated, truncated, info = env.step(schedule_action(traj, k))
-        if k == 0:
-            assert diff_outside_score(obs, read_png(os.path.join(frames, "step_000.png"))) == 0
-            assert reward == want["reward"]  # step 0 is bit-exact
-        assert reward == pytest.approx(want["reward"], abs=1e-9), k
+        png = os.path.join(frames, f"step_{k:03d}.png")
+        if os.path.exists(png):
+            assert diff_outside_score(obs, read_png(png)) == 0, k
+            compared += 1
+        assert reward == want["reward"], k
         assert int(info["tiles_visited"]) == want["tile_visited_count"], k
         assert terminated == want["terminated"] and truncated == want["truncated"], k
-    assert env.trace("step")["reward_accumulated"] == pytest.approx(traj["steps"][-1]["reward_accumulated"], abs=1e-9)
+    assert compared == 7  # steps 0, 1, 10, 50, 100, 200, 299
+    assert env.trace("step")["reward_accumulated"] == traj["steps"][-1]["reward_accumulated"]
 
 
 def test_track_equals_the_recording(il):

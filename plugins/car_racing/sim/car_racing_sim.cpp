@@ -118,6 +118,8 @@ class CarRacingSim::Listener : public b2ContactListener {
 
 CarRacingSim::CarRacingSim(SimOptions opts)
     : opts_(opts), world_(b2Vec2(0.0f, 0.0f)), listener_(std::make_unique<Listener>(this)) {
+  if (opts_.box2d_solver && opts_.physics != Box2DVersion::V2_4)
+    throw std::invalid_argument("CarRacingSim: box2d_solver steps with Box2D 2.4.1; physics 2.3 needs the car solver");
   world_.SetContactListener(listener_.get());
   tiles_.reserve(1024);
   tile_shapes_.reserve(1024);
@@ -299,6 +301,7 @@ void CarRacingSim::create_car(double angle, double x, double y) {
     hull_fixtures_[k] = hull_->CreateFixture(&fd);
   }
   car_ = CarSolver{};
+  car_.version = opts_.physics;
   CarSolver::set_mass(car_.bodies[CarSolver::HULL], set_mass_23(hull_));
   pull(car_.bodies[CarSolver::HULL], hull_);
 
@@ -422,7 +425,7 @@ void CarRacingSim::car_step(double dt) {
     if (opts_.box2d_solver)
       w.body->ApplyForceToCenter(f, true);
     else
-      body.apply_force_to_center(f);
+      body.apply_force_to_center(f, car_.version);
   }
 }
 

@@ -44,6 +44,9 @@ struct SimOptions {
   // Step the car with b2World::Step itself instead of CarSolver (sim/car_solver.h): the oracle
   // the solver is tested against; results are bit-identical, only slower.
   bool box2d_solver = false;
+  // Whose arithmetic the car solver reproduces (sim/car_solver.h): Box2D 2.4.1's, or 2.3.0's,
+  // the core of pybox2d that Gymnasium runs on. 2.3 needs the car solver (box2d_solver is 2.4.1).
+  Box2DVersion physics = Box2DVersion::V2_4;
 };
 
 // What env.step returns (observation aside); truncated comes from the optional TimeLimit.

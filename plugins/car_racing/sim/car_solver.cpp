@@ -20,14 +20,14 @@ struct Velocity {
 // accumulated impulses. Equal bits before and after an iteration = a fixed point.
 struct IterationState {
   std::array<Velocity, 5> vel;
-  std::array<std::array<float, 5>, 4> impulses;
+  std::array<std::array<float, 6>, 4> impulses;
 };
 
 void capture(IterationState& s, const std::array<Velocity, 5>& vel, const std::array<SolverJoint, 4>& joints) {
   s.vel = vel;
   for (int k = 0; k < 4; ++k) {
     const SolverJoint& j = joints[k];
-    s.impulses[k] = {j.impulse.x, j.impulse.y, j.motor_impulse, j.lower_impulse, j.upper_impulse};
+    s.impulses[k] = {j.impulse.x, j.impulse.y, j.motor_impulse, j.lower_impulse, j.upper_impulse, j.impulse_z};
   }
 }
 
@@ -39,11 +39,12 @@ void restore(const IterationState& s, std::array<Velocity, 5>& vel, std::array<S
     j.motor_impulse = s.impulses[k][2];
     j.lower_impulse = s.impulses[k][3];
     j.upper_impulse = s.impulses[k][4];
+    j.impulse_z = s.impulses[k][5];
   }
 }
 
 bool same_bits(const IterationState& x, const IterationState& y) {
-  static_assert(sizeof(IterationState) == (5 * 3 + 4 * 5) * sizeof(float), "no padding to compare");
+  static_assert(sizeof(IterationState) == (5 * 3 + 4 * 6) * sizeof(float), "no padding to compare");
   return std::memcmp(&x, &y, sizeof(IterationState)) == 0;
 }
 
@@ -166,10 +167,168 @@ bool solve_position(const SolverJoint& j, const SolverBody& ba, const SolverBody
   return position_error <= b2_linearSlop && angular_error <= b2_angularSlop;
 }
 
+// Box2D 2.3.0's b2RevoluteJoint (pybox2d's): a limit state chosen per step, and while a limit is
+// active one 3x3 block solve of the point and limit constraints.
+enum LimitState { INACTIVE = 0, AT_LOWER = 1, AT_UPPER = 2, EQUAL = 3 };
+
+void init_velocity_23(SolverJoint& j, const SolverBody& ba, const SolverBody& bb, const Position& pa,
+                      const Position& pb, Velocity& va, Velocity& vb, float dt_ratio) {
+  const float aA = pa.a, aB = pb.a;
+  b2Vec2 vA = va.v, vB = vb.v;
+  float wA = va.w, wB = vb.w;
+  const b2Rot qA(aA), qB(aB);
+  j.r_a = b2Mul(qA, j.local_anchor_a - ba.local_center);
+  j.r_b = b2Mul(qB, j.local_anchor_b - bb.local_center);
+  const float mA = ba.inv_mass, mB = bb.inv_mass, iA = ba.inv_i, iB = bb.inv_i;
+  b2Mat33& m = j.mass3;
+  m.ex.x = mA + mB + j.r_a.y * j.r_a.y * iA + j.r_b.y * j.r_b.y * iB;
+  m.ey.x = -j.r_a.y * j.r_a.x * iA - j.r_b.y * j.r_b.x * iB;
+  m.ez.x = -j.r_a.y * iA - j.r_b.y * iB;
+  m.ex.y = m.ey.x;
+  m.ey.y = mA + mB + j.r_a.x * j.r_a.x * iA + j.r_b.x * j.r_b.x * iB;
+  m.ez.y = j.r_a.x * iA + j.r_b.x * iB;
+  m.ex.z = m.ez.x;
+  m.ey.z = m.ez.y;
+  m.ez.z = iA + iB;
+  j.motor_mass = iA + iB;
+  if (j.motor_mass > 0.0f) j.motor_mass = 1.0f / j.motor_mass;
+  const float joint_angle = aB - aA - j.reference_angle;
+  if (b2Abs(j.upper_angle - j.lower_angle) < 2.0f * b2_angularSlop) {
+    j.limit_state = EQUAL;
+  } else if (joint_angle <= j.lower_angle) {
+    if (j.limit_state != AT_LOWER) j.impulse_z = 0.0f;
+    j.limit_state = AT_LOWER;
+  } else if (joint_angle >= j.upper_angle) {
+    if (j.limit_state != AT_UPPER) j.impulse_z = 0.0f;
+    j.limit_state = AT_UPPER;
+  } else {
+    j.limit_state = INACTIVE;
+    j.impulse_z = 0.0f;
+  }
+  // m_impulse *= dtRatio (a b2Vec3), m_motorImpulse *= dtRatio.
+  j.impulse *= dt_ratio;
+  j.impulse_z *= dt_ratio;
+  j.motor_impulse *= dt_ratio;
+  const b2Vec2 P(j.impulse.x, j.impulse.y);
+  vA -= mA * P;
+  wA -= iA * (b2Cross(j.r_a, P) + j.motor_impulse + j.impulse_z);
+  vB += mB * P;
+  wB += iB * (b2Cross(j.r_b, P) + j.motor_impulse + j.impulse_z);
+  va = {vA, wA};
+  vb = {vB, wB};
+}
+
+void solve_velocity_23(SolverJoint& j, const SolverBody& ba, const SolverBody& bb, Velocity& va, Velocity& vb,
+                       float dt) {
+  b2Vec2 vA = va.v, vB = vb.v;
+  float wA = va.w, wB = vb.w;
+  const float mA = ba.inv_mass, mB = bb.inv_mass, iA = ba.inv_i, iB = bb.inv_i;
+  if (j.limit_state != EQUAL) {  // motor
+    const float Cdot = wB - wA - j.motor_speed;
+    float impulse = -j.motor_mass * Cdot;
+    const float old_impulse = j.motor_impulse;
+    const float max_impulse = dt * j.max_motor_torque;
+    j.motor_impulse = b2Clamp(j.motor_impulse + impulse, -max_impulse, max_impulse);
+    impulse = j.motor_impulse - old_impulse;
+    wA -= iA * impulse;
+    wB += iB * impulse;
+  }
+  if (j.limit_state != INACTIVE) {
+    const b2Vec2 Cdot1 = vB + b2Cross(wB, j.r_b) - vA - b2Cross(wA, j.r_a);
+    const float Cdot2 = wB - wA;
+    const b2Vec3 Cdot(Cdot1.x, Cdot1.y, Cdot2);
+    b2Vec3 impulse = -j.mass3.Solve33(Cdot);
+    // The limit's impulse would change sign: solve the point constraint alone instead.
+    const bool reduce = (j.limit_state == AT_LOWER && j.impulse_z + impulse.z < 0.0f) ||
+                        (j.limit_state == AT_UPPER && j.impulse_z + impulse.z > 0.0f);
+    if (reduce) {
+      const b2Vec2 rhs = -Cdot1 + j.impulse_z * b2Vec2(j.mass3.ez.x, j.mass3.ez.y);
+      const b2Vec2 reduced = j.mass3.Solve22(rhs);
+      impulse.x = reduced.x;
+      impulse.y = reduced.y;
+      impulse.z = -j.impulse_z;
+      j.impulse.x += reduced.x;
+      j.impulse.y += reduced.y;
+      j.impulse_z = 0.0f;
+    } else {  // m_impulse += impulse
+      j.impulse.x += impulse.x;
+      j.impulse.y += impulse.y;
+      j.impulse_z += impulse.z;
+    }
+    const b2Vec2 P(impulse.x, impulse.y);
+    vA -= mA * P;
+    wA -= iA * (b2Cross(j.r_a, P) + impulse.z);
+    vB += mB * P;
+    wB += iB * (b2Cross(j.r_b, P) + impulse.z);
+  } else {  // point to point
+    const b2Vec2 Cdot = vB + b2Cross(wB, j.r_b) - vA - b2Cross(wA, j.r_a);
+    const b2Vec2 impulse = j.mass3.Solve22(-Cdot);
+    j.impulse.x += impulse.x;
+    j.impulse.y += impulse.y;
+    vA -= mA * impulse;
+    wA -= iA * b2Cross(j.r_a, impulse);
+    vB += mB * impulse;
+    wB += iB * b2Cross(j.r_b, impulse);
+  }
+  va = {vA, wA};
+  vb = {vB, wB};
+}
+
+bool solve_position_23(const SolverJoint& j, const SolverBody& ba, const SolverBody& bb, Position& pa, Position& pb) {
+  b2Vec2 cA = pa.c, cB = pb.c;
+  float aA = pa.a, aB = pb.a;
+  b2Rot qA(aA), qB(aB);
+  float angular_error = 0.0f, position_error = 0.0f;
+  if (j.limit_state != INACTIVE) {
+    const float angle = aB - aA - j.reference_angle;
+    float limit_impulse = 0.0f;
+    if (j.limit_state == EQUAL) {
+      const float C = b2Clamp(angle - j.lower_angle, -b2_maxAngularCorrection, b2_maxAngularCorrection);
+      limit_impulse = -j.motor_mass * C;
+      angular_error = b2Abs(C);
+    } else if (j.limit_state == AT_LOWER) {
+      float C = angle - j.lower_angle;
+      angular_error = -C;
+      C = b2Clamp(C + b2_angularSlop, -b2_maxAngularCorrection, 0.0f);
+      limit_impulse = -j.motor_mass * C;
+    } else {
+      float C = angle - j.upper_angle;
+      angular_error = C;
+      C = b2Clamp(C - b2_angularSlop, 0.0f, b2_maxAngularCorrection);
+      limit_impulse = -j.motor_mass * C;
+    }
+    aA -= ba.inv_i * limit_impulse;
+    aB += bb.inv_i * limit_impulse;
+  }
+  {
+    qA.Set(aA);
+    qB.Set(aB);
+    const b2Vec2 rA = b2Mul(qA, j.local_anchor_a - ba.local_center);
+    const b2Vec2 rB = b2Mul(qB, j.local_anchor_b - bb.local_center);
+    const b2Vec2 C = cB + rB - cA - rA;
+    position_error = C.Length();
+    const float mA = ba.inv_mass, mB = bb.inv_mass, iA = ba.inv_i, iB = bb.inv_i;
+    b2Mat22 K;
+    K.ex.x = mA + mB + iA * rA.y * rA.y + iB * rB.y * rB.y;
+    K.ex.y = -iA * rA.x * rA.y - iB * rB.x * rB.y;
+    K.ey.x = K.ex.y;
+    K.ey.y = mA + mB + iA * rA.x * rA.x + iB * rB.x * rB.x;
+    const b2Vec2 impulse = -K.Solve(C);
+    cA -= mA * impulse;
+    aA -= iA * b2Cross(rA, impulse);
+    cB += mB * impulse;
+    aB += iB * b2Cross(rB, impulse);
+  }
+  pa = {cA, aA};
+  pb = {cB, aB};
+  return position_error <= b2_linearSlop && angular_error <= b2_angularSlop;
+}
+
 }  // namespace
 
-void SolverBody::set_awake(bool flag) {
+void SolverBody::set_awake(bool flag, Box2DVersion version) {
   if (flag) {
+    if (version == Box2DVersion::V2_3 && awake) return;
     awake = true;
     sleep_time = 0.0f;
   } else {
@@ -181,8 +340,8 @@ void SolverBody::set_awake(bool flag) {
   }
 }
 
-void SolverBody::apply_force_to_center(const b2Vec2& f) {
-  if (!awake) set_awake(true);
+void SolverBody::apply_force_to_center(const b2Vec2& f, Box2DVersion version) {
+  if (!awake) set_awake(true, version);
   if (awake) force += f;
 }
 
@@ -203,9 +362,9 @@ void CarSolver::set_mass(SolverBody& b, const b2MassData& md) {
 
 void CarSolver::set_motor_speed(int k, float speed) {
   SolverJoint& j = joints[k];
-  if (speed != j.motor_speed) {
-    bodies[HULL].set_awake(true);
-    bodies[j.body_b].set_awake(true);
+  if (speed != j.motor_speed || version == Box2DVersion::V2_3) {  // 2.3 wakes them on every call
+    bodies[HULL].set_awake(true, version);
+    bodies[j.body_b].set_awake(true, version);
     j.motor_speed = speed;
   }
 }
@@ -230,7 +389,13 @@ void CarSolver::step(float dt, int velocity_iterations, int position_iterations,
     if (seed != HULL) order[n++] = seed - 1;
     for (int k : {3, 2, 1, 0})
       if (k != seed - 1) order[n++] = k;
-    for (SolverBody& b : bodies) b.awake = true;  // the island wakes its bodies, timers kept
+    // The island wakes its bodies: 2.4 keeps their sleep timers, 2.3 calls SetAwake(true).
+    for (SolverBody& b : bodies)
+      if (version == Box2DVersion::V2_3)
+        b.set_awake(true, version);
+      else
+        b.awake = true;
+    const bool v23 = version == Box2DVersion::V2_3;
 
     // b2Island::Solve: integrate velocities (no gravity, no damping: the terms stay for the bits).
     const float h = dt;
@@ -241,7 +406,10 @@ void CarSolver::step(float dt, int velocity_iterations, int position_iterations,
       const SolverBody& b = bodies[i];
       b2Vec2 v = b.v;
       float w = b.w;
-      v += h * b.inv_mass * (1.0f * b.mass * gravity + b.force);
+      if (v23)
+        v += h * (1.0f * gravity + b.inv_mass * b.force);
+      else
+        v += h * b.inv_mass * (1.0f * b.mass * gravity + b.force);
       w += h * b.inv_i * 0.0f;
       v *= 1.0f / (1.0f + h * 0.0f);
       w *= 1.0f / (1.0f + h * 0.0f);
@@ -250,7 +418,11 @@ void CarSolver::step(float dt, int velocity_iterations, int position_iterations,
     }
     for (int k : order) {
       SolverJoint& j = joints[k];
-      init_velocity(j, bodies[HULL], bodies[j.body_b], pos[HULL], pos[j.body_b], vel[HULL], vel[j.body_b], dt_ratio);
+      if (v23)
+        init_velocity_23(j, bodies[HULL], bodies[j.body_b], pos[HULL], pos[j.body_b], vel[HULL], vel[j.body_b],
+                         dt_ratio);
+      else
+        init_velocity(j, bodies[HULL], bodies[j.body_b], pos[HULL], pos[j.body_b], vel[HULL], vel[j.body_b], dt_ratio);
     }
     // An iteration is a function of the velocities and impulses alone (everything else is fixed
     // for the step). When its result repeats the state of one iteration back (a fixed point) or
@@ -261,7 +433,10 @@ void CarSolver::step(float dt, int velocity_iterations, int position_iterations,
     for (int it = 0; it < velocity_iterations; ++it) {
       for (int k : order) {
         SolverJoint& j = joints[k];
-        solve_velocity(j, bodies[HULL], bodies[j.body_b], vel[HULL], vel[j.body_b], dt, inv_dt);
+        if (v23)
+          solve_velocity_23(j, bodies[HULL], bodies[j.body_b], vel[HULL], vel[j.body_b], dt);
+        else
+          solve_velocity(j, bodies[HULL], bodies[j.body_b], vel[HULL], vel[j.body_b], dt, inv_dt);
       }
       last_velocity_iterations_ = it + 1;
       IterationState& now = seen[it % 3];
@@ -299,7 +474,8 @@ void CarSolver::step(float dt, int velocity_iterations, int position_iterations,
       bool joints_okay = true;
       for (int k : order) {
         const SolverJoint& j = joints[k];
-        const bool ok = solve_position(j, bodies[HULL], bodies[j.body_b], pos[HULL], pos[j.body_b]);
+        const bool ok = v23 ? solve_position_23(j, bodies[HULL], bodies[j.body_b], pos[HULL], pos[j.body_b])
+                            : solve_position(j, bodies[HULL], bodies[j.body_b], pos[HULL], pos[j.body_b]);
         joints_okay = joints_okay && ok;
       }
       if (joints_okay) {  // the (empty) contact solver is always okay
@@ -330,7 +506,7 @@ void CarSolver::step(float dt, int velocity_iterations, int position_iterations,
       }
     }
     if (min_sleep_time >= b2_timeToSleep && position_solved)
-      for (SolverBody& b : bodies) b.set_awake(false);
+      for (SolverBody& b : bodies) b.set_awake(false, version);
   }
   if (dt > 0.0f) inv_dt0 = inv_dt;
   for (SolverBody& b : bodies) b.force.SetZero();  // b2World::ClearForces

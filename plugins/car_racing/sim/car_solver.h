@@ -19,6 +19,11 @@
 
 namespace car_racing {
 
+// Which Box2D's arithmetic to reproduce: 2.4.1 (Debian's, what b2World::Step computes here) or
+// 2.3.0 (the core pybox2d bundles, hence Gymnasium's): its velocity integration, wake rules and
+// revolute joint (a limit state and a 3x3 block solve) differ.
+enum class Box2DVersion { V2_4, V2_3 };
+
 // A dynamic body as b2Body holds it (the fields b2Island::Solve reads and writes).
 struct SolverBody {
   b2Vec2 local_center{0.0f, 0.0f};
@@ -32,10 +37,10 @@ struct SolverBody {
   float sleep_time = 0.0f;
   bool awake = true;
 
-  // b2Body::SetAwake.
-  void set_awake(bool flag);
+  // b2Body::SetAwake (2.3 restarts the sleep timer only when the body was asleep).
+  void set_awake(bool flag, Box2DVersion version);
   // b2Body::ApplyForceToCenter(force, wake = true).
-  void apply_force_to_center(const b2Vec2& f);
+  void apply_force_to_center(const b2Vec2& f, Box2DVersion version);
   // b2Body::SetTransform (bodies are moved only by tests).
   void set_transform(const b2Vec2& position, float angle);
 };
@@ -48,6 +53,11 @@ struct SolverJoint {
   float max_motor_torque = 0.0f, motor_speed = 0.0f;
   b2Vec2 impulse{0.0f, 0.0f};
   float motor_impulse = 0.0f, lower_impulse = 0.0f, upper_impulse = 0.0f;
+  // 2.3's joint: the limit's impulse is the third component of one (impulse.x, impulse.y, impulse_z).
+  float impulse_z = 0.0f;
+  int limit_state = 0;  // 2.3: e_inactiveLimit, e_atLowerLimit, e_atUpperLimit, e_equalLimits
+  b2Mat33 mass3;
+  float motor_mass = 0.0f;
   // Set by InitVelocityConstraints for the step.
   b2Vec2 r_a{0.0f, 0.0f}, r_b{0.0f, 0.0f};
   b2Mat22 k;
@@ -60,6 +70,7 @@ class CarSolver {
 
   std::array<SolverBody, 5> bodies{};
   std::array<SolverJoint, 4> joints{};  // joint k holds wheel k to the hull
+  Box2DVersion version = Box2DVersion::V2_4;
 
   // b2Body::SetMassData: mass, I about the body origin and the local centre, as passed to it.
   static void set_mass(SolverBody& b, const b2MassData& md);
