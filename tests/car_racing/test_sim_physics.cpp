@@ -294,6 +294,20 @@ TEST(SimPhysics, CarSolverMatchesBox2dStepByStep) {
     oracle.step(0.3f, 0.8f, 0.0f);
     ASSERT_TRUE(same_body(fast.hull(), oracle.hull()));
   }
+  // Moved far beyond the tiles (outside the sensors' grid) and back: the wheels leave every tile,
+  // and touch again what Box2D's contacts touch.
+  for (const double dx : {800.0, -800.0}) {
+    fast.debug_translate_car(dx, 0);
+    oracle.debug_translate_car(dx, 0);
+    for (int t = 0; t < 5; ++t) {
+      const StepResult rf = fast.step(0.0f, 0.5f, 0.0f), ro = oracle.step(0.0f, 0.5f, 0.0f);
+      ASSERT_TRUE(same_body(fast.hull(), oracle.hull()));
+      ASSERT_EQ(rf.reward, ro.reward);
+      for (int k = 0; k < 4; ++k) ASSERT_EQ(fast.wheel_on_grass(k), oracle.wheel_on_grass(k)) << "wheel " << k;
+    }
+    if (dx > 0)
+      for (int k = 0; k < 4; ++k) EXPECT_TRUE(fast.wheel_on_grass(k)) << "wheel " << k << " touches a tile";
+  }
   // The workloads must reach what they are meant to test.
   EXPECT_GT(slept, 0) << "no episode let the car fall asleep";
   EXPECT_GT(fixed_points, steps / 2) << "the velocity iterations rarely reached a fixed point";

@@ -653,11 +653,13 @@ void CarRacingSim::state(std::span<float, STATE_DIM> out) const {
 }
 
 void CarRacingSim::debug_translate_car(double dx, double dy) {
+  // The solver's bodies hold the pose (Box2D's are only stepped with box2d_solver); both move.
   for (int i = 0; i < 5; ++i) {
-    b2Body* b = b2_body(i);
-    const b2Vec2 p = b->GetPosition();
-    b->SetTransform(b2Vec2(static_cast<float>(p.x + dx), static_cast<float>(p.y + dy)), b->GetAngle());
-    car_.bodies[i].set_transform(b->GetPosition(), b->GetAngle());
+    SolverBody& body = car_.bodies[i];
+    const b2Vec2 p(static_cast<float>(body.xf.p.x + dx), static_cast<float>(body.xf.p.y + dy));
+    const float angle = body.a;
+    b2_body(i)->SetTransform(p, angle);
+    body.set_transform(p, angle);
   }
 }
 
