@@ -140,6 +140,7 @@ class CarRacingSim {
   const SimOptions& options() const { return opts_; }
   BodyState hull() const;
   SimRecord record() const;
+  // Box2D's own bodies: their mass data and fixtures; their pose is current only with box2d_solver.
   const b2Body* hull_b2() const { return hull_; }
   const b2Body* wheel_b2(int i) const { return wheels_[i].body; }
   BodyState wheel_body(int i) const;
