@@ -305,8 +305,9 @@ TEST(SimPhysics, CarSolverMatchesBox2dStepByStep) {
       ASSERT_EQ(rf.reward, ro.reward);
       for (int k = 0; k < 4; ++k) ASSERT_EQ(fast.wheel_on_grass(k), oracle.wheel_on_grass(k)) << "wheel " << k;
     }
-    if (dx > 0)
+    if (dx > 0) {
       for (int k = 0; k < 4; ++k) EXPECT_TRUE(fast.wheel_on_grass(k)) << "wheel " << k << " touches a tile";
+    }
   }
   // The workloads must reach what they are meant to test.
   EXPECT_GT(slept, 0) << "no episode let the car fall asleep";
