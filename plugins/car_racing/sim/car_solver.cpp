@@ -48,6 +48,47 @@ bool same_bits(const IterationState& x, const IterationState& y) {
   return std::memcmp(&x, &y, sizeof(IterationState)) == 0;
 }
 
+// The point-to-point half of b2RevoluteJoint::SolvePositionConstraints, the same in 2.3 and 2.4,
+// once the angular limit has moved the angles to aA, aB.
+bool solve_point_position(const SolverJoint& j, const SolverBody& ba, const SolverBody& bb, Position& pa, Position& pb,
+                          float aA, float aB, float angular_error) {
+  b2Vec2 cA = pa.c, cB = pb.c;
+  const b2Rot qA(aA), qB(aB);
+  const b2Vec2 rA = b2Mul(qA, j.local_anchor_a - ba.local_center);
+  const b2Vec2 rB = b2Mul(qB, j.local_anchor_b - bb.local_center);
+  const b2Vec2 C = cB + rB - cA - rA;
+  const float position_error = C.Length();
+  const float mA = ba.inv_mass, mB = bb.inv_mass, iA = ba.inv_i, iB = bb.inv_i;
+  b2Mat22 K;
+  K.ex.x = mA + mB + iA * rA.y * rA.y + iB * rB.y * rB.y;
+  K.ex.y = -iA * rA.x * rA.y - iB * rB.x * rB.y;
+  K.ey.x = K.ex.y;
+  K.ey.y = mA + mB + iA * rA.x * rA.x + iB * rB.x * rB.x;
+  const b2Vec2 impulse = -K.Solve(C);
+  cA -= mA * impulse;
+  aA -= iA * b2Cross(rA, impulse);
+  cB += mB * impulse;
+  aB += iB * b2Cross(rB, impulse);
+  pa = {cA, aA};
+  pb = {cB, aB};
+  return position_error <= b2_linearSlop && angular_error <= b2_angularSlop;
+}
+
+// The point constraint's velocity error, and the step that applies its solved impulse (the same
+// in 2.3 and 2.4; only the solve in between differs).
+b2Vec2 point_cdot(const SolverJoint& j, const Velocity& va, const Velocity& vb) {
+  return vb.v + b2Cross(vb.w, j.r_b) - va.v - b2Cross(va.w, j.r_a);
+}
+void solve_point_velocity(SolverJoint& j, const b2Vec2& impulse, const SolverBody& ba, const SolverBody& bb,
+                          Velocity& va, Velocity& vb) {
+  j.impulse.x += impulse.x;
+  j.impulse.y += impulse.y;
+  va.v -= ba.inv_mass * impulse;
+  va.w -= ba.inv_i * b2Cross(j.r_a, impulse);
+  vb.v += bb.inv_mass * impulse;
+  vb.w += bb.inv_i * b2Cross(j.r_b, impulse);
+}
+
 // b2RevoluteJoint::InitVelocityConstraints (motor and limit enabled, warm starting on).
 void init_velocity(SolverJoint& j, const SolverBody& ba, const SolverBody& bb, const Position& pa, const Position& pb,
                    Velocity& va, Velocity& vb, float dt_ratio) {
@@ -85,7 +126,7 @@ void solve_velocity(SolverJoint& j, const SolverBody& ba, const SolverBody& bb, 
                     float inv_dt) {
   b2Vec2 vA = va.v, vB = vb.v;
   float wA = va.w, wB = vb.w;
-  const float mA = ba.inv_mass, mB = bb.inv_mass, iA = ba.inv_i, iB = bb.inv_i;
+  const float iA = ba.inv_i, iB = bb.inv_i;
   {  // motor
     const float Cdot = wB - wA - j.motor_speed;
     float impulse = -j.axial_mass * Cdot;
@@ -109,26 +150,15 @@ void solve_velocity(SolverJoint& j, const SolverBody& ba, const SolverBody& bb, 
   const float upper = limit(j.upper_angle - j.angle, wA - wB, j.upper_impulse);
   wA += iA * upper;
   wB -= iB * upper;
-  {  // point to point
-    const b2Vec2 Cdot = vB + b2Cross(wB, j.r_b) - vA - b2Cross(wA, j.r_a);
-    const b2Vec2 impulse = j.k.Solve(-Cdot);
-    j.impulse.x += impulse.x;
-    j.impulse.y += impulse.y;
-    vA -= mA * impulse;
-    wA -= iA * b2Cross(j.r_a, impulse);
-    vB += mB * impulse;
-    wB += iB * b2Cross(j.r_b, impulse);
-  }
   va = {vA, wA};
   vb = {vB, wB};
+  solve_point_velocity(j, j.k.Solve(-point_cdot(j, va, vb)), ba, bb, va, vb);
 }
 
-// b2RevoluteJoint::SolvePositionConstraints.
+// b2RevoluteJoint::SolvePositionConstraints: the angular limit, then the point.
 bool solve_position(const SolverJoint& j, const SolverBody& ba, const SolverBody& bb, Position& pa, Position& pb) {
-  b2Vec2 cA = pa.c, cB = pb.c;
   float aA = pa.a, aB = pb.a;
-  b2Rot qA(aA), qB(aB);
-  float angular_error = 0.0f, position_error = 0.0f;
+  float angular_error = 0.0f;
   {  // angular limit
     const float angle = aB - aA - j.reference_angle;
     float C = 0.0f;
@@ -143,28 +173,7 @@ bool solve_position(const SolverJoint& j, const SolverBody& ba, const SolverBody
     aB += bb.inv_i * limit_impulse;
     angular_error = b2Abs(C);
   }
-  {  // point to point
-    qA.Set(aA);
-    qB.Set(aB);
-    const b2Vec2 rA = b2Mul(qA, j.local_anchor_a - ba.local_center);
-    const b2Vec2 rB = b2Mul(qB, j.local_anchor_b - bb.local_center);
-    const b2Vec2 C = cB + rB - cA - rA;
-    position_error = C.Length();
-    const float mA = ba.inv_mass, mB = bb.inv_mass, iA = ba.inv_i, iB = bb.inv_i;
-    b2Mat22 K;
-    K.ex.x = mA + mB + iA * rA.y * rA.y + iB * rB.y * rB.y;
-    K.ex.y = -iA * rA.x * rA.y - iB * rB.x * rB.y;
-    K.ey.x = K.ex.y;
-    K.ey.y = mA + mB + iA * rA.x * rA.x + iB * rB.x * rB.x;
-    const b2Vec2 impulse = -K.Solve(C);
-    cA -= mA * impulse;
-    aA -= iA * b2Cross(rA, impulse);
-    cB += mB * impulse;
-    aB += iB * b2Cross(rB, impulse);
-  }
-  pa = {cA, aA};
-  pb = {cB, aB};
-  return position_error <= b2_linearSlop && angular_error <= b2_angularSlop;
+  return solve_point_position(j, ba, bb, pa, pb, aA, aB, angular_error);
 }
 
 // Box2D 2.3.0's b2RevoluteJoint (pybox2d's): a limit state chosen per step, and while a limit is
@@ -260,25 +269,18 @@ void solve_velocity_23(SolverJoint& j, const SolverBody& ba, const SolverBody& b
     wA -= iA * (b2Cross(j.r_a, P) + impulse.z);
     vB += mB * P;
     wB += iB * (b2Cross(j.r_b, P) + impulse.z);
+    va = {vA, wA};
+    vb = {vB, wB};
   } else {  // point to point
-    const b2Vec2 Cdot = vB + b2Cross(wB, j.r_b) - vA - b2Cross(wA, j.r_a);
-    const b2Vec2 impulse = j.mass3.Solve22(-Cdot);
-    j.impulse.x += impulse.x;
-    j.impulse.y += impulse.y;
-    vA -= mA * impulse;
-    wA -= iA * b2Cross(j.r_a, impulse);
-    vB += mB * impulse;
-    wB += iB * b2Cross(j.r_b, impulse);
+    va = {vA, wA};
+    vb = {vB, wB};
+    solve_point_velocity(j, j.mass3.Solve22(-point_cdot(j, va, vb)), ba, bb, va, vb);
   }
-  va = {vA, wA};
-  vb = {vB, wB};
 }
 
 bool solve_position_23(const SolverJoint& j, const SolverBody& ba, const SolverBody& bb, Position& pa, Position& pb) {
-  b2Vec2 cA = pa.c, cB = pb.c;
   float aA = pa.a, aB = pb.a;
-  b2Rot qA(aA), qB(aB);
-  float angular_error = 0.0f, position_error = 0.0f;
+  float angular_error = 0.0f;
   if (j.limit_state != INACTIVE) {
     const float angle = aB - aA - j.reference_angle;
     float limit_impulse = 0.0f;
@@ -300,28 +302,7 @@ bool solve_position_23(const SolverJoint& j, const SolverBody& ba, const SolverB
     aA -= ba.inv_i * limit_impulse;
     aB += bb.inv_i * limit_impulse;
   }
-  {
-    qA.Set(aA);
-    qB.Set(aB);
-    const b2Vec2 rA = b2Mul(qA, j.local_anchor_a - ba.local_center);
-    const b2Vec2 rB = b2Mul(qB, j.local_anchor_b - bb.local_center);
-    const b2Vec2 C = cB + rB - cA - rA;
-    position_error = C.Length();
-    const float mA = ba.inv_mass, mB = bb.inv_mass, iA = ba.inv_i, iB = bb.inv_i;
-    b2Mat22 K;
-    K.ex.x = mA + mB + iA * rA.y * rA.y + iB * rB.y * rB.y;
-    K.ex.y = -iA * rA.x * rA.y - iB * rB.x * rB.y;
-    K.ey.x = K.ex.y;
-    K.ey.y = mA + mB + iA * rA.x * rA.x + iB * rB.x * rB.x;
-    const b2Vec2 impulse = -K.Solve(C);
-    cA -= mA * impulse;
-    aA -= iA * b2Cross(rA, impulse);
-    cB += mB * impulse;
-    aB += iB * b2Cross(rB, impulse);
-  }
-  pa = {cA, aA};
-  pb = {cB, aB};
-  return position_error <= b2_linearSlop && angular_error <= b2_angularSlop;
+  return solve_point_position(j, ba, bb, pa, pb, aA, aB, angular_error);
 }
 
 }  // namespace
