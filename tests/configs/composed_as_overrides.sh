@@ -48,6 +48,6 @@ same dagger_best dagger experiment=dagger_best \
   "description=CarRacing imitation study tuned for the student to match its teacher - 8 DAgger rounds, decaying learning rate, round chosen on validation tracks" \
   dagger.rounds=8 dagger.seeds=2000000:2000080 dagger.lr_decay=0.8 dagger.select_seeds=4000000:4000010
 
-same expert_state expert_state "train={$ppo_state}"
+same expert_state expert_state "train={$ppo_state}" train.total_timesteps=6600000
 same expert_pixels expert_pixels "train={$ppo_pixels}"
 exit $status
