@@ -11,8 +11,8 @@
 #   best there becomes the policy. Rounds are uneven (dagger.yaml seed 1: 858 / 928 / 929 / 899 /
 #   886 on 10 tracks) and the held-out imitation loss does not follow the reward, so the reward on
 #   separate tracks is what picks the round; picking on the test tracks would leak.
-# Measured 2026-12-21 (docs/results.md), seeds 0-3: 913.0 / 932.5 / 934.4 / 913.5 (88-100 % laps),
-# 923.3 on average against dagger.yaml's 916.9; the bar is met on seeds 1 and 2 only. The rounds
+# Measured 2026-12-21 (docs/results.md), seeds 0-4: 913.0 / 932.5 / 934.4 / 913.5 / 934.1 (84-100 %
+# laps), 925.5 on average against dagger.yaml's 916.9; the bar is met on 3 of 5 seeds. The rounds
 # reach 927-933 on 10 test tracks from round 3-4 on; 10 validation tracks pick among them by luck.
 include: dagger.yaml
 experiment: dagger_best
