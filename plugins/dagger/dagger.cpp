@@ -19,11 +19,14 @@
 // beta schedules (imitation.h, beta_for_round): `constant` beta (beta = 0, the learner always
 // drives, is the tutorial's choice), `linear` beta * (1 - (i - 1) / R), `exponential` beta_p^i.
 //
-// Outputs: policy (the last round's learner, or the selected round's), curve (curve.json: one record per round with
+// With `average_from` the policy is instead the mean of the weights of the rounds from that one
+// on (weight averaging over the warm-started rounds; the network has no batch statistics to redo).
+// Outputs: policy (the last round's learner, the selected round's, or the average), curve (curve.json: one record per round with
 // beta, labels, train/val loss, evaluation, shift), dataset (only with save_dataset: the DAgger-collected episodes, a
 // Minari dataset folder `dagger_dataset/` whose `actions` are the executed actions and infos/expert_actions the
 // expert's labels; with `minari: false` the single file dagger_dataset.h5 with labels in `actions` and `actions_taken`;
-// the aggregate is the demos plus these episodes).
+// the aggregate is the demos plus these episodes), rounds (only with save_rounds: rounds/round_<i>, each round's
+// learner as a policy checkpoint).
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -78,6 +81,8 @@ struct DaggerArgs {
   std::string dataset_id;
   int64_t reserve_episode_steps = 1000;
   int64_t torch_threads = 0;
+  bool save_rounds = false;
+  int64_t average_from = 0;
   template <class F>
   void fields(F& f) {
     f("demo_episodes", demo_episodes, "Use only the first N demo episodes (0: all); for label-budget studies")
@@ -115,6 +120,13 @@ struct DaggerArgs {
       "Memory reserved per round episode (steps), to avoid re-copying the aggregate")
         .range(0, 1 << 20);
     f("torch_threads", torch_threads, "libtorch intra-op threads (0: the run's threads)").range(0, 1024);
+    f("save_rounds", save_rounds,
+      "Also save every round's learner (output 'rounds': rounds/round_<i>, a policy checkpoint each), e.g. to "
+      "evaluate the rounds afterwards");
+    f("average_from", average_from,
+      "The policy is the mean of the weights of rounds average_from..R (weight averaging over rounds, as in "
+      "stochastic weight averaging; 0: off, the last round's or the selected round's weights)")
+        .range(0, 10000);
   }
 };
 
@@ -213,6 +225,8 @@ class Dagger final : public il::Algorithm {
     double best_score = -std::numeric_limits<double>::infinity();
     int64_t best_round = -1;
     std::vector<torch::Tensor> best_weights;
+    // Weight averaging (average_from): the running sum of rounds average_from..R.
+    im::WeightAverage average;
     int64_t train_samples = 0;
     auto train = [&](int64_t epochs, double lr, int64_t round) {
       im::TrainOptions o;
@@ -347,6 +361,9 @@ class Dagger final : public il::Algorithm {
       }
       auto tr = train(a.epochs, a.learning_rate * std::pow(a.lr_decay, static_cast<double>(i - 1)), i);
       report(i, beta, &tr, &roll);
+      if (a.save_rounds)
+        il::save_policy(*learner, ctx.output_path("rounds") / ("round_" + std::to_string(i)), space, aspace);
+      if (a.average_from > 0 && i >= a.average_from) average.add(net->module());
     }
     if (writer) writer->commit();
     const int64_t last_round = curve.empty() ? -1 : curve.back()["round"].get<int64_t>();
@@ -354,6 +371,21 @@ class Dagger final : public il::Algorithm {
       im::restore(net->module(), best_weights);
       ctx.log().info("{}: the policy is round {}'s (validation mean reward {:.1f}), not the last round's", ctx.name(),
                      best_round, best_score);
+    }
+    json average_eval;
+    if (average.count() > 0) {
+      average.assign_to(net->module());
+      ctx.log().info("{}: the policy is the mean of the weights of rounds {}..{}", ctx.name(), a.average_from,
+                     last_round);
+      if (!eval_seeds.empty()) {  // the averaged weights were never evaluated in a round
+        auto t0 = Clock::now();
+        auto r = evaluator->evaluate(*learner, envs, eval_seeds, &ctx);
+        eval_s += since(t0);
+        average_eval = il::eval_result_to_json(r);
+        average_eval.erase("per_episode");
+        ctx.log().info("{}: averaged weights: eval mean reward {:.1f} +/- {:.1f}", ctx.name(), r.mean_reward,
+                       r.std_reward);
+      }
     }
     il::save_policy(*learner, ctx.output_path("policy"), space, aspace);
     il::write_file_atomic(ctx.output_path("curve", "curve.json"), curve.dump(2) + "\n");
@@ -367,10 +399,15 @@ class Dagger final : public il::Algorithm {
       s["selected_round"] = best_round;
       s["selected_validation_reward"] = best_score;
     }
-    // The evaluation of the round whose weights are the output.
-    for (const auto& rec : curve)
-      if (rec["round"].get<int64_t>() == (best_round >= 0 ? best_round : last_round) && rec.contains("eval"))
-        s["final_eval"] = rec["eval"];
+    // The evaluation of the weights that are the output.
+    if (average.count() > 0) {
+      s["averaged_rounds"] = {a.average_from, last_round};
+      if (!average_eval.is_null()) s["final_eval"] = average_eval;
+    } else {
+      for (const auto& rec : curve)
+        if (rec["round"].get<int64_t>() == (best_round >= 0 ? best_round : last_round) && rec.contains("eval"))
+          s["final_eval"] = rec["eval"];
+    }
     s["training_samples"] = train_samples;
     if (train_s > 0) s["samples_per_s"] = static_cast<double>(train_samples) / train_s;
     s["time_split"] = {{"loading", load_s},     {"training", train_s},  {"validation", val_s},
@@ -414,6 +451,11 @@ void validate(const il::Params& p) {
     throw il::Error("give 'dataset' (demonstrations for the initial BC) and/or 'checkpoint' (a BC warm start)");
   const auto a = il::read_fields<DaggerArgs>(p);
   if (!a.dataset_id.empty()) il::check_dataset_id(a.dataset_id);
+  if (a.average_from > a.rounds)
+    throw il::Error("average_from: " + std::to_string(a.average_from) + " is after the last round (rounds: " +
+                    std::to_string(a.rounds) + ")");
+  if (a.average_from > 0 && p.has("select_seeds") && !p.get_seeds("select_seeds").empty())
+    throw il::Error("average_from and select_seeds: give one way to choose the policy's weights, not both");
   // Round i rolls out the i-th block of episodes_per_round seeds: too few is a spec error, before
   // BC has trained for minutes.
   if (const auto n = static_cast<int64_t>(p.get_seeds("seeds").size()); n < a.rounds * a.episodes_per_round)
@@ -422,7 +464,7 @@ void validate(const il::Params& p) {
 }
 
 il::PluginObject* create(const il::Params&, const il::CreateContext&) { return new Dagger(); }
-const char* const kOutputs[] = {"policy", "curve", "dataset", nullptr};
+const char* const kOutputs[] = {"policy", "curve", "dataset", "rounds", nullptr};
 
 }  // namespace
 

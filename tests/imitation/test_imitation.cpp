@@ -544,6 +544,66 @@ check: {plugin: evaluator, checkpoint: "@dagger/policy", seeds: "5000:5004"}
   EXPECT_EQ(read_json(run / "check" / "eval.json")["mean_reward"].get<double>(), best);
 }
 
+// DAgger's weight averaging: with average_from the stage's policy is the element-wise mean of the
+// weights of the rounds from that one on, which save_rounds writes as checkpoints of their own.
+TEST(Imitation, DaggerAveragesTheWeightsOfTheLastRoundsAndSavesEachRound) {
+  TempDir d;
+  const std::string spec = R"(experiment: average_pm
+seed: 5
+threads: 2
+env: {plugin: point_mass, max_steps: 25}
+stages: [demos, dagger]
+demos: {plugin: collect, policy: {plugin: reach_controller}, seeds: "0:3"}
+dagger:
+  plugin: dagger
+  dataset: "@demos/dataset"
+  policy: {plugin: mlp, layers: [8]}
+  expert: {plugin: reach_controller}
+  rounds: 3
+  episodes_per_round: 2
+  bc_epochs: 5
+  epochs: 2
+  learning_rate: 0.01
+  eval_seeds: "1000:1002"
+  save_rounds: true
+  average_from: 2
+  shift: false
+)";
+  const fs::path run = run_spec(d, spec, "average_pm");
+  ASSERT_FALSE(run.empty());
+  json dg = read_json(run / "summary.json")["stages"]["dagger"];
+  EXPECT_EQ(dg["averaged_rounds"], json::array({2, 3}));
+  EXPECT_TRUE(dg.contains("final_eval"));
+  auto& reg = registry();
+  auto params = [&](const fs::path& dir) {
+    auto p = il::load_policy(dir, reg);
+    auto* net = dynamic_cast<il::nn::ActionRegressor*>(p.get());
+    EXPECT_NE(net, nullptr);
+    std::vector<torch::Tensor> out;
+    for (auto& t : net->module().parameters()) out.push_back(t.detach().clone());
+    return out;
+  };
+  for (int r = 1; r <= 3; ++r)
+    EXPECT_TRUE(il::is_policy_checkpoint(run / "dagger" / "rounds" / ("round_" + std::to_string(r)))) << r;
+  const auto r2 = params(run / "dagger" / "rounds" / "round_2"), r3 = params(run / "dagger" / "rounds" / "round_3");
+  const auto avg = params(run / "dagger" / "policy");
+  ASSERT_EQ(avg.size(), r2.size());
+  bool rounds_differ = false;
+  for (std::size_t k = 0; k < avg.size(); ++k) {
+    auto want = ((r2[k].to(torch::kFloat64) + r3[k].to(torch::kFloat64)) / 2.0).to(avg[k].scalar_type());
+    EXPECT_TRUE(torch::equal(avg[k], want)) << "tensor " << k;
+    rounds_differ = rounds_differ || !torch::equal(r2[k], r3[k]);
+  }
+  EXPECT_TRUE(rounds_differ) << "rounds 2 and 3 have the same weights: the average is not tested";
+  // One rule for the policy's weights: averaging and validation-track selection exclude each other.
+  try {
+    il::parse_spec(spec, "average.yaml", {"dagger.select_seeds=5000:5004"}, reg);
+    FAIL() << "average_from with select_seeds was accepted";
+  } catch (const il::SpecErrors& e) {
+    EXPECT_NE(std::string(e.what()).find("average_from and select_seeds"), std::string::npos) << e.what();
+  }
+}
+
 // Too few rollout seeds for rounds x episodes_per_round is a spec error at validation, not a
 // failure after BC has trained.
 TEST(Imitation, DaggerWithTooFewRolloutSeedsIsRefusedAtValidation) {

@@ -108,6 +108,35 @@ void restore(torch::nn::Module& m, const std::vector<torch::Tensor>& s) {
   for (auto& b : m.buffers()) b.copy_(s[k++]);
 }
 
+namespace {
+std::vector<torch::Tensor> weights_of(torch::nn::Module& m) {
+  std::vector<torch::Tensor> w = m.parameters();
+  for (auto& b : m.buffers()) w.push_back(b);
+  return w;
+}
+}  // namespace
+
+void WeightAverage::add(torch::nn::Module& m) {
+  torch::NoGradGuard ng;
+  const auto w = weights_of(m);
+  if (sum_.empty()) {
+    for (const auto& t : w) sum_.push_back(t.is_floating_point() ? t.detach().to(torch::kFloat64) : torch::Tensor());
+  } else {
+    if (sum_.size() != w.size()) throw Error("weight average: the module's tensors changed between rounds");
+    for (std::size_t k = 0; k < w.size(); ++k)
+      if (sum_[k].defined()) sum_[k] += w[k].detach().to(torch::kFloat64);
+  }
+  ++count_;
+}
+
+void WeightAverage::assign_to(torch::nn::Module& m) const {
+  torch::NoGradGuard ng;
+  auto w = weights_of(m);
+  if (count_ == 0 || sum_.size() != w.size()) throw Error("weight average: nothing averaged for this module");
+  for (std::size_t k = 0; k < w.size(); ++k)
+    if (sum_[k].defined()) w[k].copy_(sum_[k] / static_cast<double>(count_));
+}
+
 double regression_loss(nn::ActionRegressor& policy, const torch::Tensor& obs, const torch::Tensor& labels,
                        const std::vector<int64_t>& rows, int64_t batch) {
   return batched_mean(rows, batch, [&](const torch::Tensor& i) {

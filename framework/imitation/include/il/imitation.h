@@ -72,6 +72,21 @@ struct TrainResult {
 std::vector<torch::Tensor> snapshot(torch::nn::Module& m);
 void restore(torch::nn::Module& m, const std::vector<torch::Tensor>& s);
 
+// The element-wise mean of a module's weights over several moments (DAgger's average_from):
+// floating-point parameters and buffers are summed in double in the order added and divided once,
+// so the mean does not depend on anything but the weights and their order; other buffers keep
+// the module's values.
+class WeightAverage {
+ public:
+  void add(torch::nn::Module& m);
+  void assign_to(torch::nn::Module& m) const;  // the mean so far; needs count() > 0
+  int64_t count() const { return count_; }
+
+ private:
+  std::vector<torch::Tensor> sum_;
+  int64_t count_ = 0;
+};
+
 // MSE between forward(obs) and to_network(label), Adam, minibatches gathered from the whole
 // dataset tensor with index_select over a seeded permutation per epoch.
 TrainResult train_regressor(nn::ActionRegressor& policy, const torch::Tensor& obs, const torch::Tensor& labels,
