@@ -21,12 +21,12 @@
 //
 // With `average_from` the policy is instead the mean of the weights of the rounds from that one
 // on (weight averaging over the warm-started rounds; the network has no batch statistics to redo).
-// Outputs: policy (the last round's learner, the selected round's, or the average), curve (curve.json: one record per round with
-// beta, labels, train/val loss, evaluation, shift), dataset (only with save_dataset: the DAgger-collected episodes, a
-// Minari dataset folder `dagger_dataset/` whose `actions` are the executed actions and infos/expert_actions the
-// expert's labels; with `minari: false` the single file dagger_dataset.h5 with labels in `actions` and `actions_taken`;
-// the aggregate is the demos plus these episodes), rounds (only with save_rounds: rounds/round_<i>, each round's
-// learner as a policy checkpoint).
+// Outputs: policy (the last round's learner, the selected round's, or the average), curve (curve.json: one record per
+// round with beta, labels, train/val loss, evaluation, shift), dataset (only with save_dataset: the DAgger-collected
+// episodes, a Minari dataset folder `dagger_dataset/` whose `actions` are the executed actions and infos/expert_actions
+// the expert's labels; with `minari: false` the single file dagger_dataset.h5 with labels in `actions` and
+// `actions_taken`; the aggregate is the demos plus these episodes), rounds (only with save_rounds: rounds/round_<i>,
+// each round's learner as a policy checkpoint).
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -452,8 +452,8 @@ void validate(const il::Params& p) {
   const auto a = il::read_fields<DaggerArgs>(p);
   if (!a.dataset_id.empty()) il::check_dataset_id(a.dataset_id);
   if (a.average_from > a.rounds)
-    throw il::Error("average_from: " + std::to_string(a.average_from) + " is after the last round (rounds: " +
-                    std::to_string(a.rounds) + ")");
+    throw il::Error("average_from: " + std::to_string(a.average_from) +
+                    " is after the last round (rounds: " + std::to_string(a.rounds) + ")");
   if (a.average_from > 0 && p.has("select_seeds") && !p.get_seeds("select_seeds").empty())
     throw il::Error("average_from and select_seeds: give one way to choose the policy's weights, not both");
   // Round i rolls out the i-th block of episodes_per_round seeds: too few is a spec error, before
