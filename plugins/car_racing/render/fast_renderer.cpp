@@ -213,8 +213,22 @@ struct Renderer::RowRecorder {
       if (an && (xn < l || xn > rr) && unsigned(xn) < unsigned(WINDOW_W))
         v.push_back({int16_t(xn), int16_t(xn), uint8_t(an), 0, ci});
     };
-    for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op, pair);
-    gfx_aaline(ix[n - 1], iy[n - 1], ix[0], iy[0], WINDOW_W, WINDOW_H, op, pair);
+    // An x-major step's two pixels share the column, on rows y and yn = y + 1: with one fill span
+    // on each row (the usual case inside the polygon's rows) the test is two comparisons a row.
+    auto xpair = [&](int x, int a, int an, int y, int yn) {
+      if (unsigned(y - y0) >= unsigned(y1 - y0) || r.span_m_[y] != 1 || r.span_m_[yn] != 1 ||
+          unsigned(x) >= unsigned(WINDOW_W)) {
+        op(x, x, y, a);
+        op(x, x, yn, an);
+        return;
+      }
+      if (a && (x < r.span_l_[8 * y] || x > r.span_r_[8 * y]))
+        r.rows_[mem_row(y)].push_back({int16_t(x), int16_t(x), uint8_t(a), 0, ci});
+      if (an && (x < r.span_l_[8 * yn] || x > r.span_r_[8 * yn]))
+        r.rows_[mem_row(yn)].push_back({int16_t(x), int16_t(x), uint8_t(an), 0, ci});
+    };
+    for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op, pair, xpair);
+    gfx_aaline(ix[n - 1], iy[n - 1], ix[0], iy[0], WINDOW_W, WINDOW_H, op, pair, xpair);
     push_fill(y0, y1, ci);
   }
   void pg(const int* ix, const int* iy, int n, uint32_t c) {

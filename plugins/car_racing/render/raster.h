@@ -115,10 +115,19 @@ inline uint32_t shrink_value(uint32_t sum, uint32_t s_in, int frac_in, uint32_t 
 // Clip the 16.16 / float quirks of the SDL_gfx line clipper exactly; false when nothing remains.
 bool gfx_clip_line(int& x1, int& y1, int& x2, int& y2, int w, int h);
 
-// The same with the two pixels of a y-major step (same row) reported together:
-// pair(x, a, xn, an, y) stands for op(x, x, y, a) then op(xn, xn, y, an).
+// The same with the two pixels of a step reported together: for a y-major step (same row)
+// pair(x, a, xn, an, y) stands for op(x, x, y, a) then op(xn, xn, y, an); for an x-major step (same
+// column, rows y and yn) xpair(x, a, an, y, yn) stands for op(x, x, y, a) then op(x, x, yn, an).
+template <class Sink, class Pair, class XPair>
+void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair, XPair&& xpair);
+
 template <class Sink, class Pair>
-void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair);
+void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair) {
+  gfx_aaline(x1, y1, x2, y2, w, h, op, pair, [&](int x, int a, int an, int y, int yn) {
+    op(x, x, y, a);
+    op(x, x, yn, an);
+  });
+}
 
 template <class Sink>
 void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op) {
@@ -128,8 +137,8 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op) {
   });
 }
 
-template <class Sink, class Pair>
-void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair) {
+template <class Sink, class Pair, class XPair>
+void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair, XPair&& xpair) {
   if (!gfx_clip_line(x1, y1, x2, y2, w, h)) return;
   int xx0 = x1, yy0 = y1, xx1 = x2, yy1 = y2;
   if (yy0 > yy1) {
@@ -192,8 +201,7 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& 
       }
       xx0 += xdir;
       int wgt = int(acc >> 24);
-      op(xx0, xx0, y, (255 * (255 - wgt)) >> 8);
-      op(xx0, xx0, yn, (255 * wgt) >> 8);
+      xpair(xx0, (255 * (255 - wgt)) >> 8, (255 * wgt) >> 8, y, yn);
     }
   }
 }
