@@ -215,17 +215,27 @@ struct Renderer::RowRecorder {
     };
     // An x-major step's two pixels share the column, on rows y and yn = y + 1: with one fill span
     // on each row (the usual case inside the polygon's rows) the test is two comparisons a row.
+    // The rows change only every few steps: their spans are looked up once per row pair.
+    int xp_y = -1 << 30, xp_l = 0, xp_r = 0, xp_ln = 0, xp_rn = 0;
+    bool xp_fast = false;
+    std::vector<RowOp>*xp_row = nullptr, *xp_rown = nullptr;
     auto xpair = [&](int x, int a, int an, int y, int yn) {
-      if (unsigned(y - y0) >= unsigned(y1 - y0) || r.span_m_[y] != 1 || r.span_m_[yn] != 1 ||
-          unsigned(x) >= unsigned(WINDOW_W)) {
+      if (y != xp_y) {
+        xp_y = y;
+        xp_fast = unsigned(y - y0) < unsigned(y1 - y0) && r.span_m_[y] == 1 && r.span_m_[yn] == 1;
+        if (xp_fast) {
+          xp_l = r.span_l_[8 * y], xp_r = r.span_r_[8 * y];
+          xp_ln = r.span_l_[8 * yn], xp_rn = r.span_r_[8 * yn];
+          xp_row = &r.rows_[mem_row(y)], xp_rown = &r.rows_[mem_row(yn)];
+        }
+      }
+      if (!xp_fast || unsigned(x) >= unsigned(WINDOW_W)) {
         op(x, x, y, a);
         op(x, x, yn, an);
         return;
       }
-      if (a && (x < r.span_l_[8 * y] || x > r.span_r_[8 * y]))
-        r.rows_[mem_row(y)].push_back({int16_t(x), int16_t(x), uint8_t(a), 0, ci});
-      if (an && (x < r.span_l_[8 * yn] || x > r.span_r_[8 * yn]))
-        r.rows_[mem_row(yn)].push_back({int16_t(x), int16_t(x), uint8_t(an), 0, ci});
+      if (a && (x < xp_l || x > xp_r)) xp_row->push_back({int16_t(x), int16_t(x), uint8_t(a), 0, ci});
+      if (an && (x < xp_ln || x > xp_rn)) xp_rown->push_back({int16_t(x), int16_t(x), uint8_t(an), 0, ci});
     };
     for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op, pair, xpair);
     gfx_aaline(ix[n - 1], iy[n - 1], ix[0], iy[0], WINDOW_W, WINDOW_H, op, pair, xpair);
