@@ -46,7 +46,7 @@ void setup_evaluate(CLI::App& cmd) {
   c->add_option("--env-param", a.env_params, "Environment parameter KEY=VALUE (repeatable)");
   c->add_option("--policy-param", a.policy_params, "Policy plugin parameter KEY=VALUE (repeatable)");
   c->add_option("--parallel", a.parallel, "Environment copies stepped together")->capture_default_str();
-  c->add_option("--threads", a.threads, "Threads stepping them (0: all cores)");
+  c->add_option("--threads", a.threads, "Threads stepping them and running a torch policy (0: all cores)");
   c->add_flag("--stochastic", a.stochastic, "Sample actions instead of the mean");
 }
 
@@ -54,6 +54,10 @@ int run_evaluate(const RunnerContext& context) {
   const EvaluateArgs& a = g_args;
   PluginRegistry reg = context.registry();
   EnvFactory envs(reg, component(a.env, a.env_params, PluginKind::Env, reg, "env"));
+  const int threads = a.threads > 0 ? a.threads : hardware_threads();
+  // As a run's evaluation stage with `threads: N`: its torch policies run with N threads, so the
+  // numbers equal that stage's.
+  begin_compute_scope(threads);
   std::shared_ptr<Policy> policy;
   if (is_policy_checkpoint(a.policy)) {
     if (!a.policy_params.empty()) throw Error("--policy-param applies to policy plugins, not to checkpoints");
@@ -71,7 +75,7 @@ int run_evaluate(const RunnerContext& context) {
   }
   RolloutOptions ro;
   ro.parallel_envs = a.parallel;
-  ro.threads = a.threads > 0 ? a.threads : hardware_threads();
+  ro.threads = threads;
   ro.deterministic = !a.stochastic;
   auto result = evaluate_episodes(*policy, envs, seeds, ro);
   auto j = eval_result_to_json(result);

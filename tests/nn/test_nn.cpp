@@ -2,6 +2,7 @@
 // closed form, the normaliser's statistics, checkpoint and TorchScript round trips, the BC
 // network's parameter count and action mappings, a short PPO run on point_mass that must beat the
 // untrained policy, and a killed PPO training that resumes from its checkpoint.
+#include <ATen/Parallel.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -28,6 +29,7 @@
 #include "il/progress.h"
 #include "il/registry.h"
 #include "il/spec.h"
+#include "il/threadpool.h"
 #include "il_test/support.h"
 
 namespace fs = std::filesystem;
@@ -248,6 +250,25 @@ TEST(Policies, CnnHasTheTutorialParameterCount) {
   EXPECT_EQ(n, 1125539);
   EXPECT_EQ(p->observation_part(), "pixels");
   EXPECT_NE(dynamic_cast<il::nn::ActionRegressor*>(p.get()), nullptr);
+}
+
+// A torch policy made in a stage runs with that stage's threads, whatever an earlier stage of the
+// process set (a trainer's torch_threads): evaluating a checkpoint in a resumed run, with
+// `--only` or with `runner evaluate` then gives the numbers of the uninterrupted run. Within a
+// stage a trainer's own setting stays.
+TEST(Policies, ATorchPolicyRunsWithItsStagesThreadsNotAnEarlierStages) {
+  il::begin_compute_scope(2);
+  il::nn::configure_torch(1);  // e.g. PPO with torch_threads: 1
+  EXPECT_EQ(at::get_num_threads(), 1);
+  il::begin_compute_scope(2);  // the next stage (StageContext's constructor)
+  auto p = make_policy("plugin: mlp", state_spaces());
+  EXPECT_EQ(at::get_num_threads(), 2);
+  EXPECT_EQ(il::nn::configured_threads(), 2);
+  il::nn::configure_torch(1);  // a trainer of this stage sets its own
+  auto q = make_policy("plugin: mlp", state_spaces());
+  EXPECT_EQ(at::get_num_threads(), 1) << "a policy made later in the stage overrode the trainer's setting";
+  il::begin_compute_scope(1);
+  il::nn::configure_torch(1);  // as the other tests expect
 }
 
 // Actions are in the bounds; clip mapping: gas/brake = max(tanh, 0).

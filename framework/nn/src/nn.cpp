@@ -13,11 +13,13 @@
 #include "il/nn/runtime.h"
 #include "il/nn/torch_policy.h"
 #include "il/stage.h"
+#include "il/threadpool.h"
 
 namespace il::nn {
 
 // ---- runtime ----
 static int g_threads = 0;
+static uint64_t g_scope = ~uint64_t(0);  // the compute scope (il/threadpool.h) g_threads was set in
 
 // glibc serves blocks above its mmap threshold (dynamic, at most 32 MB) with fresh mmaps and trims
 // the heap top beyond 128 KB: every training step's activations then come back as page faults
@@ -39,10 +41,11 @@ void configure_torch(int threads) {
   at::globalContext().setUserEnabledMkldnn(true);
   if (threads != g_threads) at::set_num_threads(threads);
   g_threads = threads;
+  g_scope = il::compute_scope();
 }
 int configured_threads() { return g_threads; }
-void configure_torch_default(int threads) {
-  if (g_threads == 0) configure_torch(threads);
+void configure_torch_default() {
+  if (g_threads == 0 || g_scope != il::compute_scope()) configure_torch(il::compute_threads());
 }
 
 torch::Tensor part_tensor(const ObservationBatch& batch, int part) {
@@ -152,7 +155,7 @@ TorchPolicy::TorchPolicy(const CreateContext& ctx, std::string part) : part_(std
   low_ = box_low(act_.box);
   high_ = box_high(act_.box);
   gen_ = at::detail::createCPUGenerator(mix_seed(ctx.seed, "torch_policy/actions"));
-  configure_torch_default(1);
+  configure_torch_default();
   // The derived class builds its layers right after this constructor, drawing their initial
   // weights from libtorch's global generator: seeding it here makes them a function of ctx.seed.
   // (Policies are created on one thread; nothing else draws from the global generator.)

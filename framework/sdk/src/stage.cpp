@@ -2,6 +2,7 @@
 // (il/run.h) builds one StageContext per stage; everything here reaches plugins only through
 // PluginFactory, so the SDK does not know the registry.
 #include "il/stage.h"
+#include "il/threadpool.h"
 
 #include <spdlog/spdlog.h>
 
@@ -73,7 +74,9 @@ StageContext::StageContext(std::string name, const Params& params, uint64_t seed
       plugins_(&plugins),
       metrics_(metrics),
       log_(log ? std::move(log) : spdlog::default_logger()),
-      artifacts_(artifacts) {}
+      artifacts_(artifacts) {
+  begin_compute_scope(threads_);  // a stage's torch policies use its threads, not an earlier stage's
+}
 
 fs::path StageContext::dir() const {
   fs::path d = run_dir_ / name_;

@@ -1,5 +1,7 @@
 #include "il/threadpool.h"
 
+#include <algorithm>
+
 #include <chrono>
 
 namespace il {
@@ -12,6 +14,18 @@ inline void cpu_relax() {
 }
 constexpr auto kSpin = std::chrono::microseconds(50);
 }  // namespace
+
+namespace {
+std::atomic<int> g_compute_threads{1};
+std::atomic<uint64_t> g_compute_scope{0};
+}  // namespace
+
+void begin_compute_scope(int threads) {
+  g_compute_threads.store(std::max(1, threads));
+  g_compute_scope.fetch_add(1);
+}
+int compute_threads() { return g_compute_threads.load(); }
+uint64_t compute_scope() { return g_compute_scope.load(); }
 
 int hardware_threads() {
   unsigned n = std::thread::hardware_concurrency();

@@ -9,7 +9,7 @@
 #include "il/params.h"
 #include "il/spaces.h"
 
-#define IL_PLUGIN_ABI_VERSION 6u
+#define IL_PLUGIN_ABI_VERSION 7u
 #define IL_PLUGIN_ENTRY_SYMBOL "il_plugin_descriptor"
 
 namespace il {

@@ -38,4 +38,15 @@ class ThreadPool {
 
 int hardware_threads();
 
+// The threads of the stage being run (a run's `threads`; `runner evaluate --threads`), for
+// libraries with a pool of their own: a torch policy (il::nn) created in a stage that did not set
+// libtorch's thread count itself runs with these. Results depend on libtorch's thread count in
+// their last bits, so this keeps an evaluation's numbers the same whichever stages ran before it
+// in the process (a resumed run, `runner run --only`, `runner evaluate`). StageContext's
+// constructor begins a scope per stage; compute_scope() tells the scopes apart (0: none yet, when
+// compute_threads() is 1).
+void begin_compute_scope(int threads);
+int compute_threads();
+uint64_t compute_scope();
+
 }  // namespace il

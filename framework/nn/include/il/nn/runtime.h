@@ -18,9 +18,11 @@ namespace il::nn {
 IL_NN_API void configure_torch(int threads);
 // The thread count configure_torch set, or 0 if it was never called.
 IL_NN_API int configured_threads();
-// Configures with `threads` only if configure_torch was never called (policies created outside a
-// trainer, e.g. by the evaluator).
-IL_NN_API void configure_torch_default(int threads = 1);
+// Configures with the stage's threads (il::compute_threads) unless configure_torch was called in
+// this stage already (a trainer's torch_threads): what torch policies call when they are created,
+// so an evaluation runs with its own stage's thread count, not with whatever an earlier stage of
+// the process left (results differ in their last bits between thread counts).
+IL_NN_API void configure_torch_default();
 
 // Part `part` of a batch as a tensor [N, *shape] (uint8 or float32) that aliases the batch's
 // buffer: no copy. The batch must outlive the tensor and not be written meanwhile.
