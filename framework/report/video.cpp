@@ -4,6 +4,7 @@
 // whose episode ended holds its last frame, marked "done". The file is H.264 when OpenCV's FFmpeg
 // backend has an H.264 encoder (Debian's has libx264), since browsers play nothing older in
 // MP4; MPEG-4 Part 2 otherwise.
+#include <algorithm>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -16,6 +17,7 @@
 #include "il/policy.h"
 #include "il/report/video.h"
 #include "il/rollout.h"
+#include "il/threadpool.h"
 #include "mp4.h"
 
 namespace il::report {
@@ -92,6 +94,12 @@ VideoOutcome write_video(const RunData& run, const std::vector<const EvalInfo*>&
   int64_t seed = options.video_seed;
   if (!options.plugins) return fail("no plugin factory to load the policies");
   PluginFactory& reg = *options.plugins;
+  // The policies act with the run's `threads`, as in its own stages (il/threadpool.h), so
+  // `runner report RUN` shows the run's report stage's episodes, not ones differing in the last bits.
+  int threads = 1;
+  if (run.spec.IsMap() && run.spec["threads"] && run.spec["threads"].IsScalar())
+    threads = std::clamp(run.spec["threads"].as<int>(1), 1, 1024);
+  begin_compute_scope(threads);
   for (const EvalInfo* e : evals) {
     if (!e) continue;
     if (!e->env) return fail("no env component for stage " + e->stage + " (spec.yaml)");
