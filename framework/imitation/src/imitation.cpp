@@ -95,26 +95,25 @@ double batched_mean(const std::vector<int64_t>& rows, int64_t batch, F&& f) {
 
 }  // namespace
 
-std::vector<torch::Tensor> snapshot(torch::nn::Module& m) {
-  std::vector<torch::Tensor> s;
-  for (auto& p : m.parameters()) s.push_back(p.detach().clone());
-  for (auto& b : m.buffers()) s.push_back(b.detach().clone());
-  return s;
-}
-void restore(torch::nn::Module& m, const std::vector<torch::Tensor>& s) {
-  torch::NoGradGuard ng;
-  std::size_t k = 0;
-  for (auto& p : m.parameters()) p.copy_(s[k++]);
-  for (auto& b : m.buffers()) b.copy_(s[k++]);
-}
-
 namespace {
+// A module's parameters, then its buffers: the order snapshot, restore and WeightAverage share.
 std::vector<torch::Tensor> weights_of(torch::nn::Module& m) {
   std::vector<torch::Tensor> w = m.parameters();
   for (auto& b : m.buffers()) w.push_back(b);
   return w;
 }
 }  // namespace
+
+std::vector<torch::Tensor> snapshot(torch::nn::Module& m) {
+  std::vector<torch::Tensor> s;
+  for (auto& t : weights_of(m)) s.push_back(t.detach().clone());
+  return s;
+}
+void restore(torch::nn::Module& m, const std::vector<torch::Tensor>& s) {
+  torch::NoGradGuard ng;
+  std::size_t k = 0;
+  for (auto& t : weights_of(m)) t.copy_(s[k++]);
+}
 
 void WeightAverage::add(torch::nn::Module& m) {
   torch::NoGradGuard ng;

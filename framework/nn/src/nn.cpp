@@ -45,7 +45,7 @@ void configure_torch(int threads) {
 }
 int configured_threads() { return g_threads; }
 void configure_torch_default() {
-  if (g_threads == 0 || g_scope != il::compute_scope()) configure_torch(il::compute_threads());
+  if (g_scope != il::compute_scope()) configure_torch(il::compute_threads());  // also when never configured
 }
 
 torch::Tensor part_tensor(const ObservationBatch& batch, int part) {

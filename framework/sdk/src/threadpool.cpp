@@ -1,7 +1,6 @@
 #include "il/threadpool.h"
 
 #include <algorithm>
-
 #include <chrono>
 
 namespace il {
@@ -13,9 +12,6 @@ inline void cpu_relax() {
 #endif
 }
 constexpr auto kSpin = std::chrono::microseconds(50);
-}  // namespace
-
-namespace {
 std::atomic<int> g_compute_threads{1};
 std::atomic<uint64_t> g_compute_scope{0};
 }  // namespace
