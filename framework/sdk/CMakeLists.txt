@@ -17,5 +17,11 @@ target_include_directories(il_sdk PUBLIC
 target_link_libraries(il_sdk PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog
   PRIVATE yaml-cpp hdf5::hdf5 pthread il::warnings)
 target_compile_features(il_sdk PUBLIC cxx_std_20)
+# OpenMP (GCC's libgomp, the runtime Debian's libtorch uses): rollouts step their env copies on the
+# calling thread's OpenMP team (rollout.cpp says why). Without it they use an il::ThreadPool.
+find_package(OpenMP COMPONENTS CXX)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(il_sdk PRIVATE OpenMP::OpenMP_CXX)
+endif()
 install(TARGETS il_sdk EXPORT ILFrameworkTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/il DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -130,6 +130,38 @@ TEST(SpecCheck, AtRunTimeAWrongActionSizeIsAnErrorNotAnOverrun) {
   }
 }
 
+TEST(SpecCheck, AnEnvThatThrowsInARolloutSteppedOnSeveralThreadsIsTheRolloutsError) {
+  auto run = [](int64_t fail_step) {
+    il::ComponentSpec env;
+    env.plugin = "trap_env";
+    env.kind = il::PluginKind::Env;
+    env.params.set("action_dim", int64_t{2});
+    env.params.set("low_values", int64_t{1});
+    env.params.set("fail_step", fail_step);
+    il::EnvFactory envs(traps(), env);
+    il::ComponentSpec pol;
+    pol.plugin = "reach_controller";
+    pol.kind = il::PluginKind::Policy;
+    pol.params.set("kp", 3.0);
+    pol.params.set("kd", 1.5);
+    auto policy = traps().create_as<il::Policy>(pol, {&envs.observation_space(), &envs.action_space(), 0});
+    il::RolloutOptions ro;
+    ro.parallel_envs = 4;
+    ro.threads = 3;
+    return il::run_episodes(*policy, envs, {0, 1, 2, 3, 4, 5}, ro);
+  };
+  try {
+    run(3);
+    FAIL() << "a step that throws was not reported";
+  } catch (const il::Error& e) {
+    EXPECT_STREQ(e.what(), "trap_env: step 3 fails");
+  }
+  // The next rollout in the process steps normally: every episode runs its 5 steps.
+  auto episodes = run(0);
+  ASSERT_EQ(episodes.size(), 6u);
+  for (const auto& e : episodes) EXPECT_EQ(e.length, 5);
+}
+
 TEST(SpecCheck, GuardedActionsRefuseAPolicyThatWritesTooFew) {
   struct Half final : il::Policy {
     std::string observation_part() const override { return "state"; }

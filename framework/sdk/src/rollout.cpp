@@ -1,7 +1,10 @@
 #include "il/rollout.h"
 
 #include <algorithm>
+#include <exception>
 #include <map>
+#include <mutex>
+#include <optional>
 
 #include "il/stats.h"
 #include "il/threadpool.h"
@@ -9,6 +12,49 @@
 namespace il {
 
 namespace {
+
+// Steps the env copies between two policy calls. Built with OpenMP, it runs them on the calling
+// thread's OpenMP team, the threads libtorch computes on: after each op libtorch's OpenMP workers
+// spin for milliseconds, so stepping threads of our own would share the cores with a spinning
+// worker while the policy waits (measured on 2 cores: a cnn policy's evaluation ~25 % faster on
+// the team, the same episodes). Without OpenMP, an il::ThreadPool. An OpenMP region costs ~3 us
+// here against the pool's ~0.5 us, nothing beside a batch of env steps and a policy call.
+class Stepper {
+ public:
+  explicit Stepper(int threads) : threads_(std::max(1, threads)) {
+#ifndef _OPENMP
+    pool_.emplace(threads_);
+#endif
+  }
+  // fn(i) for i in [0, n); the first exception is rethrown once all are done.
+  template <class F>
+  void each(int n, F&& fn) {
+#ifdef _OPENMP
+    if (threads_ > 1 && n > 1) {
+      std::exception_ptr error;
+      std::mutex mu;
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
+      for (int i = 0; i < n; ++i) {
+        try {
+          fn(i);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(mu);
+          if (!error) error = std::current_exception();
+        }
+      }
+      if (error) std::rethrow_exception(error);
+      return;
+    }
+    for (int i = 0; i < n; ++i) fn(i);
+#else
+    pool_->parallel_for(n, [&](int64_t i) { fn(static_cast<int>(i)); });
+#endif
+  }
+
+ private:
+  int threads_;
+  std::optional<ThreadPool> pool_;
+};
 
 // metrics (when not null): the first env copy's declared episode metrics.
 std::vector<EpisodeResult> rollout(Policy& policy, const EnvFactory& factory, const std::vector<int64_t>& seeds,
@@ -36,7 +82,7 @@ std::vector<EpisodeResult> rollout(Policy& policy, const EnvFactory& factory, co
   std::vector<int64_t> episode(static_cast<std::size_t>(slots), -1), t(static_cast<std::size_t>(slots), 0);
   std::vector<int64_t> slot_seed(static_cast<std::size_t>(slots), -1);
   std::size_t next = 0;
-  ThreadPool pool(std::min(opt.threads, slots));
+  Stepper pool(std::min(opt.threads, slots));
 
   // Slot i runs episodes i, i + slots, ...: a fixed assignment, independent of timing.
   auto start = [&](int s) {
@@ -51,7 +97,7 @@ std::vector<EpisodeResult> rollout(Policy& policy, const EnvFactory& factory, co
     results[e].seed = static_cast<uint64_t>(seeds[e]);
   };
   for (int s = 0; s < slots; ++s) start(s);
-  pool.parallel_for(slots, [&](int64_t s) {
+  pool.each(slots, [&](int s) {
     if (episode[s] >= 0) envs[s]->reset(static_cast<uint64_t>(slot_seed[s]), obs.at(s), infos[s]);
   });
   policy.seed(static_cast<uint64_t>(seeds[0]));
@@ -67,7 +113,7 @@ std::vector<EpisodeResult> rollout(Policy& policy, const EnvFactory& factory, co
       for (int s = 0; s < slots; ++s)
         if (episode[s] >= 0)
           hooks.on_action(s, slot_seed[s], t[s], obs.at(s), std::span<const float>(&actions[s * dim], dim));
-    pool.parallel_for(slots, [&](int64_t s) {
+    pool.each(slots, [&](int s) {
       if (episode[s] < 0) return;
       infos[s].clear();
       outcomes[s] =
