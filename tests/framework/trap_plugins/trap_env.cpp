@@ -9,7 +9,8 @@ namespace {
 
 class TrapEnv final : public il::Env {
  public:
-  explicit TrapEnv(const il::Params& p) : fail_step_(p.has("fail_step") ? static_cast<int>(p.get_int("fail_step")) : 0) {
+  explicit TrapEnv(const il::Params& p)
+      : fail_step_(p.has("fail_step") ? static_cast<int>(p.get_int("fail_step")) : 0) {
     obs_.parts.push_back({"state", il::Box{{6}, il::DType::Float32, {-1.0f}, {1.0f}}});
     act_.box = il::Box{{p.get_int("action_dim")},
                        il::DType::Float32,
