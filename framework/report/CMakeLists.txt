@@ -16,6 +16,11 @@ target_include_directories(il_report PRIVATE ${OpenCV_INCLUDE_DIRS})
 # yaml-cpp is public: RunData (il/report/run_data.h) carries the run's spec.yaml.
 target_link_libraries(il_report PUBLIC il_sdk yaml-cpp PRIVATE opencv_core opencv_imgcodecs opencv_imgproc opencv_videoio)
 target_link_libraries(il_report PRIVATE il::warnings)
+# OpenMP: the video steps its players on the OpenMP team libtorch computes on (video.cpp says why).
+find_package(OpenMP COMPONENTS CXX)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(il_report PRIVATE OpenMP::OpenMP_CXX)
+endif()
 # Exported (il::report) for out-of-tree report plugins; OpenCV stays private, so not needed there.
 set_target_properties(il_report PROPERTIES EXPORT_NAME report INSTALL_RPATH "$ORIGIN")
 install(TARGETS il_report EXPORT ILFrameworkTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -5,6 +5,8 @@
 // backend has an H.264 encoder (Debian's has libx264), since browsers play nothing older in
 // MP4; MPEG-4 Part 2 otherwise.
 #include <algorithm>
+#include <exception>
+#include <mutex>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -19,6 +21,10 @@
 #include "il/rollout.h"
 #include "il/threadpool.h"
 #include "mp4.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace il::report {
 
@@ -79,6 +85,41 @@ VideoOutcome open_writer(cv::VideoWriter& vw, const ReportOptions& options, cons
   vw.open(mp4.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), options.video_fps, size);
   if (!vw.isOpened()) out.error = "OpenCV cannot write " + mp4.string() + " (neither avc1 nor mp4v)";
   return out;
+}
+
+// One frame's step of every player: all act first (a torch policy computes on the thread's OpenMP
+// team), then the envs step and render on that team. The team is then released: the rest of the
+// frame (overlay, H.264 encoding) is serial or on x264's threads, and libtorch's OpenMP workers
+// would spin through it (measured: a third of the report's CPU time). Results are unchanged: each
+// player's episode depends on its own policy and env only.
+void step_players(std::vector<Player>& players, int64_t cap) {
+  std::vector<std::span<const float>> acts(players.size());
+  for (std::size_t i = 0; i < players.size(); ++i)
+    if (!players[i].done)
+      acts[i] = players[i].actions.act(*players[i].policy, players[i].obs, players[i].action_dim, true);
+  const int n = static_cast<int>(players.size());
+  std::exception_ptr error;
+  std::mutex mu;
+#pragma omp parallel for num_threads(std::max(1, compute_threads())) schedule(dynamic, 1) if (n > 1)
+  for (int i = 0; i < n; ++i) {
+    Player& p = players[static_cast<std::size_t>(i)];
+    if (p.done) continue;
+    try {
+      StepResult r = p.env->step(acts[static_cast<std::size_t>(i)], p.obs.at(0), p.info);
+      p.reward += r.reward;
+      ++p.steps;
+      p.done = r.terminated || r.truncated || p.steps >= cap;
+      cv::Mat f = render(*p.env);
+      if (!f.empty()) p.frame = f;
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!error) error = std::current_exception();
+    }
+  }
+#ifdef _OPENMP
+  omp_pause_resource_all(omp_pause_soft);
+#endif
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace
@@ -159,16 +200,7 @@ VideoOutcome write_video(const RunData& run, const std::vector<const EvalInfo*>&
     bool all_done = true;
     for (const auto& p : players) all_done = all_done && p.done;
     if (all_done || t >= cap) break;
-    for (auto& p : players) {
-      if (p.done) continue;
-      const std::span<const float> a = p.actions.act(*p.policy, p.obs, p.action_dim, true);
-      StepResult r = p.env->step(a, p.obs.at(0), p.info);
-      p.reward += r.reward;
-      ++p.steps;
-      p.done = r.terminated || r.truncated || p.steps >= cap;
-      cv::Mat f = render(*p.env);
-      if (!f.empty()) p.frame = f;
-    }
+    step_players(players, cap);
   }
   vw.release();
   if (!poster_written && !cv::imwrite(poster.string(), canvas)) return fail("cannot write " + poster.string());
