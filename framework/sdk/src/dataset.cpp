@@ -2,11 +2,40 @@
 // reader dataset_reader.cpp.
 #include "il/dataset.h"
 
+#include <sys/mman.h>
+
+#include <algorithm>
 #include <cstring>
 
 #include "il/error.h"
 
 namespace il {
+
+namespace {
+
+// The parts' arrays are large (the tutorial's demos: 944 MB of frames) and filled right after
+// they are allocated. Backed by 4 KiB pages that is one page fault per 4 KiB, expensive in a VM
+// (loading the demos took 15 s, 7 s with huge pages); so they are allocated empty, advised to use
+// transparent huge pages (where the kernel allows them: "madvise" or "always"), and then filled.
+void advise_huge_pages(void* p, std::size_t bytes) {
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto a = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const auto b = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (b > a) ::madvise(reinterpret_cast<void*>(a), b - a, MADV_HUGEPAGE);  // advice only: errors are harmless
+}
+
+// Room for n elements, moving to a fresh buffer advised before it is written (geometric growth).
+template <class T>
+void make_room(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() >= n) return;
+  std::vector<T> grown;
+  grown.reserve(std::max(n, 2 * v.capacity()));
+  advise_huge_pages(grown.data(), grown.capacity() * sizeof(T));
+  grown.insert(grown.end(), v.begin(), v.end());
+  v.swap(grown);
+}
+
+}  // namespace
 
 // --- Transitions -------------------------------------------------------------------------------
 
@@ -30,8 +59,8 @@ std::size_t Transitions::part_bytes(const std::string& name) const { return spac
 
 void Transitions::reserve(int64_t n) {
   for (std::size_t i = 0; i < parts_.size(); ++i)
-    data_[i].reserve(space_.parts[i].box.bytes() * static_cast<std::size_t>(n));
-  actions_.reserve(static_cast<std::size_t>(n * action_dim_));
+    make_room(data_[i], space_.parts[i].box.bytes() * static_cast<std::size_t>(n));
+  make_room(actions_, static_cast<std::size_t>(n * action_dim_));
 }
 
 void Transitions::add(const Observation& obs, std::span<const float> label) {
@@ -42,8 +71,10 @@ void Transitions::add(const Observation& obs, std::span<const float> label) {
     int k = obs.index(parts_[i]);
     if (k < 0) throw Error("observation lacks part '" + parts_[i] + "'");
     const uint8_t* p = obs.bytes(k);
+    make_room(data_[i], data_[i].size() + space_.parts[i].box.bytes());
     data_[i].insert(data_[i].end(), p, p + space_.parts[i].box.bytes());
   }
+  make_room(actions_, actions_.size() + label.size());
   actions_.insert(actions_.end(), label.begin(), label.end());
   ++n_;
 }
@@ -51,7 +82,11 @@ void Transitions::add(const Observation& obs, std::span<const float> label) {
 void Transitions::append(const Transitions& o) {
   if (o.parts_ != parts_ || o.action_dim_ != action_dim_)
     throw Error("cannot append transitions with other parts or actions");
-  for (std::size_t i = 0; i < parts_.size(); ++i) data_[i].insert(data_[i].end(), o.data_[i].begin(), o.data_[i].end());
+  for (std::size_t i = 0; i < parts_.size(); ++i) {
+    make_room(data_[i], data_[i].size() + o.data_[i].size());
+    data_[i].insert(data_[i].end(), o.data_[i].begin(), o.data_[i].end());
+  }
+  make_room(actions_, actions_.size() + o.actions_.size());
   actions_.insert(actions_.end(), o.actions_.begin(), o.actions_.end());
   n_ += o.n_;
 }

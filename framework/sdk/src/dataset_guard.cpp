@@ -221,9 +221,24 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
   const double read_at = unix_now();
   const CacheKey k = cache_key(path, parts);
   LastLoaded& cache = last_loaded();
+  // A copy whose arrays are filled through Transitions::reserve and append, i.e. in huge pages
+  // (dataset.cpp): a plain copy of the demos took 2.4-2.9 s in 4 KiB page faults, this ~0.1 s.
+  auto copy = [](const Dataset& s) {
+    Dataset d;
+    d.obs_ = s.obs_;
+    d.act_ = s.act_;
+    d.meta_ = s.meta_;
+    d.episodes_ = s.episodes_;
+    d.rows_ = s.rows_;
+    const Transitions& t = s.transitions_;
+    d.transitions_ = Transitions(t.space(), t.parts(), t.action_dim());
+    d.transitions_.reserve(t.size());
+    d.transitions_.append(t);
+    return d;
+  };
   if (!k.key.empty()) {
     std::lock_guard lock(cache.m);
-    if (cache.data && cache.key == k.key) return *cache.data;
+    if (cache.data && cache.key == k.key) return copy(*cache.data);
   }
   auto read = [&]() -> Dataset {
     // Generous for any real file (gzip inflates well over 100 MB/s); what stops libhdf5's loops.
@@ -339,7 +354,7 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
   };
   Dataset d = read();
   if (!k.key.empty() && read_at - k.newest_mtime > kSettled && dataset_bytes(d.transitions_) <= kMaxCachedBytes) {
-    auto kept = std::make_shared<const Dataset>(d);
+    auto kept = std::make_shared<const Dataset>(copy(d));
     std::lock_guard lock(cache.m);
     cache.key = k.key;
     cache.data = std::move(kept);
