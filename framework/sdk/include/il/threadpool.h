@@ -1,4 +1,5 @@
-// A fixed pool of worker threads for data-parallel loops (vector envs, evaluation). Work is
+// A fixed pool of worker threads for data-parallel loops (vector envs; rollouts step on the
+// OpenMP team instead when the SDK is built with OpenMP, rollout.cpp says why). Work is
 // split by index, so results do not depend on the number of threads. Hand-off is lock-free with
 // a short spin before sleeping: a CarRacing state-only step is ~22 us, so a mutex/condvar
 // round trip per step would cost as much as the work.
