@@ -105,19 +105,34 @@ evaluate: {plugin: evaluator, policy: {plugin: reach_controller}, seeds: "0:2"}
                   .empty());
 }
 
-TEST(SpecCheck, AtRunTimeAWrongActionSizeIsAnErrorNotAnOverrun) {
+namespace {
+
+// trap_env with `action_dim` actions (one low bound) whose step `fail_step` throws (0: none).
+il::ComponentSpec trap_env(int64_t action_dim, int64_t fail_step = 0) {
   il::ComponentSpec env;
   env.plugin = "trap_env";
   env.kind = il::PluginKind::Env;
-  env.params.set("action_dim", int64_t{1});
+  env.params.set("action_dim", action_dim);
   env.params.set("low_values", int64_t{1});
-  il::EnvFactory envs(traps(), env);
+  env.params.set("fail_step", fail_step);
+  return env;
+}
+
+// reach_controller (2 actions, whatever the env declares) acting in envs.
+std::shared_ptr<il::Policy> reach_controller_in(const il::EnvFactory& envs) {
   il::ComponentSpec pol;
   pol.plugin = "reach_controller";
   pol.kind = il::PluginKind::Policy;
   pol.params.set("kp", 3.0);
   pol.params.set("kd", 1.5);
-  auto policy = traps().create_as<il::Policy>(pol, {&envs.observation_space(), &envs.action_space(), 0});
+  return traps().create_as<il::Policy>(pol, {&envs.observation_space(), &envs.action_space(), 0});
+}
+
+}  // namespace
+
+TEST(SpecCheck, AtRunTimeAWrongActionSizeIsAnErrorNotAnOverrun) {
+  il::EnvFactory envs(traps(), trap_env(1));
+  auto policy = reach_controller_in(envs);
   il::RolloutOptions ro;
   ro.parallel_envs = 3;
   try {
@@ -132,19 +147,8 @@ TEST(SpecCheck, AtRunTimeAWrongActionSizeIsAnErrorNotAnOverrun) {
 
 TEST(SpecCheck, AnEnvThatThrowsInARolloutSteppedOnSeveralThreadsIsTheRolloutsError) {
   auto run = [](int64_t fail_step) {
-    il::ComponentSpec env;
-    env.plugin = "trap_env";
-    env.kind = il::PluginKind::Env;
-    env.params.set("action_dim", int64_t{2});
-    env.params.set("low_values", int64_t{1});
-    env.params.set("fail_step", fail_step);
-    il::EnvFactory envs(traps(), env);
-    il::ComponentSpec pol;
-    pol.plugin = "reach_controller";
-    pol.kind = il::PluginKind::Policy;
-    pol.params.set("kp", 3.0);
-    pol.params.set("kd", 1.5);
-    auto policy = traps().create_as<il::Policy>(pol, {&envs.observation_space(), &envs.action_space(), 0});
+    il::EnvFactory envs(traps(), trap_env(2, fail_step));
+    auto policy = reach_controller_in(envs);
     il::RolloutOptions ro;
     ro.parallel_envs = 4;
     ro.threads = 3;
