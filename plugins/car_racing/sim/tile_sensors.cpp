@@ -33,13 +33,11 @@ void TileSensors::build(std::span<const b2PolygonShape> tiles) {
   b2Transform identity;
   identity.SetIdentity();
   aabbs_.resize(static_cast<std::size_t>(n));
-  b2AABB all;
-  for (int i = 0; i < n; ++i) {
-    tiles[i].ComputeAABB(&aabbs_[i], identity, 0);
-    all = i == 0 ? aabbs_[i]
-                 : b2AABB{b2Min(all.lowerBound, aabbs_[i].lowerBound), b2Max(all.upperBound, aabbs_[i].upperBound)};
-  }
+  for (int i = 0; i < n; ++i) tiles[i].ComputeAABB(&aabbs_[i], identity, 0);
   if (n == 0) return;
+  b2AABB all = aabbs_[0];
+  for (int i = 1; i < n; ++i)
+    all = b2AABB{b2Min(all.lowerBound, aabbs_[i].lowerBound), b2Max(all.upperBound, aabbs_[i].upperBound)};
   x0_ = all.lowerBound.x - MARGIN;
   y0_ = all.lowerBound.y - MARGIN;
   nx_ = static_cast<int>((all.upperBound.x + MARGIN - x0_) / CELL) + 1;
