@@ -35,7 +35,6 @@ struct Renderer::RowRecorder {
     for (size_t i = 0; i < cols.size(); ++i)
       if (cols[i] == c) return uint16_t(i);
     if (cols.size() < kBase) {
-      r.pal_[cols.size()] = c;
       r.wide_[cols.size()] = widen(c);
     } else {
       r.palette_full_ = true;
@@ -160,7 +159,7 @@ struct Renderer::RowRecorder {
       }
   }
   void background(const int16_t* ix, const int16_t* iy, uint32_t c) { gfx(ix, iy, 4, c); }
-  void gfx(const int16_t* ix, const int16_t* iy, int n, uint32_t c) {
+  void gfx(const int16_t* ix, const int16_t* iy, int n, uint32_t c, bool repeats = false) {
     if (n < 3) return;
     const uint16_t ci = index_of(c);
     int vx[8], vy[8];
@@ -179,6 +178,76 @@ struct Renderer::RowRecorder {
       maxy = std::max(maxy, vy[i]);
     }
     if (maxx < 0 || minx > WINDOW_W - 1 || maxy < row_lo() || miny > WINDOW_H - 1) return;
+    // A polygon clear of the canvas edges (its AA pixels reach one pixel beyond the vertices'
+    // box, rows miny..maxy + 1) is recorded by integer arithmetic on differences of its vertices
+    // only: translated by whole pixels it gives the same ops, translated. So a repeated shape
+    // (the grass squares: ~2/3 of the reset frame's ops) is recorded at most twice per frame:
+    // its ops are kept from its second sighting on, so that shapes seen once (most grass squares
+    // at full zoom) cost no copy.
+    if (repeats && !in_hud && minx >= 1 && maxx <= WINDOW_W - 2 && miny - 1 >= row_lo() && maxy + 1 <= WINDOW_H - 1) {
+      Shape* s = find_shape(vx, vy, n);
+      if (s && s->nrows > 0) return replay_shape(*s, vx[0], vy[0], ci);
+      if (!s) {
+        r.shapes_.push_back(shape_key(vx, vy, n));
+        return record_gfx(ix, iy, vx, vy, n, c, ci);
+      }
+      auto& snap = r.shape_snap_;
+      snap.clear();
+      for (int y = miny - 1; y <= maxy + 1; ++y) snap.push_back(uint32_t(r.rows_[mem_row(y)].size()));
+      record_gfx(ix, iy, vx, vy, n, c, ci);
+      return capture_shape(*s, vx[0], vy[0], miny - 1, maxy + 1);
+    }
+    record_gfx(ix, iy, vx, vy, n, c, ci);
+  }
+  static Shape shape_key(const int* vx, const int* vy, int n) {
+    Shape s;
+    s.n = n;
+    s.nrows = 0;  // ops not kept yet
+    for (int i = 0; i < n; ++i) {
+      s.dx[i] = vx[i] - vx[0];
+      s.dy[i] = vy[i] - vy[0];
+    }
+    return s;
+  }
+  Shape* find_shape(const int* vx, const int* vy, int n) const {
+    for (Shape& s : r.shapes_) {
+      if (s.n != n) continue;
+      int i = 1;
+      while (i < n && s.dx[i] == vx[i] - vx[0] && s.dy[i] == vy[i] - vy[0]) ++i;
+      if (i == n) return &s;
+    }
+    return nullptr;
+  }
+  void replay_shape(const Shape& s, int x0, int y0, uint16_t ci) {
+    uint32_t at = s.ops_at;
+    for (int k = 0; k < s.nrows; ++k) {
+      const uint32_t end = r.shape_row_end_[s.rows_at + uint32_t(k)];
+      if (at == end) continue;
+      std::vector<RowOp>& row = r.rows_[mem_row(y0 + s.ry0 + k)];
+      for (; at < end; ++at) {
+        const RowOp& o = r.shape_ops_[at];
+        row.push_back({int16_t(o.x0 + x0), int16_t(o.x1 + x0), o.a, 0, ci});
+      }
+    }
+  }
+  // The ops record_gfx just added on canvas rows ya..yb (shape_snap_: the rows' sizes before).
+  void capture_shape(Shape& s, int x0, int y0, int ya, int yb) {
+    s.ry0 = ya - y0;
+    s.nrows = yb - ya + 1;
+    s.ops_at = uint32_t(r.shape_ops_.size());
+    s.rows_at = uint32_t(r.shape_row_end_.size());
+    for (int y = ya; y <= yb; ++y) {
+      const std::vector<RowOp>& row = r.rows_[mem_row(y)];
+      for (size_t i = r.shape_snap_[size_t(y - ya)]; i < row.size(); ++i) {
+        RowOp o = row[i];
+        o.x0 = int16_t(o.x0 - x0);
+        o.x1 = int16_t(o.x1 - x0);
+        r.shape_ops_.push_back(o);
+      }
+      r.shape_row_end_.push_back(uint32_t(r.shape_ops_.size()));
+    }
+  }
+  void record_gfx(const int16_t* ix, const int16_t* iy, const int* vx, const int* vy, int n, uint32_t c, uint16_t ci) {
     const PolyRec p = make_poly(true, vx, vy, n, c);
     const int y0 = std::max(p.miny, row_lo()), y1 = std::min(p.maxy, WINDOW_H - 1);
     spans(p, y0, y1);
@@ -358,8 +427,7 @@ struct Renderer::Px32 {
 };
 struct Renderer::Px8 {
   uint8_t* buf;
-  uint32_t* pal;
-  uint64_t* wide;  // widen(pal[i])
+  uint64_t* wide;  // the palette, channels spread as by widen()
   int next = kBase;
   void clear() { std::memset(buf, 0, WINDOW_W); }  // palette entry 0 is black
   void fill(int a, int b, uint32_t, int ci) {
@@ -397,12 +465,14 @@ struct Renderer::Px8 {
     const uint64_t v = d + (t >> 8 & m13) - ones * uint64_t(a);
     if (v == d) return 1;  // small alphas often change nothing: no entry, no boundary
     if (next > 255) return 0;
-    wide[next] = v;
-    pal[next] = uint32_t(v & 0xff) | uint32_t(v >> 21 & 0xff) << 8 | uint32_t(v >> 42 & 0xff) << 16;
+    wide[next] = v;  // the x-pass reads blends through wide only: at() packs them on demand
     buf[x] = uint8_t(next++);
     return 2;
   }
-  uint32_t at(int x) const { return pal[buf[x]]; }
+  uint32_t at(int x) const {
+    const uint64_t v = wide[buf[x]];
+    return uint32_t(v & 0xff) | uint32_t(v >> 21 & 0xff) << 8 | uint32_t(v >> 42 & 0xff) << 16;
+  }
   uint64_t wide_at(int x) const { return wide[buf[x]]; }
 };
 
@@ -509,8 +579,10 @@ bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
 
 void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
   for (auto& r : rows_) r.clear();
+  shapes_.clear();
+  shape_ops_.clear();
+  shape_row_end_.clear();
   colors_.assign(1, 0u);  // entry 0 is black, the canvas' initial fill
-  pal_[0] = 0;
   wide_[0] = 0;
   palette_full_ = false;
   RowRecorder rec{*this};
@@ -526,7 +598,7 @@ void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
       continue;
     }
     if (2 * rows_[row].size() > live_.size()) live_.resize(2 * rows_[row].size());
-    Px8 p8{rowbuf8_.data(), pal_.data(), wide_.data()};
+    Px8 p8{rowbuf8_.data(), wide_.data()};
     if (!palette_full_ && replay_row(row, p8, marks)) {
       xpass_row_marked(p8, marks, dst);
     } else {
@@ -590,13 +662,18 @@ void Renderer::xpass_row_marked(const Px& src_ref, const uint64_t* marks, uint8_
     }
     // last[j] == full1[j]: the cell sums [full0, full1), then weighs full0 - 1 and full1.
     const int f0 = full0[j], f1 = full1[j];
-    uint64_t sum = 0;
-    for (int x = f0; x < f1; ++x) sum += src.wide_at(x);
-    const uint32_t p_in = j ? src.at(f0 - 1) : 0, p_last = src.at(f1);
+    // 1000 -> 96 gives every cell 9 or 10 whole samples (ShrinkAxis): unrolled, the sum is two
+    // instructions a sample instead of a loop's seven.
+    uint64_t sum = src.wide_at(f0) + src.wide_at(f0 + 1) + src.wide_at(f0 + 2) + src.wide_at(f0 + 3) +
+                   src.wide_at(f0 + 4) + src.wide_at(f0 + 5) + src.wide_at(f0 + 6) + src.wide_at(f0 + 7) +
+                   src.wide_at(f0 + 8);
+    for (int x = f0 + 9; x < f1; ++x) sum += src.wide_at(x);
+    const uint64_t p_in = j ? src.wide_at(f0 - 1) : 0, p_last = src.wide_at(f1);
     const int fi = frac_in[j], cn = cnt[j];
     const uint32_t v0 = shrink_value(uint32_t(sum & 0x1fffff), p_in & 255, fi, p_last & 255, cn, recip);
-    const uint32_t v1 = shrink_value(uint32_t(sum >> 21 & 0x1fffff), p_in >> 8 & 255, fi, p_last >> 8 & 255, cn, recip);
-    const uint32_t v2 = shrink_value(uint32_t(sum >> 42), p_in >> 16 & 255, fi, p_last >> 16 & 255, cn, recip);
+    const uint32_t v1 =
+        shrink_value(uint32_t(sum >> 21 & 0x1fffff), p_in >> 21 & 255, fi, p_last >> 21 & 255, cn, recip);
+    const uint32_t v2 = shrink_value(uint32_t(sum >> 42), p_in >> 42 & 255, fi, p_last >> 42 & 255, cn, recip);
     dst[3 * j] = uint8_t(v0);
     dst[3 * j + 1] = uint8_t(v1);
     dst[3 * j + 2] = uint8_t(v2);

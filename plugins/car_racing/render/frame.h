@@ -58,10 +58,12 @@ inline double np_sign(double v) { return v > 0 ? 1.0 : v < 0 ? -1.0 : v; }
 // The whole frame as a sequence of primitive calls on a backend B (a canvas, or the row-op
 // recorder of the fast path): B::background / B::gfx take Sint16 vertices (gfxdraw), B::pg int
 // vertices (pygame.draw.polygon), B::rect an opaque text rectangle; B::hud() marks the flip.
+// B::gfx's last argument says that the frame draws other polygons of the same shape, translated
+// (the grass squares), which a backend may use; it changes no pixel.
 template <class B>
 void draw_frame(B& b, const Scene& sc) {
   const Camera cam(sc);
-  auto gfx_poly = [&](const double(*p)[2], int n, uint32_t c, bool clip, bool bg) {
+  auto gfx_poly = [&](const double(*p)[2], int n, uint32_t c, bool clip, bool bg, bool repeats = false) {
     double x[8], y[8];
     for (int i = 0; i < n; ++i) cam.map(p[i][0], p[i][1], x[i], y[i]);
     if (clip && !visible(x, y, n)) return;
@@ -73,7 +75,7 @@ void draw_frame(B& b, const Scene& sc) {
     if (bg)
       b.background(ix, iy, c);
     else
-      b.gfx(ix, iy, n, c);
+      b.gfx(ix, iy, n, c, repeats);
   };
   const double P = PLAYFIELD;
   const double bg[4][2] = {{P, P}, {P, -P}, {-P, -P}, {-P, P}};
@@ -84,7 +86,7 @@ void draw_frame(B& b, const Scene& sc) {
     for (int gy = -20; gy < 20; gy += 2) {
       const double q[4][2] = {
           {G * gx + G, G * gy + 0}, {G * gx + 0, G * gy + 0}, {G * gx + 0, G * gy + G}, {G * gx + G, G * gy + G}};
-      gfx_poly(q, 4, grass, true, false);
+      gfx_poly(q, 4, grass, true, false, true);  // congruent squares: the recorder may reuse one's ops
     }
   }
   if (sc.road) {

@@ -45,7 +45,7 @@ struct CanvasBackend {
       gfx(ix, iy, 4, c);
     }
   }
-  void gfx(const int16_t* ix, const int16_t* iy, int n, uint32_t c) {
+  void gfx(const int16_t* ix, const int16_t* iy, int n, uint32_t c, bool = false) {
     gfx_aapolygon(cv, ix, iy, n, c);
     gfx_filled_polygon(cv, ix, iy, n, c);
   }

@@ -35,7 +35,6 @@ Renderer::Renderer()
       ysum_(VIDEO_W * 3),
       urow_(64),
       rowbuf8_(WINDOW_W + 16),
-      pal_(256),
       wide_(256),
       live_(1 << 16) {
   // Cell j covers samples last[j-1] .. last[j]; a colour change between b-1 and b lies in the

@@ -94,11 +94,19 @@ class Renderer {
   std::vector<UniformRow> urow_;
   const uint8_t* uniform_row(uint32_t c);
   std::vector<uint8_t> rowbuf8_;
-  std::vector<uint32_t> pal_;     // fast path palette: frame colours, then the row's blends
-  std::vector<uint64_t> wide_;    // the same colours with channels spread for summing
+  std::vector<uint64_t> wide_;    // fast path palette: frame colours, then the row's blends (widened)
   std::vector<uint32_t> colors_;  // fast path: this frame's polygon colours
   bool palette_full_ = false;
   mutable std::vector<RowOp> live_;  // replay scratch: the row's live runs and blends
+  struct Shape {                     // a recorded polygon's ops relative to its first vertex
+    int n, ry0, nrows;               // vertices; first canvas row offset, row count (0: ops not kept)
+    int dx[8], dy[8];                // vertices minus vertex 0
+    uint32_t ops_at, rows_at;        // its first op in shape_ops_, first row in shape_row_end_
+  };
+  std::vector<Shape> shapes_;            // fast path: this frame's repeated shapes
+  std::vector<RowOp> shape_ops_;         // ... their ops, x relative to vertex 0, row by row
+  std::vector<uint32_t> shape_row_end_;  // ... the end of each row's ops in shape_ops_
+  std::vector<uint32_t> shape_snap_;     // scratch: row sizes before a recording
 };
 
 }  // namespace car_racing

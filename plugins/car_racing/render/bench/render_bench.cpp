@@ -1,6 +1,6 @@
 // Micro-benchmarks of the renderer on seed 0's recorded track (Google Benchmark): the reference
-// oracle and the fast path, in the zoom-in ramp of the first second and at full zoom, and the
-// 600x400 rgb_array view.
+// oracle and the fast path, in the reset frame (the whole track), the zoom-in ramp of the first
+// second and at full zoom, and the 600x400 rgb_array view.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -27,7 +27,7 @@ void place_on_track(test::RefScene& rs, size_t i) {
   for (int k = 0; k < 4; ++k) sc.car.wheel[k] = test::make_xf(x, y, a);
 }
 
-enum class Zoom { Ramp, Full };
+enum class Zoom { Reset, Ramp, Full };
 enum class Path { Reference, Fast, RgbArray };
 
 void BM_Render(benchmark::State& st, Zoom zoom, Path path) {
@@ -36,8 +36,10 @@ void BM_Render(benchmark::State& st, Zoom zoom, Path path) {
   std::vector<uint8_t> out(path == Path::RgbArray ? 400 * 600 * 3 : 96 * 96 * 3);
   int i = 0;
   for (auto _ : st) {
-    rs->scene.t = zoom == Zoom::Ramp ? 0.02 * (1 + i % 49) : 1.0 + 0.02 * i;
-    place_on_track(*rs, size_t(i++));
+    if (zoom != Zoom::Reset) {  // the reset frame: the recorded scene as it is (t = 0.02, the whole track)
+      rs->scene.t = zoom == Zoom::Ramp ? 0.02 * (1 + i % 49) : 1.0 + 0.02 * i;
+      place_on_track(*rs, size_t(i++));
+    }
     if (path == Path::Reference)
       r.render_state_pixels_reference(rs->scene, out.data());
     else if (path == Path::Fast)
@@ -50,6 +52,7 @@ void BM_Render(benchmark::State& st, Zoom zoom, Path path) {
 }
 BENCHMARK_CAPTURE(BM_Render, reference_zoom_ramp, Zoom::Ramp, Path::Reference)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Render, reference_full_zoom, Zoom::Full, Path::Reference)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Render, fast_reset_frame, Zoom::Reset, Path::Fast)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Render, fast_zoom_ramp, Zoom::Ramp, Path::Fast)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Render, fast_full_zoom, Zoom::Full, Path::Fast)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Render, rgb_array_full_zoom, Zoom::Full, Path::RgbArray)->Unit(benchmark::kMicrosecond);
