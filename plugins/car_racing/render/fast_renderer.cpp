@@ -416,7 +416,7 @@ struct Renderer::Px32 {
   uint32_t* buf;
   void clear() { std::fill(buf, buf + WINDOW_W, 0u); }
   void fill(int a, int b, uint32_t c, int) { std::fill(buf + a, buf + b + 1, c); }
-  int blend(int x, uint32_t c, int a) {  // 0: palette full, 1: pixel unchanged, 2: changed
+  int blend(int x, uint32_t c, int, int a) {  // 0: palette full, 1: pixel unchanged, 2: changed
     const uint32_t v = blend_pixel(buf[x], c, a);
     if (v == buf[x]) return 1;
     buf[x] = v;
@@ -454,14 +454,14 @@ struct Renderer::Px8 {
     for (; i + 16 <= n; i += 16) _mm_storeu_si128(reinterpret_cast<__m128i*>(p + i), v);
     _mm_storeu_si128(reinterpret_cast<__m128i*>(p + n - 16), v);
   }
-  int blend(int x, uint32_t c, int a) {
+  int blend(int x, uint32_t, int ci, int a) {
     // blend_pixel on all three 21-bit lanes at once: d + floor((c - d) a / 256) is
     // d + floor((c - d + 256) a / 256) - a, whose lanes stay non-negative and below 2^21.
     constexpr uint64_t k256 = uint64_t(256) | uint64_t(256) << 21 | uint64_t(256) << 42;
     constexpr uint64_t m13 = uint64_t(0x1fff) | uint64_t(0x1fff) << 21 | uint64_t(0x1fff) << 42;
     constexpr uint64_t ones = uint64_t(1) | uint64_t(1) << 21 | uint64_t(1) << 42;
     const uint64_t d = wide[buf[x]];
-    const uint64_t t = (widen(c) + k256 - d) * uint64_t(a);
+    const uint64_t t = (wide[ci] + k256 - d) * uint64_t(a);  // ci < kBase here: a polygon colour
     const uint64_t v = d + (t >> 8 & m13) - ones * uint64_t(a);
     if (v == d) return 1;  // small alphas often change nothing: no entry, no boundary
     if (next > 255) return 0;
@@ -568,7 +568,7 @@ bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
   }
   for (int k = nb; k-- > 0;) {
     const RowOp& op = blends[k];
-    const int r = px.blend(op.x0, colors_[op.ci], op.a);
+    const int r = px.blend(op.x0, colors_[op.ci], op.ci, op.a);
     if (r == 0) return false;
     if (r == 1) continue;
     mark(op.x0);
