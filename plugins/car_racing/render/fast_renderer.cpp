@@ -65,7 +65,7 @@ struct Renderer::RowRecorder {
       else
         continue;
       e.den = uint32_t(e.yb - e.ya);
-      e.inv = uint32_t((uint64_t(1) << 32) / e.den - (e.den == 1));  // den = 1: 2^32 - 1, still exact
+      e.inv = recip32(e.den);
       p.e[p.ne++] = e;
     }
     return p;
@@ -86,6 +86,11 @@ struct Renderer::RowRecorder {
       r.span_l_[8 * y + k] = l[k];
       r.span_r_[8 * y + k] = rr[k];
     }
+  }
+  // n = q den + r for 0 <= n < 2^32 (a crossing's numerator), through the edge's reciprocal below 2^31.
+  static void divmod(int64_t n, const Edge& e, uint32_t& q, uint32_t& r) {
+    q = n < (int64_t(1) << 31) ? div31(uint32_t(n), e.den, e.inv) : uint32_t(n / e.den);
+    r = uint32_t(n - int64_t(q) * e.den);
   }
   // SDL_gfx's spans row after row. Between two vertex rows the set of crossing edges is fixed;
   // with two of them (every convex polygon) the crossings floor(65536 (y - ya) / den) are
@@ -123,11 +128,11 @@ struct Renderer::RowRecorder {
       }
       const Edge& e1 = p.e[act[0]];
       const Edge& e2 = p.e[act[1]];
-      const int64_t n1 = int64_t(65536) * (y - e1.ya), n2 = int64_t(65536) * (y - e2.ya);
-      uint32_t q1 = uint32_t(n1 / e1.den), r1 = uint32_t(n1 % e1.den);
-      uint32_t q2 = uint32_t(n2 / e2.den), r2 = uint32_t(n2 % e2.den);
-      const uint32_t dq1 = 65536 / e1.den, dr1 = 65536 % e1.den;
-      const uint32_t dq2 = 65536 / e2.den, dr2 = 65536 % e2.den;
+      uint32_t q1, r1, q2, r2, dq1, dr1, dq2, dr2;
+      divmod(int64_t(65536) * (y - e1.ya), e1, q1, r1);
+      divmod(int64_t(65536) * (y - e2.ya), e2, q2, r2);
+      divmod(65536, e1, dq1, dr1);
+      divmod(65536, e2, dq2, dr2);
       const int64_t base1 = int64_t(65536) * e1.xa, base2 = int64_t(65536) * e2.xa;
       for (; y <= yend; ++y) {
         const int64_t v1 = int64_t(q1) * e1.dx + base1, v2 = int64_t(q2) * e2.dx + base2;
@@ -341,11 +346,7 @@ int Renderer::poly_spans(const PolyRec& p, int y, int* l, int* r) const {
         uint32_t num = uint32_t(y - e.ya);
         int64_t q;
         if (num < 32768) {
-          // floor(n / den) from a 32-bit reciprocal, corrected by one step: exact for n < 2^31.
-          uint32_t n = num << 16;
-          uint32_t t = uint32_t((uint64_t(n) * e.inv) >> 32);
-          if (uint64_t(t + 1) * e.den <= n) ++t;
-          q = t;
+          q = div31(num << 16, e.den, e.inv);
         } else {
           q = (int64_t(num) << 16) / int64_t(e.den);
         }
@@ -667,7 +668,7 @@ void Renderer::xpass_row_marked(const Px& src_ref, const uint64_t* marks, uint8_
     uint64_t sum = src.wide_at(f0) + src.wide_at(f0 + 1) + src.wide_at(f0 + 2) + src.wide_at(f0 + 3) +
                    src.wide_at(f0 + 4) + src.wide_at(f0 + 5) + src.wide_at(f0 + 6) + src.wide_at(f0 + 7) +
                    src.wide_at(f0 + 8);
-    for (int x = f0 + 9; x < f1; ++x) sum += src.wide_at(x);
+    if (f1 - f0 == 10) sum += src.wide_at(f0 + 9);
     const uint64_t p_in = j ? src.wide_at(f0 - 1) : 0, p_last = src.wide_at(f1);
     const int fi = frac_in[j], cn = cnt[j];
     const uint32_t v0 = shrink_value(uint32_t(sum & 0x1fffff), p_in & 255, fi, p_last & 255, cn, recip);

@@ -29,12 +29,6 @@ static int32_t c_int(float v) {
   return int32_t(v);
 }
 
-// gfxdraw goes through PyNumber_Long (exact truncation) and a cast to Sint16 (wrap).
-int16_t gfx_coord(double v) {
-  double t = std::trunc(v);
-  int64_t i = std::fabs(t) < 9.2e18 ? int64_t(t) : 0;
-  return int16_t(uint16_t(uint64_t(i)));
-}
 int pg_coord(double v) { return c_int(v); }
 
 // SDL_gfx _clipLine / _clipEncode on the surface clip rect; intermediate values are Sint16.

@@ -13,6 +13,28 @@ inline constexpr uint32_t rgb(int r, int g, int b) {
   return uint32_t(r & 255) | uint32_t(g & 255) << 8 | uint32_t(b & 255) << 16;
 }
 
+// floor(n / d) for 0 <= n < 2^31, d >= 1, through the reciprocal r = floor(2^32 / d) (2^32 - 1 for
+// d = 1): floor(n r / 2^32) is floor(n / d) or one less, and one compare corrects it. The many
+// small polygons of a frame divide per edge and per span segment; a multiply is cheaper than a
+// divide, and the reciprocals of the usual edge heights come from a table.
+inline constexpr int kRecipTable = 1024;
+inline constexpr auto kRecip = [] {
+  struct T {
+    uint32_t v[kRecipTable];
+  } t{};
+  t.v[0] = 0;
+  for (uint64_t d = 1; d < kRecipTable; ++d) t.v[d] = uint32_t((uint64_t(1) << 32) / d - (d == 1));
+  return t;
+}();
+inline uint32_t recip32(uint32_t d) {
+  return d < uint32_t(kRecipTable) ? kRecip.v[d] : uint32_t((uint64_t(1) << 32) / d);
+}
+inline uint32_t div31(uint32_t n, uint32_t d, uint32_t r) {
+  uint32_t q = uint32_t((uint64_t(n) * r) >> 32);
+  if (uint64_t(q + 1) * d <= n) ++q;
+  return q;
+}
+
 // A w x h canvas. With `flipped`, row y is stored at h-1-y: drawing the scene in pre-flip
 // coordinates into a flipped canvas is exactly pygame's draw-then-flip (docs/car_racing.md §11.5) without a copy.
 struct Canvas {
@@ -60,8 +82,12 @@ struct Rotation {
   }
 };
 
-// gfxdraw converts coordinates with a C cast to int, then to Sint16.
-int16_t gfx_coord(double v);
+// gfxdraw goes through PyNumber_Long (exact truncation) and a cast to Sint16 (wrap). The cast
+// to int64 truncates as trunc() does wherever it is defined (inline: every vertex of a frame).
+inline int16_t gfx_coord(double v) {
+  const int64_t i = v > -9.2e18 && v < 9.2e18 ? int64_t(v) : 0;
+  return int16_t(uint16_t(uint64_t(i)));
+}
 // pygame.draw.polygon converts with (int).
 int pg_coord(double v);
 
@@ -139,7 +165,10 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op) {
 
 template <class Sink, class Pair, class XPair>
 void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair, XPair&& xpair) {
-  if (!gfx_clip_line(x1, y1, x2, y2, w, h)) return;
+  // Both ends on the canvas (most lines): the clipper would return them unchanged.
+  const bool inside = unsigned(x1) < unsigned(w) && unsigned(x2) < unsigned(w) && unsigned(y1) < unsigned(h) &&
+                      unsigned(y2) < unsigned(h);
+  if (!inside && !gfx_clip_line(x1, y1, x2, y2, w, h)) return;
   int xx0 = x1, yy0 = y1, xx1 = x2, yy1 = y2;
   if (yy0 > yy1) {
     int t = yy0;
@@ -176,7 +205,7 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& 
   uint32_t acc = 0;
   op(x1, x1, y1, 255);  // SDL_gfx plots the (clipped, maybe swapped) first endpoint, not the top one
   if (dy > dx) {
-    uint32_t adj = (uint32_t(dx) << 16) / uint32_t(dy) << 16;
+    uint32_t adj = div31(uint32_t(dx) << 16, uint32_t(dy), recip32(uint32_t(dy))) << 16;  // dx < 2^15 on the canvas
     int x = xx0, xn = xx0 + xdir;
     for (int k = dy - 1; k > 0; --k) {
       uint32_t old = acc;
@@ -190,7 +219,7 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& 
       pair(x, (255 * (255 - wgt)) >> 8, xn, (255 * wgt) >> 8, yy0);
     }
   } else {
-    uint32_t adj = (uint32_t(dy) << 16) / uint32_t(dx) << 16;
+    uint32_t adj = div31(uint32_t(dy) << 16, uint32_t(dx), recip32(uint32_t(dx))) << 16;
     int y = yy0, yn = yy0 + 1;
     for (int k = dx - 1; k > 0; --k) {
       uint32_t old = acc;
