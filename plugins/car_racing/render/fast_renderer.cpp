@@ -534,15 +534,13 @@ struct Coverage {
 // No opaque run follows a live blend on its pixel, so the live runs can all be painted first and
 // the live blends after them (each list in drawing order): same pixels, and two tight loops
 // instead of one whose branches follow the op type.
+// Marks are bytes (0x80 = marked), a store each, packed into the x-pass's bit masks at the end.
 template <class Px>
 bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
   const std::vector<RowOp>& ops = rows_[row];
   const int16_t* cell = cell_of_.data();
-  auto mark = [&](int b) {
-    int j = cell[b];
-    marks[j >> 6] |= uint64_t(1) << (j & 63);
-  };
-  marks[0] = marks[1] = 0;
+  alignas(16) uint8_t m8[kMarkBytes] = {};
+  auto mark = [&](int b) { m8[cell[b]] = 0x80; };
   const int n = int(ops.size());
   RowOp* runs = live_.data();        // live runs from the end down, pad = boundary flags
   RowOp* blends = live_.data() + n;  // live blends, likewise
@@ -575,6 +573,11 @@ bool Renderer::replay_row(int row, Px& px, uint64_t* marks) const {
     mark(op.x0);
     mark(op.x0 + 1);
   }
+  uint64_t w[kMarkBytes / 16];
+  for (int i = 0; i < kMarkBytes / 16; ++i)
+    w[i] = uint32_t(_mm_movemask_epi8(_mm_load_si128(reinterpret_cast<const __m128i*>(m8 + 16 * i))));
+  marks[0] = w[0] | w[1] << 16 | w[2] << 32 | w[3] << 48;
+  marks[1] = w[4] | w[5] << 16 | w[6] << 32;  // bit 32: cell 96, the row ends' spare
   return true;
 }
 

@@ -61,7 +61,8 @@ class Renderer {
     uint16_t ci;  // colour: colors_[ci]; also the 8-bit palette index when ci < kBase
   };
 
-  static constexpr int kBase = 64;  // palette entries for polygon colours, the rest for blends
+  static constexpr int kBase = 64;        // palette entries for polygon colours, the rest for blends
+  static constexpr int kMarkBytes = 112;  // replay marks: cells 0..95, the spare 96, padding
   struct Px32;
   struct Px8;
   struct RowRecorder;
