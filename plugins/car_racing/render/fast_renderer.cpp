@@ -16,6 +16,9 @@ namespace {
 inline uint64_t widen(uint32_t c) {
   return (c & 0xff) | uint64_t(c >> 8 & 0xff) << 21 | uint64_t(c >> 16 & 0xff) << 42;
 }
+inline uint32_t narrow(uint64_t v) {  // widen's inverse for lanes below 256
+  return uint32_t(v & 0xff) | uint32_t(v >> 21 & 0xff) << 8 | uint32_t(v >> 42 & 0xff) << 16;
+}
 
 }  // namespace
 
@@ -470,10 +473,7 @@ struct Renderer::Px8 {
     buf[x] = uint8_t(next++);
     return 2;
   }
-  uint32_t at(int x) const {
-    const uint64_t v = wide[buf[x]];
-    return uint32_t(v & 0xff) | uint32_t(v >> 21 & 0xff) << 8 | uint32_t(v >> 42 & 0xff) << 16;
-  }
+  uint32_t at(int x) const { return narrow(wide[buf[x]]); }
   uint64_t wide_at(int x) const { return wide[buf[x]]; }
 };
 

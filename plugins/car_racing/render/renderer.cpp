@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 #include "constants.h"
 
@@ -39,6 +41,11 @@ Renderer::Renderer()
       live_(1 << 16) {
   // Cell j covers samples last[j-1] .. last[j]; a colour change between b-1 and b lies in the
   // one cell with last[j-1] < b <= last[j]. Boundaries 0 and 1000 (row ends) map to a spare bit.
+  // xpass_row_marked sums 9 whole samples a cell, then a 10th where there is one.
+  for (int j = 0; j < STATE_W; ++j)
+    if (const int n = sx96_.full1[j] - sx96_.full0[j]; n != 9 && n != 10)
+      throw std::logic_error("car_racing renderer: a 96-wide output cell spans " + std::to_string(n) +
+                             " whole samples");
   cell_of_.assign(WINDOW_W + 1, STATE_W);
   for (int j = 0; j < STATE_W; ++j)
     for (int b = (j ? sx96_.last[j - 1] : 0) + 1; b <= sx96_.last[j]; ++b) cell_of_[b] = int16_t(j);
