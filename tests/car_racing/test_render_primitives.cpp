@@ -1,7 +1,9 @@
 // Hand-checkable cases for the pygame / SDL_gfx primitives (docs/car_racing.md §11.3, §11.8-§11.11).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <vector>
 
 #include "render/raster.h"
 #include "render/renderer.h"
@@ -89,6 +91,56 @@ TEST(RenderPrimitives, AalineDiagonalIsAnOpaqueFirstEndpointThenBlendedPairsWith
   EXPECT_EQ(ops[2], (std::array<int, 3>{6, 17, 0}));
   EXPECT_EQ(ops[7], (std::array<int, 3>{9, 19, (255 * 255) >> 8}));
   EXPECT_EQ(ops[8], (std::array<int, 3>{9, 20, 0}));
+}
+
+// Leaving out the steps below row y_lo (the fast renderer's HUD band) jumps the accumulator over
+// them: every op on the rows kept is the full line's, in the same order. Random lines of every
+// slope, the 45-degree ones (adj wraps to 0) and lines that start off the canvas (clipped).
+TEST(RenderPrimitives, AalineSkippingRowsBelowYLoKeepsTheRestExactly) {
+  using Op = std::array<int, 4>;
+  auto ops_of = [](int x1, int y1, int x2, int y2, int y_lo) {
+    std::vector<Op> v;
+    auto op = [&](int x0, int x1_, int y, int a) {
+      if (y >= y_lo) v.push_back({x0, x1_, y, a});
+    };
+    auto pair = [&](int x, int a, int xn, int an, int y) {
+      op(x, x, y, a);
+      op(xn, xn, y, an);
+    };
+    auto xpair = [&](int x, int a, int an, int y, int yn) {
+      op(x, x, y, a);
+      op(x, x, yn, an);
+    };
+    gfx_aaline(x1, y1, x2, y2, 1000, 800, op, pair, xpair, y_lo);
+    return v;
+  };
+  uint64_t s = 12345;
+  auto rnd = [&](int lo, int hi) {
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    return lo + int((s >> 33) % uint64_t(hi - lo + 1));
+  };
+  int checked = 0, skipped_any = 0;
+  for (int t = 0; t < 20000; ++t) {
+    int x1 = rnd(-300, 1300), y1 = rnd(-300, 1100), x2, y2;
+    if (t % 4 == 0) {  // 45 degrees
+      const int d = rnd(-700, 700);
+      x2 = x1 + d;
+      y2 = y1 + (rnd(0, 1) ? d : -d);
+    } else {
+      x2 = rnd(-300, 1300);
+      y2 = rnd(-300, 1100);
+    }
+    const int y_lo = rnd(0, 3) ? 100 : rnd(0, 800);
+    const auto all = ops_of(x1, y1, x2, y2, 0);
+    std::vector<Op> kept;
+    for (const Op& o : all)
+      if (o[2] >= y_lo) kept.push_back(o);
+    ASSERT_EQ(ops_of(x1, y1, x2, y2, y_lo), kept) << x1 << "," << y1 << " -> " << x2 << "," << y2 << " y_lo " << y_lo;
+    checked += !kept.empty();
+    skipped_any += kept.size() < all.size();
+  }
+  EXPECT_GT(checked, 5000);
+  EXPECT_GT(skipped_any, 2000);
 }
 
 TEST(RenderPrimitives, AalineEntirelyOffTheCanvasDrawsNothing) {

@@ -314,8 +314,8 @@ struct Renderer::RowRecorder {
       if (a && (x < xp_l || x > xp_r)) xp_row->push_back({int16_t(x), int16_t(x), uint8_t(a), 0, ci});
       if (an && (x < xp_ln || x > xp_rn)) xp_rown->push_back({int16_t(x), int16_t(x), uint8_t(an), 0, ci});
     };
-    for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op, pair, xpair);
-    gfx_aaline(ix[n - 1], iy[n - 1], ix[0], iy[0], WINDOW_W, WINDOW_H, op, pair, xpair);
+    for (int i = 1; i < n; ++i) gfx_aaline(ix[i - 1], iy[i - 1], ix[i], iy[i], WINDOW_W, WINDOW_H, op, pair, xpair, lo);
+    gfx_aaline(ix[n - 1], iy[n - 1], ix[0], iy[0], WINDOW_W, WINDOW_H, op, pair, xpair, lo);
     push_fill(y0, y1, ci);
   }
   void pg(const int* ix, const int* iy, int n, uint32_t c) {

@@ -144,8 +144,10 @@ bool gfx_clip_line(int& x1, int& y1, int& x2, int& y2, int w, int h);
 // The same with the two pixels of a step reported together: for a y-major step (same row)
 // pair(x, a, xn, an, y) stands for op(x, x, y, a) then op(xn, xn, y, an); for an x-major step (same
 // column, rows y and yn) xpair(x, a, an, y, yn) stands for op(x, x, y, a) then op(x, x, yn, an).
+// Steps whose pixels all lie on rows below y_lo may be left out (a caller that drops those rows:
+// the fast renderer's HUD band); the accumulator jumps over them, so the rest are the same.
 template <class Sink, class Pair, class XPair>
-void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair, XPair&& xpair);
+void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair, XPair&& xpair, int y_lo = 0);
 
 template <class Sink, class Pair>
 void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair) {
@@ -164,7 +166,7 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op) {
 }
 
 template <class Sink, class Pair, class XPair>
-void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair, XPair&& xpair) {
+void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& pair, XPair&& xpair, int y_lo) {
   // Both ends on the canvas (most lines): the clipper would return them unchanged.
   const bool inside = unsigned(x1) < unsigned(w) && unsigned(x2) < unsigned(w) && unsigned(y1) < unsigned(h) &&
                       unsigned(y2) < unsigned(h);
@@ -186,7 +188,7 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& 
   }
   if (dx == 0) {
     if (dy > 0) {
-      for (int y = yy0; y <= yy0 + dy; ++y) op(x1, x1, y, 255);
+      for (int y = std::max(yy0, y_lo); y <= yy0 + dy; ++y) op(x1, x1, y, 255);
     } else {
       op(x1, x1, y1, 255);
     }
@@ -206,8 +208,17 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& 
   op(x1, x1, y1, 255);  // SDL_gfx plots the (clipped, maybe swapped) first endpoint, not the top one
   if (dy > dx) {
     uint32_t adj = div31(uint32_t(dx) << 16, uint32_t(dy), recip32(uint32_t(dy))) << 16;  // dx < 2^15 on the canvas
-    int x = xx0, xn = xx0 + xdir;
-    for (int k = dy - 1; k > 0; --k) {
+    int x = xx0, xn = xx0 + xdir, k = dy - 1;
+    // Step i (1-based) is on row yy0 + i with acc = i adj mod 2^32 and floor(i adj / 2^32) wraps.
+    if (const int skip = std::min(y_lo - yy0 - 1, k); skip > 0) {
+      const uint64_t t = uint64_t(skip) * adj;
+      acc = uint32_t(t);
+      x += xdir * int(t >> 32);
+      xn = x + xdir;
+      yy0 += skip;
+      k -= skip;
+    }
+    for (; k > 0; --k) {
       uint32_t old = acc;
       acc += adj;
       if (acc <= old) {
@@ -220,8 +231,21 @@ void gfx_aaline(int x1, int y1, int x2, int y2, int w, int h, Sink&& op, Pair&& 
     }
   } else {
     uint32_t adj = div31(uint32_t(dy) << 16, uint32_t(dx), recip32(uint32_t(dx))) << 16;
-    int y = yy0, yn = yy0 + 1;
-    for (int k = dx - 1; k > 0; --k) {
+    int y = yy0, yn = yy0 + 1, k = dx - 1;
+    // Step i's rows are yy0 + floor(i adj / 2^32) and the next one: both below y_lo while that
+    // floor is below rows = y_lo - yy0 - 1, i.e. for i < rows 2^32 / adj. adj = 0 (dx == dy): the
+    // unchanged accumulator counts as a wrap, so every step moves down a row.
+    if (const int rows = y_lo - yy0 - 1; rows > 0) {
+      const uint64_t lim = uint64_t(rows) << 32;
+      const int skip = int(std::min<uint64_t>(adj ? (lim + adj - 1) / adj - 1 : uint64_t(rows - 1), uint64_t(k)));
+      const uint64_t t = uint64_t(skip) * adj;
+      acc = uint32_t(t);
+      y += adj ? int(t >> 32) : skip;
+      yn = y + 1;
+      xx0 += xdir * skip;
+      k -= skip;
+    }
+    for (; k > 0; --k) {
       uint32_t old = acc;
       acc += adj;
       if (acc <= old) {
