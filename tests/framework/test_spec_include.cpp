@@ -77,6 +77,33 @@ TEST(SpecInclude, AListOfIncludesMergesInOrderAndTheOwnKeysWin) {
   EXPECT_EQ(load(d / "child.yaml").resolved_yaml, base_with(d, {"seed=8", "train.iterations=4", "train.population=6"}));
 }
 
+// Three levels deep (section -> component -> key), from the including file and from a later include:
+// the merge copies two mappings on the way, and each copy must stay owned by the merged spec
+// (yaml-cpp's node memory; spec_compose.cpp's KeepAlive). This once read freed memory: a crash,
+// or the component replaced by the name of another key.
+TEST(SpecInclude, AKeyThreeLevelsDownMergesIntoAnIncludedComponent) {
+  TempDir d;
+  const char* base = R"(experiment: demo
+env: {plugin: point_mass, max_steps: 50}
+stages: [evaluate]
+evaluate:
+  plugin: evaluator
+  policy: {plugin: reach_controller}
+  seeds: "10:15"
+)";
+  write_text(d / "plain.yaml", base);
+  const std::string want = load(d / "plain.yaml", {"evaluate.policy.kp=2.5"}).resolved_yaml;
+  ASSERT_TRUE(has(want, "kp: 2.5"));
+  write_text(d / "base.yaml", base);
+  write_text(d / "child.yaml", "include: base.yaml\nevaluate: {policy: {kp: 2.5}}\n");
+  write_text(d / "part.yaml", "evaluate:\n  policy:\n    kp: 2.5\n");
+  write_text(d / "both.yaml", "include: [base.yaml, part.yaml]\n");
+  for (int i = 0; i < 3; ++i) {  // again: freed memory may be reused by the next load
+    EXPECT_EQ(load(d / "child.yaml").resolved_yaml, want);
+    EXPECT_EQ(load(d / "both.yaml").resolved_yaml, want);
+  }
+}
+
 TEST(SpecInclude, CommandLineOverridesApplyAfterTheIncludes) {
   TempDir d;
   write_text(d / "base.yaml", kBase);

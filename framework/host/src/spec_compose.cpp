@@ -110,17 +110,28 @@ void set_key(YAML::Node dst, const YAML::Node& key, const YAML::Node& value) {
   dst[key] = value;
 }
 
+// yaml-cpp's node memory is not safe to mix across documents: a node's memory follows its handle's
+// holder, and merging two holders redirects only one of them, so a node later added through a
+// handle left behind lives in a memory the merged tree does not own. When that handle goes (an
+// included file's tree at the end of its merge), those nodes are freed while the tree still
+// points at them: a use-after-free, seen as a crash or as a value replaced by some other key
+// (three levels, `include: dagger.yaml` + `eval_expert: {policy: {v_max: 90}}`). So every holder
+// the composition makes (each parsed file, each fresh mapping) is kept until the spec is done
+// with: ComposedSpec::keep_alive.
+using KeepAlive = std::vector<YAML::Node>;
+
 // A fresh mapping with `n`'s entries: merging into it must not change other aliases of `n`.
-YAML::Node copy_map(const YAML::Node& n) {
+YAML::Node copy_map(const YAML::Node& n, KeepAlive& keep) {
   YAML::Node m(YAML::NodeType::Map);
+  keep.push_back(m);
   for (auto it = n.begin(); it != n.end(); ++it) m[it->first] = it->second;
   return m;
 }
 
 // Merges `src` (the value for `key`, at `path`) into the mapping `dst`: mappings merge key by
 // key, anything else replaces; null removes the key.
-void merge_key(YAML::Node dst, Origin& dst_origin, const YAML::Node& key_node, const Tree& src,
-               const std::string& path) {
+void merge_key(YAML::Node dst, Origin& dst_origin, const YAML::Node& key_node, const Tree& src, const std::string& path,
+               KeepAlive& alive) {
   const std::string key = key_node.Scalar();
   const YAML::Node& cdst = dst;
   YAML::Node cur = cdst[key];
@@ -135,7 +146,7 @@ void merge_key(YAML::Node dst, Origin& dst_origin, const YAML::Node& key_node, c
     if (keep.file.empty()) {
       if (const SourceLoc* o = origin_of(dst_origin, path)) keep.file = o->file;
     }
-    YAML::Node copy = copy_map(cur);
+    YAML::Node copy = copy_map(cur, alive);
     set_key(dst, key_node, copy);
     dst_origin[path] = keep;
     for (auto it = src.node.begin(); it != src.node.end(); ++it) {
@@ -144,7 +155,7 @@ void merge_key(YAML::Node dst, Origin& dst_origin, const YAML::Node& key_node, c
         continue;
       }
       const std::string k = it->first.Scalar();
-      merge_key(copy, dst_origin, it->first, subtree(src, k, join(path, k)), join(path, k));
+      merge_key(copy, dst_origin, it->first, subtree(src, k, join(path, k)), join(path, k), alive);
     }
     return;
   }
@@ -161,6 +172,7 @@ class Composer {
   std::vector<fs::path> stack;      // canonical paths of the files being read: a cycle check
   std::vector<std::string> labels;  // the same files as named in messages
   std::vector<std::string> read;    // every file included, in reading order
+  KeepAlive keep;                   // every node holder made while composing (see KeepAlive)
 
   // `n`, a value of file `label` at key path `kp`, with the includes in it and in the mappings
   // under it merged.
@@ -185,6 +197,7 @@ class Composer {
       return t;
     }
     t.node.reset(YAML::Node(YAML::NodeType::Map));  // rebinds: `=` would overwrite `n` itself
+    keep.push_back(t.node);
     t.changed = true;
     const std::string ikp = join(kp, "include");
     std::vector<std::pair<YAML::Node, std::string>> entries;
@@ -208,7 +221,7 @@ class Composer {
           continue;
         }
         const std::string k = it->first.Scalar();
-        merge_key(t.node, t.origin, it->first, subtree(sub, k, join(kp, k)), join(kp, k));
+        merge_key(t.node, t.origin, it->first, subtree(sub, k, join(kp, k)), join(kp, k), keep);
       }
     }
     for (auto it = n.begin(); it != n.end(); ++it) {
@@ -218,7 +231,7 @@ class Composer {
       }
       const std::string k = it->first.Scalar();
       if (k == "include") continue;
-      merge_key(t.node, t.origin, it->first, resolve(it->second, label, dir, join(kp, k)), join(kp, k));
+      merge_key(t.node, t.origin, it->first, resolve(it->second, label, dir, join(kp, k)), join(kp, k), keep);
     }
     return t;
   }
@@ -267,6 +280,7 @@ class Composer {
     check_duplicate_keys(root, inc_label, errors);
     if (errors.size() != before) return false;
     if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
+    keep.push_back(root);
     if (!root.IsMap()) {
       errors.emplace_back(SourceLoc{inc_label, 1, 1}, ekp,
                           "an included spec file must hold a mapping (it is merged into '" +
@@ -303,6 +317,7 @@ ComposedSpec compose_spec(const std::string& text, const std::string& label, con
   check_duplicate_keys(root, label, errors);
   if (!errors.empty()) throw SpecErrors(std::move(errors));
   Composer c;
+  c.keep.push_back(root);
   c.bytes = text.size();
   std::error_code ec;
   fs::path self = fs::weakly_canonical(label, ec);
@@ -311,7 +326,7 @@ ComposedSpec compose_spec(const std::string& text, const std::string& label, con
   Tree t = c.resolve(root, label, dir, "");
   if (t.changed) check_duplicate_keys(t.node, label, c.errors);  // the merged tree's size
   if (!c.errors.empty()) throw SpecErrors(std::move(c.errors));
-  return ComposedSpec{t.node, std::move(t.origin), std::move(c.read)};
+  return ComposedSpec{t.node, std::move(t.origin), std::move(c.read), std::move(c.keep)};
 }
 
 }  // namespace il::detail

@@ -27,6 +27,9 @@ struct ComposedSpec {
   // node's own position holds). A value's file is that of its longest recorded prefix.
   std::map<std::string, SourceLoc> origin;
   std::vector<std::string> includes;  // the files included, as named in messages, in reading order
+  // Every node holder the composition made: `root` may point into any of their memories, so
+  // keep this object alive while `root` (or a node taken from it) is in use (spec_compose.cpp).
+  std::vector<YAML::Node> keep_alive;
 };
 
 // Parses `text` (malformed YAML, duplicate keys and alias bombs are errors labelled `label`),
