@@ -48,6 +48,10 @@ same dagger_best dagger experiment=dagger_best \
   "description=CarRacing imitation study tuned for the student to match its teacher - 8 DAgger rounds, decaying learning rate, round chosen on validation tracks" \
   dagger.rounds=8 dagger.seeds=2000000:2000080 dagger.lr_decay=0.8 dagger.select_seeds=4000000:4000010
 
+same dagger_match dagger_best experiment=dagger_match \
+  "description=CarRacing imitation study with a teacher the camera can follow - dagger_best.yaml with the expert's top speed capped at 90 m/s" \
+  eval_expert.policy.v_max=90 demos.policy.v_max=90 shift_bc.expert.v_max=90 dagger.expert.v_max=90
+
 same expert_state expert_state "train={$ppo_state}" train.total_timesteps=6600000
 same expert_pixels expert_pixels "train={$ppo_pixels}"
 exit $status

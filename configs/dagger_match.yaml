@@ -1,0 +1,23 @@
+# configs/dagger_best.yaml with a teacher whose braking the camera can see: the same study and
+# DAgger settings, with the scripted expert's top speed capped at 90 m/s (car_racing_pilot's
+# v_max, 100 by default) everywhere it acts: the expert evaluation, the demonstrations, the shift
+# diagnostic's labels and DAgger's labels.
+#
+# Why: the pixel student sees ~37 m ahead (at full zoom the car sits at canvas row 599 of 800 and
+# a metre is 16.2 px), the privileged expert reads the track ~70 m ahead. From 100 m/s the expert
+# brakes for a sharp corner 39-45 m before it (its braking distance at a_brake 125 plus the 5.5 m
+# margin), i.e. before the corner is in the frame: the student is taught to brake on a cue it
+# cannot see, and dagger_best.yaml's misses were crashes on a few such corners (track 1000033 on
+# several seeds, docs/results.md). From 90 m/s the same braking starts 31-37 m before the corner,
+# inside the frame. The teacher loses 1.7 points (934.0 instead of 935.7 on the 50 held-out
+# tracks, laps in 660 steps instead of 643), still above the bar of 930.
+#
+# Measured 2026-12-21 (docs/results.md): seed 3, which misses the bar under dagger_best.yaml
+# (913.5, 84 % laps), reaches 932.7 with every lap completed.
+include: dagger_best.yaml
+experiment: dagger_match
+description: CarRacing imitation study with a teacher the camera can follow - dagger_best.yaml with the expert's top speed capped at 90 m/s
+eval_expert: {policy: {v_max: 90}}
+demos: {policy: {v_max: 90}}
+shift_bc: {expert: {v_max: 90}}
+dagger: {expert: {v_max: 90}}
