@@ -12,8 +12,8 @@
 # inside the frame. The teacher loses 1.7 points (934.0 instead of 935.7 on the 50 held-out
 # tracks, laps in 660 steps instead of 643), still above the bar of 930.
 #
-# Measured 2026-12-21 (docs/results.md): seed 3, which misses the bar under dagger_best.yaml
-# (913.5, 84 % laps), reaches 932.7 with every lap completed.
+# Measured 2026-12-21 (docs/results.md), seeds 3 / 1 / 0: 932.7 / 932.1 / 916.3 (100 / 100 / 96 %
+# laps) against dagger_best.yaml's 913.5 / 932.5 / 913.0 (84 / 98 / 88 %); seeds 2 and 4 not run yet.
 include: dagger_best.yaml
 experiment: dagger_match
 description: CarRacing imitation study with a teacher the camera can follow - dagger_best.yaml with the expert's top speed capped at 90 m/s
