@@ -12,8 +12,10 @@
 # inside the frame. The teacher loses 1.7 points (934.0 instead of 935.7 on the 50 held-out
 # tracks, laps in 660 steps instead of 643), still above the bar of 930.
 #
-# Measured 2026-12-21 (docs/results.md), seeds 3 / 1 / 0: 932.7 / 932.1 / 916.3 (100 / 100 / 96 %
-# laps) against dagger_best.yaml's 913.5 / 932.5 / 913.0 (84 / 98 / 88 %); seeds 2 and 4 not run yet.
+# Measured 2026-12-21/22 (docs/results.md), seeds 0-4: 916.3 / 932.1 / 933.2 / 932.7 / 933.5
+# (96 / 100 / 100 / 100 / 100 % laps; >= 930 with >= 95 % laps on 4 of 5 seeds) against
+# dagger_best.yaml's 913.0 / 932.5 / 934.4 / 913.5 / 934.1 (88 / 98 / 100 / 84 / 100 %); 25-26 min
+# a seed on the idle 2-core machine.
 include: dagger_best.yaml
 experiment: dagger_match
 description: CarRacing imitation study with a teacher the camera can follow - dagger_best.yaml with the expert's top speed capped at 90 m/s
