@@ -40,7 +40,7 @@ add_subdirectory(sdk)   # il_sdk: what plugins include and link
 add_subdirectory(host)  # il_host: registry, spec, runs (uses IL_GIT_COMMIT)
 add_subdirectory(sweep)  # il_sweep, linked by the runner only
 
-add_executable(runner runner/main.cpp runner/commands.cpp runner/cmd_run.cpp runner/cmd_plugins.cpp
+add_executable(runner runner/main.cpp runner/blas_kernels.cpp runner/commands.cpp runner/cmd_run.cpp runner/cmd_plugins.cpp
   runner/cmd_evaluate.cpp runner/cmd_trace.cpp runner/trace_schedule.cpp runner/cmd_bench.cpp runner/cmd_sweep.cpp
   runner/cmd_export.cpp)
 set_target_properties(runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <string>
 
+#include "blas_kernels.h"
 #include "commands.h"
 #include "il/error.h"
 #include "il/plugin.h"
@@ -49,6 +50,7 @@ void insert_default_command(std::vector<std::string>& args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  il::pin_blas_kernels(argv);  // before anything: it may re-execute the runner
   std::vector<std::string> args(argv + 1, argv + argc);
   insert_default_command(args);
 

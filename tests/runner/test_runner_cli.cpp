@@ -153,3 +153,26 @@ TEST(RunnerCli, BenchActionFileErrorsNameTheFileAndTheAction) {
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("expected drive, uniform or a file of actions"), std::string::npos) << r.output;
 }
+
+// The BLAS kernels are pinned (framework/runner/blas_kernels.h): with OPENBLAS_CORETYPE unset the
+// run computes with OpenBLAS's Haswell kernels and says so in run.json; a value the environment
+// sets is kept, and recorded as given.
+TEST(RunnerCli, PinsOpenBlasToHaswellUnlessTheEnvironmentSetsTheCoreType) {
+#if defined(__x86_64__)
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) GTEST_SKIP() << "no AVX2 + FMA";
+#else
+  GTEST_SKIP() << "not x86-64";
+#endif
+  TempDir d;
+  write_text(d / "spec.yaml", kSpec);
+  auto coretype = [&](const std::string& env, const std::string& name) {
+    auto r = run_command("cd " + shell_quote(d.path.string()) + " && env " + env + " " + shell_quote(runner()) +
+                         " --plugin-path " + pp() + " spec.yaml train.iterations=1 --run-dir " + name);
+    EXPECT_EQ(r.status, 0) << r.output;
+    auto j = nlohmann::json::parse(il::read_file(d / name / "run.json"));
+    return j.at("blas").at("OPENBLAS_CORETYPE");
+  };
+  EXPECT_EQ(coretype("-u OPENBLAS_CORETYPE", "unset"), "Haswell");
+  EXPECT_EQ(coretype("OPENBLAS_CORETYPE=Zen", "given"), "Zen");
+  EXPECT_EQ(coretype("OPENBLAS_CORETYPE=", "empty"), "");
+}

@@ -102,6 +102,9 @@ RunRecord::RunRecord(const fs::path& run_dir, const ExperimentSpec& spec, int th
   }
   json thread_info = {{"spec", spec.threads}, {"used", threads}, {"hardware", hardware_threads()}};
   if (const char* omp = std::getenv("OMP_NUM_THREADS")) thread_info["OMP_NUM_THREADS"] = omp;
+  // The BLAS kernels the numbers were computed with (the runner sets Haswell when it is unset).
+  const char* coretype = std::getenv("OPENBLAS_CORETYPE");
+  json blas = {{"OPENBLAS_CORETYPE", coretype ? json(coretype) : json(nullptr)}};
   char cwd[4096] = {};
   j_ = {{"framework", {{"version", IL_VERSION}, {"git_commit", IL_GIT_COMMIT}, {"plugin_abi", IL_PLUGIN_ABI_VERSION}}},
         {"experiment", spec.experiment},
@@ -110,6 +113,7 @@ RunRecord::RunRecord(const fs::path& run_dir, const ExperimentSpec& spec, int th
         {"host", host_name()},
         {"cpu", {{"model", cpu_model()}, {"cores", ::sysconf(_SC_NPROCESSORS_ONLN)}}},
         {"threads", thread_info},
+        {"blas", blas},
         {"logging", spec.logging},
         {"libraries", json::array()},
         {"plugins", json::array()},
