@@ -1,5 +1,5 @@
 // The runner's BLAS kernels: the same on every x86-64 machine with AVX2 and FMA, so that a spec,
-// seed and thread count give the same numbers on any of them (docs/reliability.md, "Determinism").
+// seed and thread count give the same numbers on any of them (docs/reliability.md, "Across machines").
 #pragma once
 
 namespace il {
