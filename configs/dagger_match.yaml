@@ -12,10 +12,10 @@
 # inside the frame. The teacher loses 1.7 points (934.0 instead of 935.7 on the 50 held-out
 # tracks, laps in 660 steps instead of 643), still above the bar of 930.
 #
-# Measured 2026-12-21/22 (docs/results.md), seeds 0-4: 916.3 / 932.1 / 933.2 / 932.7 / 933.5
-# (96 / 100 / 100 / 100 / 100 % laps; >= 930 with >= 95 % laps on 4 of 5 seeds) against
-# dagger_best.yaml's 913.0 / 932.5 / 934.4 / 913.5 / 934.1 (88 / 98 / 100 / 84 / 100 %); 25-26 min
-# a seed on the idle 2-core machine.
+# Measured 2026-12-24 (docs/results.md), seeds 0-4: 933.3 / 932.8 / 931.8 / 933.2 / 933.6
+# (100 / 100 / 98 / 100 / 100 % laps; >= 930 with >= 95 % laps on 5 of 5 seeds) against
+# dagger_best.yaml's 913.0 / 932.5 / 934.4 / 913.5 / 934.1 (88 / 98 / 100 / 84 / 100 %); 16-17 min
+# a seed on an idle 2-core AMD EPYC.
 include: dagger_best.yaml
 experiment: dagger_match
 description: CarRacing imitation study with a teacher the camera can follow - dagger_best.yaml with the expert's top speed capped at 90 m/s
