@@ -447,6 +447,11 @@ TEST(Imitation, MiniStudyEndToEndFinishesEveryStageWithItsOutputs) {
   ASSERT_EQ(pb.status, 0) << pb.output;
   json peak = read_json(peak_json);
   EXPECT_GT(peak["peak_gflops"].get<double>(), 0);
+  // Both kernel sets measured (each in its own process), the peak the larger of the two.
+  ASSERT_EQ(peak["kernels"].size(), 2u) << peak.dump();
+  EXPECT_NE(peak["kernels"][0]["kernels"], peak["kernels"][1]["kernels"]);
+  EXPECT_DOUBLE_EQ(peak["peak_gflops"].get<double>(), std::max(peak["kernels"][0]["peak_gflops"].get<double>(),
+                                                               peak["kernels"][1]["peak_gflops"].get<double>()));
   ASSERT_EQ(peak["training"].size(), 2u) << peak.dump();
   for (const auto& t : peak["training"]) {
     EXPECT_NEAR(t["mflop_per_sample"].get<double>(), 53.11, 0.01) << t.dump();  // the tutorial's cnn

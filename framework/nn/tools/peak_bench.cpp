@@ -4,6 +4,11 @@
 //   peak      sgemm: torch::mm on square float32 matrices (512, 1024, 2048) with N intra-op threads,
 //             the best GFLOP/s of several timed repeats; that is the ceiling of a training loop
 //             made of convolutions and linear layers (oneDNN lowers both to GEMM-like kernels).
+//             Measured twice, with OpenBLAS's own kernels for this CPU and with the Haswell
+//             kernels the runner pins (docs/reliability.md, "Across machines"), each in its own
+//             process (OpenBLAS reads OPENBLAS_CORETYPE when it is loaded): on an AVX-512 CPU the
+//             pinned kernels reach about half of what the CPU does, while oneDNN's convolutions
+//             still use AVX-512. The peak is the larger of the two.
 //   RUN_DIR   for each stage whose summary has training_samples and time_split.training (BC,
 //             DAgger): the FLOPs of one training sample of the stage's saved learner (its conv and
 //             linear layers, fed in the order they were registered; training = forward + backward,
@@ -14,14 +19,18 @@
 //             time as "other", totals with shares of the run.
 // The machine differs by up to ~40 % between hosts of one kind: the share of peak is the figure
 // to compare, with the absolute numbers beside it.
+#include <sys/wait.h>
 #include <torch/torch.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "il/checkpoint.h"
@@ -59,6 +68,67 @@ double sgemm_gflops(int64_t n) {
     best = std::max(best, flop * static_cast<double>(k) / s / 1e9);
   }
   return best;
+}
+
+// The sgemm table of one process: GFLOP/s per size and the best.
+json sgemm_table(int threads, bool print) {
+  json gemm = json::object();
+  double peak = 0;
+  for (int64_t n : {512, 1024, 2048}) {
+    const double g = sgemm_gflops(n);
+    gemm[std::to_string(n)] = g;
+    peak = std::max(peak, g);
+    if (print) std::printf("  %5lld x %-5lld %7.1f GFLOP/s\n", static_cast<long long>(n), static_cast<long long>(n), g);
+  }
+  return {{"threads", threads}, {"sgemm_gflops", gemm}, {"peak_gflops", peak}};
+}
+
+// The other kernels' table from a child peak_bench (`--sgemm-only`): OPENBLAS_CORETYPE unset if
+// it is set here, else set to the runner's Haswell. Called before torch starts its threads, so
+// the fork is plain. Empty when the child cannot run or answers no JSON.
+std::optional<json> other_kernels_table(int threads, const char* coretype) {
+  char self[4096];
+  const ssize_t len = ::readlink("/proc/self/exe", self, sizeof self - 1);
+  if (len <= 0) return std::nullopt;
+  self[len] = 0;
+  std::vector<std::string> env;
+  for (char** e = environ; *e; ++e)
+    if (std::strncmp(*e, "OPENBLAS_CORETYPE=", 18) != 0) env.emplace_back(*e);
+  if (!coretype) env.emplace_back("OPENBLAS_CORETYPE=Haswell");
+  std::vector<char*> envp;
+  for (auto& e : env) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  std::string t = std::to_string(threads), mode = "--sgemm-only", flag = "--threads";
+  char* args[] = {self, mode.data(), flag.data(), t.data(), nullptr};
+  int fd[2];
+  if (::pipe(fd) != 0) return std::nullopt;
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fd[0]);
+    ::close(fd[1]);
+    return std::nullopt;
+  }
+  if (pid == 0) {
+    ::dup2(fd[1], 1);
+    ::close(fd[0]);
+    ::close(fd[1]);
+    ::execve(self, args, envp.data());
+    ::_exit(127);
+  }
+  ::close(fd[1]);
+  std::string out;
+  char buf[4096];
+  for (ssize_t k; (k = ::read(fd[0], buf, sizeof buf)) > 0;) out.append(buf, static_cast<std::size_t>(k));
+  ::close(fd[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return std::nullopt;
+  try {  // the last line is the table (anything a library printed before it is skipped)
+    while (!out.empty() && out.back() == '\n') out.pop_back();
+    return json::parse(out.substr(out.rfind('\n') == std::string::npos ? 0 : out.rfind('\n') + 1));
+  } catch (const json::exception&) {
+    return std::nullopt;
+  }
 }
 
 struct Layer {
@@ -109,9 +179,12 @@ int run(int argc, char** argv) {
   int threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::string json_out;
   fs::path run_dir;
+  bool sgemm_only = false;  // the child's mode: the sgemm table as JSON on stdout, nothing else
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--threads" && i + 1 < argc) {
+    if (a == "--sgemm-only") {
+      sgemm_only = true;
+    } else if (a == "--threads" && i + 1 < argc) {
       threads = std::stoi(argv[++i]);
       if (threads < 1 || threads > 1024) throw il::Error("--threads: expected 1..1024");
     } else if (a == "--json" && i + 1 < argc) {
@@ -125,20 +198,32 @@ int run(int argc, char** argv) {
       throw il::Error("unknown argument '" + a + "' (usage: peak_bench [--threads N] [--json FILE] [RUN_DIR])");
     }
   }
+  const char* coretype = std::getenv("OPENBLAS_CORETYPE");
+  std::optional<json> other;
+  if (!sgemm_only) other = other_kernels_table(threads, coretype);
   il::nn::configure_torch(threads);
-  json out = {{"threads", threads}};
-
-  std::printf("sgemm peak through libtorch, %d thread(s):\n", threads);
-  double peak = 0;
-  json gemm = json::object();
-  for (int64_t n : {512, 1024, 2048}) {
-    const double g = sgemm_gflops(n);
-    gemm[std::to_string(n)] = g;
-    peak = std::max(peak, g);
-    std::printf("  %5lld x %-5lld %7.1f GFLOP/s\n", static_cast<long long>(n), static_cast<long long>(n), g);
+  if (sgemm_only) {
+    std::cout << sgemm_table(threads, false).dump() << std::endl;
+    return 0;
   }
+  const std::string here = coretype ? std::string("OPENBLAS_CORETYPE=") + coretype : "OpenBLAS's own kernels";
+  std::printf("sgemm peak through libtorch, %d thread(s), %s:\n", threads, here.c_str());
+  const json mine = sgemm_table(threads, true);
+  double peak = mine["peak_gflops"].get<double>();
   std::printf("  peak %.1f GFLOP/s\n", peak);
-  out["sgemm_gflops"] = gemm;
+  json out = {{"threads", threads}, {"sgemm_gflops", mine["sgemm_gflops"]}};
+  json kernels = json::array({{{"kernels", here}, {"peak_gflops", peak}}});
+  if (other && (*other)["peak_gflops"].is_number()) {
+    const double p = (*other)["peak_gflops"].get<double>();
+    const std::string there = coretype ? "OpenBLAS's own kernels" : "OPENBLAS_CORETYPE=Haswell (the runner's)";
+    std::printf("  with %s: peak %.1f GFLOP/s\n", there.c_str(), p);
+    kernels.push_back({{"kernels", there}, {"peak_gflops", p}});
+    peak = std::max(peak, p);
+  } else {
+    std::printf("  (the other kernels could not be measured: a child peak_bench did not run)\n");
+  }
+  std::printf("  the machine's peak: %.1f GFLOP/s\n", peak);
+  out["kernels"] = kernels;
   out["peak_gflops"] = peak;
   if (run_dir.empty()) {
     if (!json_out.empty()) il::write_file_atomic(json_out, out.dump(2) + "\n");
