@@ -23,6 +23,7 @@
 #include <torch/torch.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -118,10 +119,15 @@ std::optional<json> other_kernels_table(int threads, const char* coretype) {
   ::close(fd[1]);
   std::string out;
   char buf[4096];
-  for (ssize_t k; (k = ::read(fd[0], buf, sizeof buf)) > 0;) out.append(buf, static_cast<std::size_t>(k));
+  for (ssize_t k; (k = ::read(fd[0], buf, sizeof buf)) != 0;) {
+    if (k > 0)
+      out.append(buf, static_cast<std::size_t>(k));
+    else if (errno != EINTR)
+      break;
+  }
   ::close(fd[0]);
   int status = 0;
-  ::waitpid(pid, &status, 0);
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return std::nullopt;
   try {  // the last line is the table (anything a library printed before it is skipped)
     while (!out.empty() && out.back() == '\n') out.pop_back();
