@@ -7,6 +7,7 @@ packages=(
   libyaml-cpp-dev libspdlog-dev nlohmann-json3-dev libcli11-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libbox2d-dev libopencv-dev
+  libavformat-dev libavcodec-dev libavutil-dev libswscale-dev pkg-config   # the report's H.264 video (framework/report/h264.cpp)
   libtorch-dev libopenblas0-openmp
   libhdf5-dev
   gnuplot-nox

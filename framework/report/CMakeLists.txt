@@ -1,12 +1,12 @@
 # il_report: result reports of runs. Generic sections (evaluations, stage metric curves, stages),
 # the report page (Markdown + HTML), the one gnuplot driver (also the sweep report's), tables, run
-# loading, the side-by-side video (OpenCV) and the contribution interface of report plugins
+# loading, the side-by-side video (OpenCV, H.264 through libavcodec) and the contribution interface of report plugins
 # (il/report/page.h). Kept out of il_sdk so the core stays free of OpenCV; used by `runner report`,
 # the `report` stage plugin and report plugins (e.g. imitation_report).
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs imgproc videoio)
 add_library(il_report SHARED
   report.cpp run_data.cpp page.cpp gnuplot.cpp format.cpp table.cpp series.cpp
-  summary_tables.cpp rewards_boxplot.cpp stage_metrics.cpp video.cpp mp4.cpp)
+  summary_tables.cpp rewards_boxplot.cpp stage_metrics.cpp video.cpp h264.cpp mp4.cpp)
 add_library(il::report ALIAS il_report)
 set_target_properties(il_report PROPERTIES OUTPUT_NAME il_report VERSION ${PROJECT_VERSION} SOVERSION 0
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -16,6 +16,10 @@ target_include_directories(il_report PRIVATE ${OpenCV_INCLUDE_DIRS})
 # yaml-cpp is public: RunData (il/report/run_data.h) carries the run's spec.yaml.
 target_link_libraries(il_report PUBLIC il_sdk yaml-cpp PRIVATE opencv_core opencv_imgcodecs opencv_imgproc opencv_videoio)
 target_link_libraries(il_report PRIVATE il::warnings)
+# The video's H.264 encoder (h264.cpp): FFmpeg's libraries, which OpenCV's videoio uses as well.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil libswscale)
+target_link_libraries(il_report PRIVATE PkgConfig::LIBAV)
 # OpenMP: the video steps its players on the OpenMP team libtorch computes on (video.cpp says why).
 find_package(OpenMP COMPONENTS CXX)
 if(OpenMP_CXX_FOUND)

@@ -1,9 +1,9 @@
 // The report's video: one evaluation episode per chosen policy on the same seed,
 // from the env's human rgb_array view, side by side, with the step and the reward overlaid.
 // Episodes run in lockstep and frames are written as they come, so memory stays small; a policy
-// whose episode ended holds its last frame, marked "done". The file is H.264 when OpenCV's FFmpeg
-// backend has an H.264 encoder (Debian's has libx264), since browsers play nothing older in
-// MP4; MPEG-4 Part 2 otherwise.
+// whose episode ended holds its last frame, marked "done". The file is H.264 when libavcodec has an
+// H.264 encoder (Debian's has libx264), since browsers play nothing older in MP4; MPEG-4 Part 2
+// otherwise.
 #include <algorithm>
 #include <exception>
 #include <mutex>
@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "h264.h"
 #include "il/checkpoint.h"
 #include "il/env.h"
 #include "il/error.h"
@@ -65,27 +66,50 @@ void overlay(cv::Mat& img, const std::vector<std::string>& lines) {
   }
 }
 
-// Opens the writer: H.264 first unless MPEG-4 Part 2 is asked for, through FFmpeg explicitly (the
-// backend that has the encoder); mp4v through whichever backend OpenCV has.
-VideoOutcome open_writer(cv::VideoWriter& vw, const ReportOptions& options, const fs::path& mp4, cv::Size size) {
-  VideoOutcome out;
-  if (options.video_codec == "h264") {
-    vw.open(mp4.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), options.video_fps, size);
-    if (vw.isOpened()) return out;
-    out.fallback = true;
-    out.note =
-        "OpenCV's FFmpeg backend has no H.264 encoder (libavcodec built without libx264 or openh264), so the "
-        "video is MPEG-4 Part 2 (mp4v), which browsers do not play inline: open report/video.mp4 in a desktop "
-        "player (VLC, mpv)";
-  } else {
-    out.note =
-        "MPEG-4 Part 2 (mp4v), as asked (video_codec mp4v); browsers do not play it inline: open "
-        "report/video.mp4 in a desktop player (VLC, mpv)";
+// The file's writer: H.264 through libavcodec (h264.h says why not through OpenCV); MPEG-4 Part 2
+// through OpenCV's VideoWriter when that is asked for or libavcodec has no H.264 encoder.
+struct Writer {
+  H264Writer h264;
+  cv::VideoWriter mp4v;
+  bool use_h264 = false;
+
+  VideoOutcome open(const ReportOptions& options, const fs::path& mp4, cv::Size size) {
+    VideoOutcome out;
+    if (options.video_codec == "h264") {
+      bool no_encoder = false;
+      const std::string e = h264.open(mp4, size.width, size.height, options.video_fps, no_encoder);
+      if (e.empty()) {
+        use_h264 = true;
+        return out;
+      }
+      if (!no_encoder) {
+        out.error = mp4.string() + ": " + e;
+        return out;
+      }
+      out.fallback = true;
+      out.note =
+          "FFmpeg's libavcodec has no H.264 encoder (built without libx264 or openh264), so the video is MPEG-4 "
+          "Part 2 (mp4v), which browsers do not play inline: open report/video.mp4 in a desktop player (VLC, mpv)";
+    } else {
+      out.note =
+          "MPEG-4 Part 2 (mp4v), as asked (video_codec mp4v); browsers do not play it inline: open "
+          "report/video.mp4 in a desktop player (VLC, mpv)";
+    }
+    mp4v.open(mp4.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), options.video_fps, size);
+    if (!mp4v.isOpened()) out.error = "OpenCV cannot write " + mp4.string() + " (mp4v)";
+    return out;
   }
-  vw.open(mp4.string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'), options.video_fps, size);
-  if (!vw.isOpened()) out.error = "OpenCV cannot write " + mp4.string() + " (neither avc1 nor mp4v)";
-  return out;
-}
+  std::string write(const cv::Mat& frame) {
+    if (use_h264) return h264.write(frame);
+    mp4v.write(frame);
+    return "";
+  }
+  std::string close() {
+    if (use_h264) return h264.close();
+    mp4v.release();
+    return "";
+  }
+};
 
 // One frame's step of every player: all act first (a torch policy computes on the thread's OpenMP
 // team), then the envs step and render on that team. The team is then released: the rest of the
@@ -177,8 +201,8 @@ VideoOutcome write_video(const RunData& run, const std::vector<const EvalInfo*>&
   // H.264 in 4:2:0 wants even sizes: an odd canvas gets a black last column / row.
   const int n = static_cast<int>(players.size());
   const cv::Size size((w * n + 1) / 2 * 2, (h + 1) / 2 * 2);
-  cv::VideoWriter vw;
-  VideoOutcome out = open_writer(vw, options, mp4, size);
+  Writer vw;
+  VideoOutcome out = vw.open(options, mp4, size);
   if (!out.error.empty()) return out;
   cv::Mat canvas(size, CV_8UC3, cv::Scalar(0, 0, 0));
   bool poster_written = false;
@@ -195,16 +219,16 @@ VideoOutcome write_video(const RunData& run, const std::vector<const EvalInfo*>&
                   cv::format("reward %.1f", p.reward) + (p.done ? "  (done)" : "")});
       f.copyTo(canvas(cv::Rect(static_cast<int>(i) * w, 0, w, h)));
     }
-    vw.write(canvas);
+    if (std::string e = vw.write(canvas); !e.empty()) return fail(mp4.string() + ": " + e);
     if (!poster_written && (t == 100 || t == cap)) poster_written = cv::imwrite(poster.string(), canvas);
     bool all_done = true;
     for (const auto& p : players) all_done = all_done && p.done;
     if (all_done || t >= cap) break;
     step_players(players, cap);
   }
-  vw.release();
+  if (std::string e = vw.close(); !e.empty()) return fail(mp4.string() + ": " + e);
   if (!poster_written && !cv::imwrite(poster.string(), canvas)) return fail("cannot write " + poster.string());
-  mp4_faststart(mp4);
+  mp4_faststart(mp4);                // OpenCV's mp4v file; the H.264 one is written moov first
   out.codec = mp4_video_codec(mp4);  // what the file holds, not what was asked for
   if (out.codec.empty()) return fail(mp4.string() + " has no video track");
   if (out.note.empty() && out.codec != "avc1")

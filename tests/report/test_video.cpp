@@ -94,8 +94,9 @@ int index_of(const std::vector<std::string>& v, const std::string& x) {
   return -1;
 }
 
-// Whether OpenCV here can write H.264 at all (Debian's can: FFmpeg with libx264).
-bool opencv_has_h264(const fs::path& dir) {
+// Whether FFmpeg here can encode H.264 at all (Debian's can: libx264), probed through OpenCV's
+// FFmpeg backend, which uses the libavcodec the report's writer uses.
+bool ffmpeg_has_h264(const fs::path& dir) {
   cv::VideoWriter w((dir / "probe.mp4").string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), 10,
                     cv::Size(64, 64));
   return w.isOpened();
@@ -206,7 +207,7 @@ v.load();
 // H.264 (where OpenCV can write it; else the fallback with its note), the moov box first,
 // the side-by-side size, every frame decodable, the poster equal to the last frame.
 TEST_F(ReportVideo, IsH264MoovFirstAndDecodesToTheEpisode) {
-  const bool h264 = opencv_has_h264(tmp_);
+  const bool h264 = ffmpeg_has_h264(tmp_);
   auto r = report("run", "h264");
   const fs::path d = tmp_ / "run", mp4 = d / "report" / "video.mp4";
   ASSERT_TRUE(fs::is_regular_file(mp4)) << (r.notes.empty() ? "" : r.notes.back());
@@ -223,7 +224,7 @@ TEST_F(ReportVideo, IsH264MoovFirstAndDecodesToTheEpisode) {
     EXPECT_EQ(r.video_codec, "avc1");
     EXPECT_NE(md.find("video: report/video.mp4 (H.264, avc1)"), std::string::npos) << md;
     EXPECT_EQ(md.find("mp4v"), std::string::npos) << md;
-  } else {  // the fallback, as on an OpenCV without an H.264 encoder
+  } else {  // the fallback, as on a libavcodec without an H.264 encoder
     EXPECT_EQ(m.entry, "mp4v");
     EXPECT_EQ(r.video_codec, "mp4v");
     EXPECT_NE(md.find("has no H.264 encoder"), std::string::npos) << md;
@@ -283,16 +284,12 @@ TEST_F(ReportVideo, FallsBackToMp4vWithAWarningWhenTheEncoderIsMissing) {
       " " + il::test::shell_quote(il::test::runner()) + " report --video-steps " + std::to_string(kSteps) + " " +
       il::test::shell_quote(d.string()));
   ASSERT_EQ(c.status, 0) << c.output;
-  if (c.output.find("Could not find encoder") == std::string::npos &&
-      mp4_info(d / "report" / "video.mp4").entry == "avc1")
-    GTEST_SKIP() << "the shim did not hide H.264 from this OpenCV: " << c.output;
   EXPECT_EQ(mp4_info(d / "report" / "video.mp4").entry, "mp4v");
-  EXPECT_NE(c.output.find("report: warning: OpenCV's FFmpeg backend has no H.264 encoder"), std::string::npos)
-      << c.output;
+  EXPECT_NE(c.output.find("report: warning: FFmpeg's libavcodec has no H.264 encoder"), std::string::npos) << c.output;
   const std::string md = il::read_file(d / "report.md"), html = il::read_file(d / "report.html");
   EXPECT_NE(md.find("- video: report/video.mp4 (mp4v)"), std::string::npos) << md;
-  EXPECT_NE(md.find("Note: OpenCV's FFmpeg backend has no H.264 encoder"), std::string::npos) << md;
-  EXPECT_NE(html.find("<span class=\"note\">Note: OpenCV's FFmpeg backend has no H.264 encoder"), std::string::npos);
+  EXPECT_NE(md.find("Note: FFmpeg's libavcodec has no H.264 encoder"), std::string::npos) << md;
+  EXPECT_NE(html.find("<span class=\"note\">Note: FFmpeg's libavcodec has no H.264 encoder"), std::string::npos);
 }
 
 TEST_F(ReportVideo, UnknownCodecIsAnErrorNamingTheOption) {
@@ -314,7 +311,7 @@ TEST_F(ReportVideo, PlaysInlineInHeadlessChromium) {
   if (chromium.empty())
     GTEST_SKIP() << "no chromium on PATH (Debian: apt-get install chromium; or set IL_CHROMIUM): the browser check "
                     "is skipped";
-  if (!opencv_has_h264(tmp_)) GTEST_SKIP() << "OpenCV here cannot write H.264: nothing a browser would play";
+  if (!ffmpeg_has_h264(tmp_)) GTEST_SKIP() << "FFmpeg here cannot write H.264: nothing a browser would play";
   report("run", "h264");
   const std::string got = play_in_chromium(chromium, tmp_ / "run");
   EXPECT_EQ(got.rfind("decoded 1800x400 frames ", 0), 0u) << got;
