@@ -1,8 +1,11 @@
 // Dataset::load reads the file in a child process. libhdf5 (1.10.8 in Debian 12) crashes, asks
 // for absurd allocations or loops on crafted files (docs/reliability.md, finding F3), and none of
-// that can be detected before libhdf5 parses the file. The child hands the loaded dataset back
-// through an in-memory file in the plain binary form below (same machine, same build: no
-// portability concerns), so the file is parsed and decompressed once.
+// that can be detected before libhdf5 parses the file. The child hands the dataset back through an
+// in-memory file in the plain binary form below (same machine, same build: no portability
+// concerns), episode by episode as it reads them, so the file is parsed and decompressed once and
+// the frames are copied once on each side. (The child used to build the whole dataset first: with
+// its growing arrays that was ~2 GB of fresh memory for the tutorial's 944 MB of frames, and
+// loading them took 3.6-6.5 s instead of 2.5-2.9 s on a 2-core VM.)
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -17,6 +20,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "dataset_source.h"
 #include "il/dataset.h"
 #include "il/error.h"
 #include "isolate.h"
@@ -83,6 +87,12 @@ class In {
     const char* at = p_;
     p_ += n;
     return at;
+  }
+  // n elements of `size` bytes each (the product checked before it is formed).
+  const char* array(std::size_t n, std::size_t size) {
+    if (size > 0 && n > static_cast<std::size_t>(end_ - p_) / size)
+      throw Error("the dataset handed back by the child is incomplete");
+    return bytes(n * size);
   }
   template <class T>
   T pod() {
@@ -258,32 +268,33 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
         60 + static_cast<unsigned>(std::min<std::uintmax_t>(bytes >> 22, std::uintmax_t{1} << 20));
     const int fd =
         detail::run_isolated_with_result(path.string(), "libhdf5 reading the dataset", cpu_seconds, [&](int out_fd) {
-          const Dataset d = load_in_process(path, parts);
-          const Transitions& t = d.transitions_;
+          // Streamed episode by episode as read (no copy of the whole dataset in the child).
+          detail::DatasetSource src(path, parts);
           Out o(out_fd);
-          put(o, d.obs_);
-          o.pod<uint8_t>(d.act_.discrete);
-          put(o, d.act_.box);
-          o.pod(d.act_.n);
-          o.str(d.meta_.env);
-          o.str(d.meta_.source);
-          o.vec(d.meta_.seeds);
-          o.pod(static_cast<uint8_t>(d.meta_.layout));
-          o.str(d.meta_.dataset_id);
-          o.str(d.meta_.algorithm);
-          o.pod<uint64_t>(d.episodes_.size());
-          for (const auto& e : d.episodes_) {
+          put(o, src.space());
+          o.pod<uint8_t>(src.actions().discrete);
+          put(o, src.actions().box);
+          o.pod(src.actions().n);
+          const DatasetMeta& meta = src.meta();
+          o.str(meta.env);
+          o.str(meta.source);
+          o.pod(static_cast<uint8_t>(meta.layout));
+          o.str(meta.dataset_id);
+          o.str(meta.algorithm);
+          put(o, src.parts());
+          const int64_t dim = src.actions().dim();
+          o.pod(dim);
+          detail::for_each_episode(src, [&](const detail::StoredEpisode& ep, const DatasetEpisode& e) {
+            o.pod<uint8_t>(1);
             o.pod(e.seed), o.pod(e.length), o.pod(e.ret);
             o.pod<uint8_t>(e.terminated), o.pod<uint8_t>(e.truncated);
-          }
-          o.pod<uint64_t>(d.rows_.size());
-          for (const auto& [b, e] : d.rows_) o.pod(b), o.pod(e);
-          put(o, t.space());
-          put(o, t.parts());
-          o.pod(t.action_dim());
-          o.pod(t.size());
-          for (const auto& name : t.parts()) o.bytes(t.part(name), t.part_bytes(name) * t.size());
-          o.bytes(t.actions(), sizeof(float) * t.action_dim() * t.size());
+            const auto rows = static_cast<std::size_t>(e.length);
+            for (std::size_t i = 0; i < src.parts().size(); ++i)
+              o.bytes(ep.obs[i].data(), src.space().at(src.parts()[i]).box.bytes() * rows);
+            const std::vector<float>& labels = ep.labels.empty() ? ep.actions : ep.labels;
+            o.bytes(labels.data(), sizeof(float) * static_cast<std::size_t>(dim) * rows);
+          });
+          o.pod<uint8_t>(0);  // the end
           o.flush();
         });
     struct stat st {};
@@ -309,43 +320,50 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
       d.act_.n = in.pod<int64_t>();
       d.meta_.env = in.str();
       d.meta_.source = in.str();
-      d.meta_.seeds = in.vec<int64_t>();
       d.meta_.layout = static_cast<DatasetLayout>(in.pod<uint8_t>());
       d.meta_.dataset_id = in.str();
       d.meta_.algorithm = in.str();
-      const auto n_ep = in.pod<uint64_t>();
-      for (uint64_t i = 0; i < n_ep; ++i) {
-        DatasetEpisode e;
-        e.seed = in.pod<int64_t>(), e.length = in.pod<int64_t>(), e.ret = in.pod<double>();
-        e.terminated = in.pod<uint8_t>() != 0, e.truncated = in.pod<uint8_t>() != 0;
-        d.episodes_.push_back(e);
-      }
-      for (auto n = in.pod<uint64_t>(); n > 0; --n) {
-        const auto b = in.pod<int64_t>();
-        d.rows_.emplace_back(b, in.pod<int64_t>());
-      }
-      ObservationSpace space = get_space(in);
       std::vector<std::string> names;
       for (auto n = in.pod<uint64_t>(); n > 0; --n) names.push_back(in.str());
       const auto dim = in.pod<int64_t>();
-      const auto rows = in.pod<int64_t>();
-      d.transitions_ = Transitions(space, names, dim);
-      std::vector<const char*> data;
-      for (const auto& name : names)
-        data.push_back(in.bytes(space.at(name).box.bytes() * static_cast<std::size_t>(rows)));
-      const char* labels = in.bytes(sizeof(float) * static_cast<std::size_t>(dim * rows));  // not aligned: memcpy
-      std::vector<float> label(static_cast<std::size_t>(dim));
+      // The episodes: where each one's rows are, then (their total known) the rows copied once.
+      struct Stored {
+        std::vector<const char*> parts;
+        const char* labels;
+      };
+      std::vector<Stored> stored;
+      std::vector<std::size_t> row_bytes;
+      for (const auto& name : names) row_bytes.push_back(d.obs_.at(name).box.bytes());
+      const auto label_bytes = sizeof(float) * static_cast<std::size_t>(dim);
+      int64_t rows = 0;
+      while (in.pod<uint8_t>() != 0) {
+        DatasetEpisode e;
+        e.seed = in.pod<int64_t>(), e.length = in.pod<int64_t>(), e.ret = in.pod<double>();
+        e.terminated = in.pod<uint8_t>() != 0, e.truncated = in.pod<uint8_t>() != 0;
+        if (e.length < 0) throw Error("the dataset handed back by the child is incomplete");
+        const auto n = static_cast<std::size_t>(e.length);
+        Stored s;
+        for (std::size_t b : row_bytes) s.parts.push_back(in.array(n, b));
+        s.labels = in.array(n, label_bytes);
+        stored.push_back(std::move(s));
+        d.rows_.emplace_back(rows, rows + e.length);
+        d.meta_.seeds.push_back(e.seed);
+        d.episodes_.push_back(e);
+        rows += e.length;
+      }
+      d.transitions_ = Transitions(d.obs_, names, dim);
       d.transitions_.reserve(rows);
-      ObservationBatch one(space, 1);
+      ObservationBatch one(d.obs_, 1);
       Observation view = one.at(0);
-      for (int64_t r = 0; r < rows; ++r) {
-        for (std::size_t i = 0; i < names.size(); ++i) {
-          const std::size_t b = space.at(names[i]).box.bytes();
-          std::memcpy(view.bytes(view.index(names[i])), data[i] + static_cast<std::size_t>(r) * b, b);
+      std::vector<float> label(static_cast<std::size_t>(dim));
+      for (std::size_t k = 0; k < stored.size(); ++k) {
+        for (int64_t r = 0; r < d.episodes_[k].length; ++r) {
+          const auto at = static_cast<std::size_t>(r);
+          for (std::size_t i = 0; i < names.size(); ++i)
+            std::memcpy(view.bytes(view.index(names[i])), stored[k].parts[i] + at * row_bytes[i], row_bytes[i]);
+          std::memcpy(label.data(), stored[k].labels + at * label_bytes, label_bytes);  // not aligned: memcpy
+          d.transitions_.add(view, label);
         }
-        std::memcpy(label.data(), labels + sizeof(float) * static_cast<std::size_t>(r * dim),
-                    sizeof(float) * label.size());
-        d.transitions_.add(view, label);
       }
       return d;
     } catch (const Error& e) {

@@ -163,20 +163,19 @@ struct DatasetSource::Impl {
     open_old(path, want);
   }
 
-  StoredEpisode read_old(int64_t e) {
+  void read_old(int64_t e, StoredEpisode& ep) {
     char name[32];
     std::snprintf(name, sizeof name, "episode_%06lld", static_cast<long long>(e));
     const std::string where = std::string(name) + ": ";
     if (!rd.has_link(file, name)) throw Error(rd.file + ": missing group '" + name + "' (truncated file?)");
     H5 g = rd.open_group(file, name, "");
-    StoredEpisode ep;
     ep.seed = rd.scalar_attr<int64_t>(g, "seed", H5T_NATIVE_INT64, where);
     ep.length = rd.scalar_attr<int64_t>(g, "length", H5T_NATIVE_INT64, where);
     check_length(ep.length, where);
     const auto T = static_cast<hsize_t>(ep.length), dim = static_cast<hsize_t>(actions.dim());
     rd.read(g, "actions", H5T_NATIVE_FLOAT, {T, dim}, ep.labels, where);
     if (!rd.read(g, "actions_taken", H5T_NATIVE_FLOAT, {T, dim}, ep.actions, where, sizeof(float), true)) {
-      ep.actions = std::move(ep.labels);
+      ep.actions.swap(ep.labels);  // both buffers stay for the next episode
       ep.labels.clear();
     }
     rd.read(g, "rewards", H5T_NATIVE_DOUBLE, {T}, ep.rewards, where);
@@ -189,18 +188,17 @@ struct DatasetSource::Impl {
       rd.read(og, parts[i].c_str(), b.dtype == DType::UInt8 ? H5T_NATIVE_UINT8 : H5T_NATIVE_FLOAT,
               rows_of(T + 1, b.shape), ep.obs[i], where + "observations/", dtype_size(b.dtype));
     }
-    return ep;
   }
 
-  StoredEpisode read_minari(int64_t e) {
+  void read_minari(int64_t e, StoredEpisode& ep) {
     const std::string name = "episode_" + std::to_string(e);
     const std::string where = name + ": ";
     if (!rd.has_link(file, name.c_str()))
       throw Error(rd.file + ": missing group '" + name + "' (metadata.json says total_episodes " +
                   std::to_string(episodes) + "; truncated file?)");
     H5 g = rd.open_group(file, name.c_str(), "");
-    StoredEpisode ep;
-    if (rd.has_attr(g, "seed")) ep.seed = rd.seed_attr(g, "seed", where);
+    ep.seed = rd.has_attr(g, "seed") ? rd.seed_attr(g, "seed", where) : 0;
+    ep.labels.clear();  // an episode without infos/expert_actions has none
     if (rd.has_attr(g, "total_steps")) {
       ep.length = rd.scalar_attr<int64_t>(g, "total_steps", H5T_NATIVE_INT64, where);
     } else {
@@ -241,7 +239,6 @@ struct DatasetSource::Impl {
       rd.read(loc, key, b.dtype == DType::UInt8 ? H5T_NATIVE_UINT8 : H5T_NATIVE_FLOAT, dims, ep.obs[i], at,
               dtype_size(b.dtype));
     }
-    return ep;
   }
 
   void check_length(int64_t length, const std::string& where) const {
@@ -270,18 +267,41 @@ int64_t DatasetSource::episodes() const { return impl_->episodes; }
 int64_t DatasetSource::total_steps() const { return impl_->total; }
 
 StoredEpisode DatasetSource::read(int64_t e) {
+  StoredEpisode ep;
+  read(e, ep);
+  return ep;
+}
+
+void DatasetSource::read(int64_t e, StoredEpisode& ep) {
   auto& m = *impl_;
   if (e != m.next) throw Error(m.rd.file + ": internal: episodes are read in order");
-  StoredEpisode ep = m.meta.layout == DatasetLayout::Minari ? m.read_minari(e) : m.read_old(e);
+  if (m.meta.layout == DatasetLayout::Minari)
+    m.read_minari(e, ep);
+  else
+    m.read_old(e, ep);
   m.steps += ep.length;
   ++m.next;
-  return ep;
 }
 
 void DatasetSource::finish() const {
   if (impl_->steps != impl_->total)
     throw Error(impl_->rd.file + ": total_steps says " + std::to_string(impl_->total) + " but the episodes hold " +
                 std::to_string(impl_->steps));
+}
+
+void for_each_episode(DatasetSource& src, const std::function<void(const StoredEpisode&, const DatasetEpisode&)>& fn) {
+  StoredEpisode ep;
+  for (int64_t e = 0; e < src.episodes(); ++e) {
+    src.read(e, ep);
+    DatasetEpisode info;
+    info.seed = ep.seed;
+    info.length = ep.length;
+    for (double r : ep.rewards) info.ret += r;
+    info.terminated = ep.length > 0 && ep.term.back();
+    info.truncated = ep.length > 0 && ep.trunc.back();
+    fn(ep, info);
+  }
+  src.finish();
 }
 
 }  // namespace il::detail
@@ -306,15 +326,8 @@ Dataset Dataset::load_in_process(const std::filesystem::path& path, const std::v
   }
   ObservationBatch one(d.obs_, 1);
   Observation view = one.at(0);
-  for (int64_t e = 0; e < src.episodes(); ++e) {
-    detail::StoredEpisode ep = src.read(e);
+  detail::for_each_episode(src, [&](const detail::StoredEpisode& ep, const DatasetEpisode& info) {
     const std::vector<float>& labels = ep.labels.empty() ? ep.actions : ep.labels;
-    DatasetEpisode info;
-    info.seed = ep.seed;
-    info.length = ep.length;
-    for (double r : ep.rewards) info.ret += r;
-    info.terminated = ep.length > 0 && ep.term.back();
-    info.truncated = ep.length > 0 && ep.trunc.back();
     const int64_t begin = d.transitions_.size();
     for (int64_t t = 0; t < ep.length; ++t) {
       for (std::size_t i = 0; i < parts.size(); ++i) {
@@ -324,10 +337,9 @@ Dataset Dataset::load_in_process(const std::filesystem::path& path, const std::v
       d.transitions_.add(view, std::span<const float>(labels.data() + t * dim, static_cast<std::size_t>(dim)));
     }
     d.rows_.emplace_back(begin, d.transitions_.size());
-    d.meta_.seeds.push_back(ep.seed);
+    d.meta_.seeds.push_back(info.seed);
     d.episodes_.push_back(info);
-  }
-  src.finish();
+  });
   return d;
 }
 

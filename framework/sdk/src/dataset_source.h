@@ -2,6 +2,7 @@
 // Dataset::load_in_process keeps the transitions; export_minari_dataset rewrites every episode.
 #pragma once
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,6 +39,9 @@ class DatasetSource {
   int64_t total_steps() const;
   // Episode e; episodes are read in order 0, 1, ... (their steps are checked against total_steps).
   StoredEpisode read(int64_t e);
+  // The same into `ep`, whose buffers are reused: an episode of frames is tens of MB, and fresh
+  // memory costs a page fault per page.
+  void read(int64_t e, StoredEpisode& ep);
   // After the last episode: the episodes held exactly total_steps steps.
   void finish() const;
 
@@ -45,5 +49,9 @@ class DatasetSource {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// Every episode of `src` in order, read into one reused StoredEpisode and handed to `fn` with its
+// summary (seed, length, return, how it ended); then src.finish().
+void for_each_episode(DatasetSource& src, const std::function<void(const StoredEpisode&, const DatasetEpisode&)>& fn);
 
 }  // namespace il::detail
