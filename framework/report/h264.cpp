@@ -6,6 +6,7 @@ extern "C" {
 #include <libavutil/dict.h>
 #include <libavutil/error.h>
 #include <libavutil/frame.h>
+#include <libavutil/log.h>
 #include <libswscale/swscale.h>
 }
 
@@ -75,6 +76,8 @@ H264Writer::~H264Writer() = default;
 std::string H264Writer::open(const std::filesystem::path& mp4, int w, int h, int fps, bool& no_encoder) {
   no_encoder = false;
   Impl& m = *impl_;
+  // x264 prints its settings and statistics at the info level: not for the run's log.
+  if (av_log_get_level() > AV_LOG_ERROR) av_log_set_level(AV_LOG_ERROR);
   const AVCodec* codec = avcodec_find_encoder(AV_CODEC_ID_H264);
   if (!codec) {
     no_encoder = true;

@@ -6,6 +6,7 @@
 // the frames are copied once on each side. (The child used to build the whole dataset first: with
 // its growing arrays that was ~2 GB of fresh memory for the tutorial's 944 MB of frames, and
 // loading them took 3.6-6.5 s instead of 2.5-2.9 s on a 2-core VM.)
+#include <fcntl.h>  // fallocate
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -304,13 +305,32 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
     }
     const auto size = static_cast<std::size_t>(st.st_size);
     void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-    ::close(fd);
-    if (map == MAP_FAILED) throw Error(path.string() + ": cannot map the dataset handed back: " + std::strerror(errno));
+    if (map == MAP_FAILED) {
+      const int err = errno;
+      ::close(fd);
+      throw Error(path.string() + ": cannot map the dataset handed back: " + std::strerror(err));
+    }
     struct Unmap {
       void* p;
       std::size_t n;
-      ~Unmap() { ::munmap(p, n); }
-    } unmap{map, size};
+      int fd;
+      ~Unmap() {
+        ::munmap(p, n);
+        ::close(fd);
+      }
+    } unmap{map, size, fd};
+    // The in-memory file's pages are freed as their rows are copied (32 MB at a time), so that
+    // reading a dataset needs its memory about once, not twice (what the cache below keeps is a
+    // second copy, but only of datasets up to kMaxCachedBytes). Errors change nothing here.
+    std::size_t freed = 0;
+    auto release_before = [&](const char* p) {
+      constexpr std::size_t kPage = 4096, kStep = std::size_t{32} << 20;
+      const auto upto = static_cast<std::size_t>(p - static_cast<const char*>(map)) / kPage * kPage;
+      if (upto < freed + kStep) return;
+      ::fallocate(fd, FALLOC_FL_PUNCH_HOLE | FALLOC_FL_KEEP_SIZE, static_cast<off_t>(freed),
+                  static_cast<off_t>(upto - freed));
+      freed = upto;
+    };
     try {
       In in(static_cast<const char*>(map), size);
       Dataset d;
@@ -364,6 +384,7 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
           std::memcpy(label.data(), stored[k].labels + at * label_bytes, label_bytes);  // not aligned: memcpy
           d.transitions_.add(view, label);
         }
+        release_before(stored[k].labels + static_cast<std::size_t>(d.episodes_[k].length) * label_bytes);
       }
       return d;
     } catch (const Error& e) {
