@@ -6,6 +6,7 @@ find_package(spdlog REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(ZLIB REQUIRED)  # the datasets' chunks (sdk), PNG frames of `runner trace`
 
 include(cmake/ILAbiCheck.cmake)
 il_check_abi(${CMAKE_CURRENT_SOURCE_DIR}/sdk/include/il ${CMAKE_CURRENT_SOURCE_DIR}/abi.lock
@@ -45,7 +46,6 @@ add_executable(runner runner/main.cpp runner/blas_kernels.cpp runner/commands.cp
   runner/cmd_export.cpp)
 set_target_properties(runner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
   INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
-find_package(ZLIB REQUIRED)  # PNG frames of `runner trace`
 target_link_libraries(runner PRIVATE il_host il_sweep CLI11::CLI11 ZLIB::ZLIB)
 target_link_libraries(runner PRIVATE il::warnings)
 

@@ -15,7 +15,7 @@ target_include_directories(il_sdk PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # nlohmann_json is part of the public API (stage summaries); spdlog is used by plugins for logging.
 target_link_libraries(il_sdk PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog
-  PRIVATE yaml-cpp hdf5::hdf5 pthread il::warnings)
+  PRIVATE yaml-cpp hdf5::hdf5 ZLIB::ZLIB pthread il::warnings)
 target_compile_features(il_sdk PUBLIC cxx_std_20)
 # OpenMP (GCC's libgomp, the runtime Debian's libtorch uses): rollouts step their env copies on the
 # calling thread's OpenMP team (rollout.cpp says why). Without it they use an il::ThreadPool.

@@ -1,8 +1,12 @@
 #include "hdf5_util.h"
 
+#include <zlib.h>
+
 #include <algorithm>
+#include <cstring>
 
 #include "il/error.h"
+#include "il/threadpool.h"
 
 namespace il::h5 {
 
@@ -85,21 +89,75 @@ void write_int_array_attr(hid_t obj, const char* name, const std::vector<int64_t
   if (n && H5Awrite(attr, H5T_NATIVE_INT64, v.data()) < 0) throw Error(std::string("cannot write attribute ") + name);
 }
 
+namespace {
+// A byte dataset's chunks deflated here, on the OpenMP team, and stored as they are
+// (H5Dwrite_chunk): libhdf5 deflates one chunk after another on the calling thread, while the
+// rollout's other thread waits (collecting the tutorial's demos: zlib was 14 % of the CPU time).
+// Each chunk is what the dataset's filters make of it: shuffle leaves 1-byte elements as they
+// are, deflate is zlib at the same level, and the last chunk is padded with the fill value 0.
+void write_byte_chunks(hid_t ds, const std::vector<hsize_t>& dims, hsize_t chunk_rows, int level, const uint8_t* data,
+                       const std::string& name) {
+  std::size_t row = 1;
+  for (std::size_t i = 1; i < dims.size(); ++i) row *= static_cast<std::size_t>(dims[i]);
+  const std::size_t chunk_bytes = static_cast<std::size_t>(chunk_rows) * row;
+  const auto n = static_cast<int64_t>((dims[0] + chunk_rows - 1) / chunk_rows);
+  std::vector<std::vector<uint8_t>> out(static_cast<std::size_t>(n));
+  std::vector<int> status(static_cast<std::size_t>(n), Z_OK);
+#pragma omp parallel for num_threads(std::max(1, compute_threads())) schedule(dynamic, 1) if (n > 1)
+  for (int64_t k = 0; k < n; ++k) {
+    try {
+      const auto first = static_cast<std::size_t>(k) * static_cast<std::size_t>(chunk_rows);
+      const std::size_t rows = std::min<std::size_t>(chunk_rows, static_cast<std::size_t>(dims[0]) - first);
+      const uint8_t* src = data + first * row;
+      std::vector<uint8_t> padded;
+      if (rows < chunk_rows) {
+        padded.assign(chunk_bytes, 0);
+        std::memcpy(padded.data(), src, rows * row);
+        src = padded.data();
+      }
+      auto& o = out[static_cast<std::size_t>(k)];
+      uLongf len = compressBound(static_cast<uLong>(chunk_bytes));
+      o.resize(len);
+      status[static_cast<std::size_t>(k)] = compress2(o.data(), &len, src, static_cast<uLong>(chunk_bytes), level);
+      o.resize(len);
+    } catch (...) {  // out of memory: reported below, not thrown out of the parallel region
+      status[static_cast<std::size_t>(k)] = Z_MEM_ERROR;
+    }
+  }
+  std::vector<hsize_t> offset(dims.size(), 0);
+  for (int64_t k = 0; k < n; ++k) {
+    const auto& o = out[static_cast<std::size_t>(k)];
+    if (status[static_cast<std::size_t>(k)] != Z_OK)
+      throw Error("cannot compress dataset " + name + " (zlib error " +
+                  std::to_string(status[static_cast<std::size_t>(k)]) + ")");
+    offset[0] = static_cast<hsize_t>(k) * chunk_rows;
+    if (H5Dwrite_chunk(ds, H5P_DEFAULT, 0, offset.data(), o.size(), o.data()) < 0)
+      throw Error("cannot write dataset " + name);
+  }
+}
+}  // namespace
+
 void write_dataset(hid_t loc, const char* name, hid_t mem_type, hid_t file_type, const std::vector<hsize_t>& dims,
                    const void* data, bool compress) {
   H5 space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
   H5 dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  constexpr int kLevel = 1;
+  std::vector<hsize_t> chunk = dims;
   if (compress && dims[0] > 0) {
-    std::vector<hsize_t> chunk = dims;
     chunk[0] = std::min<hsize_t>(dims[0], 16);  // 16 frames of 96x96x3: ~440 KB chunks
     H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data());
     H5Pset_shuffle(dcpl);
-    H5Pset_deflate(dcpl, 1);
+    H5Pset_deflate(dcpl, kLevel);
   }
   H5 ds(check(H5Dcreate2(loc, name, file_type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
               std::string("cannot create dataset ") + name),
         H5Dclose);
-  if (dims[0] > 0 && H5Dwrite(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
+  if (dims[0] == 0) return;
+  if (compress && H5Tget_size(file_type) == 1 && H5Tequal(mem_type, file_type) > 0) {
+    write_byte_chunks(ds, dims, chunk[0], kLevel, static_cast<const uint8_t*>(data), name);
+    return;
+  }
+  if (H5Dwrite(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
     throw Error(std::string("cannot write dataset ") + name);
 }
 
