@@ -79,9 +79,17 @@ class Renderer {
 
   Canvas canvas_;
   ShrinkAxis sx96_, sy96_, sx600_, sy400_;
-  std::vector<uint8_t> tmp_;          // x-pass result, canvas rows x dst width x 3
-  std::vector<uint32_t> cache_c_;     // per output column: last uniform colour seen
-  std::vector<uint32_t> cache_v_;     // ... and its x-pass value (packed RGB)
+  std::vector<uint8_t> tmp_;  // x-pass result, canvas rows x dst width x 3
+  struct XRow {               // xpass_row: the x pass of a row of one colour, per cached colour
+    uint32_t c = 0xffffffffu;
+    std::vector<uint8_t> v;
+  };
+  std::vector<XRow> xrow_;
+  const ShrinkAxis* xrow_axis_ = nullptr;  // the axis xrow_ holds rows of
+  unsigned xrow_next_ = 0;
+  std::vector<int16_t> xcell_lo_, xcell_hi_;
+  const ShrinkAxis* xcell_axis_ = nullptr;
+  const uint8_t* uniform_xrow(const ShrinkAxis& ax, uint32_t c);
   std::vector<int> span_l_, span_r_;  // fast path scratch: one polygon's fill spans per row
   std::vector<uint8_t> span_m_;
   std::vector<std::vector<RowOp>> rows_;  // fast path: pixel ops per canvas memory row
