@@ -158,13 +158,14 @@ void put(Out& o, const std::vector<std::string>& v) {
 
 // Stages of one run often read the same dataset: bc, the shift diagnostic and dagger all read the
 // demos, 14-17 s each for the tutorial's 34 k frames (most of it inflating the gzip'ed images in
-// the child). The last dataset loaded stays in memory, and loading the same files with the same
-// parts again copies it (~0.3 s) instead. The key holds each file's size, modification time and
+// the child). What the child handed back for the last dataset loaded stays in memory, and loading
+// the same files with the same parts again copies the transitions out of it (the first load is
+// then one copy, not two). The key holds each file's size, modification time and
 // inode, so a rewritten file is read again. File times advance in kernel ticks (<= 10 ms), so a
 // file changed in place within the tick it was read in could keep its key (git's "racy" entries):
 // a dataset whose newest file is younger than two ticks when it is read is not kept. (The demos
 // are read ~40 ms after collect wrote their metadata.)
-constexpr std::size_t kMaxCachedBytes = std::size_t{4} << 30;  // larger datasets are not kept twice
+constexpr std::size_t kMaxCachedBytes = std::size_t{4} << 30;  // larger datasets are not kept
 constexpr double kSettled = 0.02;                              // seconds: two 10 ms ticks (HZ 100)
 
 struct CacheKey {
@@ -210,16 +211,24 @@ double unix_now() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
-std::size_t dataset_bytes(const Transitions& t) {
-  std::size_t n = sizeof(float) * static_cast<std::size_t>(t.action_dim());
-  for (const auto& name : t.parts()) n += t.part_bytes(name);
-  return n * static_cast<std::size_t>(t.size());
-}
+// What the child handed back: its in-memory file, mapped.
+struct Handed {
+  void* map = nullptr;
+  std::size_t size = 0;
+  int fd = -1;
+  Handed() = default;
+  Handed(const Handed&) = delete;
+  Handed& operator=(const Handed&) = delete;
+  ~Handed() {
+    if (map) ::munmap(map, size);
+    if (fd >= 0) ::close(fd);
+  }
+};
 
 struct LastLoaded {
   std::mutex m;
   std::string key;
-  std::shared_ptr<const Dataset> data;
+  std::shared_ptr<const Handed> file;  // the child's result, parsed again for each later load
 };
 LastLoaded& last_loaded() {
   static LastLoaded l;
@@ -232,26 +241,7 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
   const double read_at = unix_now();
   const CacheKey k = cache_key(path, parts);
   LastLoaded& cache = last_loaded();
-  // A copy whose arrays are filled through Transitions::reserve and append, i.e. in huge pages
-  // (dataset.cpp): a plain copy of the demos took 2.4-2.9 s in 4 KiB page faults, this ~0.1 s.
-  auto copy = [](const Dataset& s) {
-    Dataset d;
-    d.obs_ = s.obs_;
-    d.act_ = s.act_;
-    d.meta_ = s.meta_;
-    d.episodes_ = s.episodes_;
-    d.rows_ = s.rows_;
-    const Transitions& t = s.transitions_;
-    d.transitions_ = Transitions(t.space(), t.parts(), t.action_dim());
-    d.transitions_.reserve(t.size());
-    d.transitions_.append(t);
-    return d;
-  };
-  if (!k.key.empty()) {
-    std::lock_guard lock(cache.m);
-    if (cache.data && cache.key == k.key) return copy(*cache.data);
-  }
-  auto read = [&]() -> Dataset {
+  auto read = [&]() -> std::shared_ptr<Handed> {
     // Generous for any real file (gzip inflates well over 100 MB/s); what stops libhdf5's loops.
     // A Minari dataset is a folder: its bytes are those of the regular files in it (a few), not
     // following symlinks (the reader checks what it opens).
@@ -298,32 +288,27 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
           o.pod<uint8_t>(0);  // the end
           o.flush();
         });
+    auto h = std::make_shared<Handed>();
+    h->fd = fd;
     struct stat st {};
-    if (::fstat(fd, &st) != 0 || st.st_size <= 0) {
-      ::close(fd);
+    if (::fstat(fd, &st) != 0 || st.st_size <= 0)
       throw Error(path.string() + ": the child that read the dataset handed nothing back");
-    }
-    const auto size = static_cast<std::size_t>(st.st_size);
-    void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-    if (map == MAP_FAILED) {
-      const int err = errno;
-      ::close(fd);
-      throw Error(path.string() + ": cannot map the dataset handed back: " + std::strerror(err));
-    }
-    struct Unmap {
-      void* p;
-      std::size_t n;
-      int fd;
-      ~Unmap() {
-        ::munmap(p, n);
-        ::close(fd);
-      }
-    } unmap{map, size, fd};
-    // The in-memory file's pages are freed as their rows are copied (32 MB at a time), so that
-    // reading a dataset needs its memory about once, not twice (what the cache below keeps is a
-    // second copy, but only of datasets up to kMaxCachedBytes). Errors change nothing here.
+    h->size = static_cast<std::size_t>(st.st_size);
+    void* map = ::mmap(nullptr, h->size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (map == MAP_FAILED) throw Error(path.string() + ": cannot map the dataset handed back: " + std::strerror(errno));
+    h->map = map;
+    return h;
+  };
+  // The transitions, copied out of the child's file. With `release`, the file's pages are freed as
+  // their rows are copied (32 MB at a time), so that reading a dataset the cache does not keep
+  // needs its memory about once, not twice. (Errors of fallocate change nothing.)
+  auto parse = [&](const Handed& h, bool release) -> Dataset {
+    const void* map = h.map;
+    const std::size_t size = h.size;
+    const int fd = h.fd;
     std::size_t freed = 0;
     auto release_before = [&](const char* p) {
+      if (!release) return;
       constexpr std::size_t kPage = 4096, kStep = std::size_t{32} << 20;
       const auto upto = static_cast<std::size_t>(p - static_cast<const char*>(map)) / kPage * kPage;
       if (upto < freed + kStep) return;
@@ -391,13 +376,20 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
       throw Error(path.string() + ": " + e.what());
     }
   };
-  Dataset d = read();
-  if (!k.key.empty() && read_at - k.newest_mtime > kSettled && dataset_bytes(d.transitions_) <= kMaxCachedBytes) {
-    auto kept = std::make_shared<const Dataset>(copy(d));
-    std::lock_guard lock(cache.m);
-    cache.key = k.key;
-    cache.data = std::move(kept);
+  if (!k.key.empty()) {
+    std::shared_ptr<const Handed> kept;
+    {
+      std::lock_guard lock(cache.m);
+      if (cache.file && cache.key == k.key) kept = cache.file;
+    }
+    if (kept) return parse(*kept, false);
   }
+  std::shared_ptr<Handed> h = read();
+  if (k.key.empty() || read_at - k.newest_mtime <= kSettled || h->size > kMaxCachedBytes) return parse(*h, true);
+  Dataset d = parse(*h, false);
+  std::lock_guard lock(cache.m);
+  cache.key = k.key;
+  cache.file = std::move(h);
   return d;
 }
 
