@@ -32,18 +32,20 @@ const uint8_t* Renderer::uniform_xrow(const ShrinkAxis& ax, uint32_t c) {
   for (size_t k = h; k < h + 4; ++k)
     if (xrow_[k].c == c) return xrow_[k].v.data();
   XRow& u = xrow_[h + (xrow_next_++ & 3)];
-  {
-    u.v.resize(size_t(ax.n_dst) * 3 + 16);  // padded for 16-byte copies
-    for (int j = 0; j < ax.n_dst; ++j) {
-      const uint32_t n = uint32_t(ax.full1[j] - ax.full0[j]);
-      for (int ch = 0; ch < 3; ++ch) {
-        const uint32_t s = c >> (8 * ch) & 255;
-        u.v[3 * j + ch] = uint8_t(shrink_value(n * s, j ? s : 0, ax.frac_in[j], s, ax.cnt[j], ax.recip));
-      }
-    }
-    u.c = c;
-  }
+  u.v.resize(size_t(ax.n_dst) * 3 + 16);  // padded for 16-byte copies
+  uniform_values(ax, c, u.v.data());
+  u.c = c;
   return u.v.data();
+}
+
+void Renderer::uniform_values(const ShrinkAxis& ax, uint32_t c, uint8_t* v) {
+  for (int j = 0; j < ax.n_dst; ++j) {
+    const uint32_t n = uint32_t(ax.full1[j] - ax.full0[j]);
+    for (int ch = 0; ch < 3; ++ch) {
+      const uint32_t s = c >> (8 * ch) & 255;
+      v[3 * j + ch] = uint8_t(shrink_value(n * s, j ? s : 0, ax.frac_in[j], s, ax.cnt[j], ax.recip));
+    }
+  }
 }
 
 // One canvas row through the x pass. A cell whose samples (j ? full0 - 1 : 0 .. last) all have one

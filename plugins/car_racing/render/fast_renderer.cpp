@@ -617,14 +617,7 @@ void Renderer::render_state_pixels(const Scene& sc, uint8_t* out) {
 const uint8_t* Renderer::uniform_row(uint32_t c) {
   UniformRow& u = urow_[(c * 2654435761u) >> 26];
   if (u.c != c) {
-    const ShrinkAxis& ax = sx96_;
-    for (int j = 0; j < STATE_W; ++j) {
-      const uint32_t n = uint32_t(ax.full1[j] - ax.full0[j]);
-      for (int ch = 0; ch < 3; ++ch) {
-        uint32_t s = c >> (8 * ch) & 255;
-        u.v[3 * j + ch] = uint8_t(shrink_value(n * s, j ? s : 0, ax.frac_in[j], s, ax.cnt[j], ax.recip));
-      }
-    }
+    uniform_values(sx96_, c, u.v);
     u.c = c;
   }
   return u.v;

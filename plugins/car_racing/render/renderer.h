@@ -90,6 +90,8 @@ class Renderer {
   std::vector<int16_t> xcell_lo_, xcell_hi_;
   const ShrinkAxis* xcell_axis_ = nullptr;
   const uint8_t* uniform_xrow(const ShrinkAxis& ax, uint32_t c);
+  // The x pass of a row of one colour c on axis ax: n_dst RGB values.
+  static void uniform_values(const ShrinkAxis& ax, uint32_t c, uint8_t* v);
   std::vector<int> span_l_, span_r_;  // fast path scratch: one polygon's fill spans per row
   std::vector<uint8_t> span_m_;
   std::vector<std::vector<RowOp>> rows_;  // fast path: pixel ops per canvas memory row
