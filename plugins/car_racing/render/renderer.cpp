@@ -29,7 +29,7 @@ Renderer::Renderer()
       sy96_(WINDOW_H, STATE_H),
       sx600_(WINDOW_W, VIDEO_W),
       sy400_(WINDOW_H, VIDEO_H),
-      tmp_(size_t(WINDOW_H) * VIDEO_W * 3),
+      tmp_(size_t(WINDOW_H) * VIDEO_W * 3 + 16),  // the x passes' 16-byte copies may run 15 bytes past a row
       xrow_(32),
       rows_(WINDOW_H),
       rowbuf_(WINDOW_W + 16),
