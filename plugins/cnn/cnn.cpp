@@ -12,6 +12,7 @@
 // A BC trainer gets the network with dynamic_cast<il::nn::ActionRegressor*>, computes
 // forward(observation_tensor(batch)) and regresses it onto to_network(expert actions).
 #include "il/nn/nature_cnn.h"
+#include "il/nn/packed_linear.h"
 #include "il/nn/torch_policy.h"
 
 namespace {
@@ -56,7 +57,8 @@ class Cnn final : public il::nn::ActionRegressor {
 
   torch::Tensor forward(const torch::Tensor& obs) override {
     auto x = net_->cnn->forward(il::nn::images_to_float(obs, channels_last_));
-    return torch::tanh(net_->head(torch::relu(net_->fc(x))));
+    // Without autograd (rollouts, evaluation) the linear layers take the packed kernel: same bits.
+    return torch::tanh(head_(*net_->head, torch::relu(fc_(*net_->fc, x))));
   }
   torch::Tensor to_env(const torch::Tensor& y) const override {
     if (affine_) return action_low() + (y + 1) * 0.5 * (action_high() - action_low());
@@ -82,6 +84,7 @@ class Cnn final : public il::nn::ActionRegressor {
  private:
   bool channels_last_, affine_;
   Net net_{nullptr};
+  il::nn::PackedLinear fc_, head_;
 };
 
 void describe(il::Schema& s) { il::declare_fields<CnnArgs>(s); }
