@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "il/nn/nature_cnn.h"
+#include "il/nn/packed_linear.h"
 #include "il/nn/torch_policy.h"
 
 namespace {
@@ -58,7 +59,8 @@ class CnnActorCritic final : public il::nn::ActorCritic {
   torch::nn::Module& module() override { return *net_; }
 
   il::nn::ActorCriticOutput forward(const torch::Tensor& obs) override {
-    auto f = torch::relu(net_->linear(net_->cnn->forward(il::nn::images_to_float(obs, channels_last_))));
+    // Without autograd (rollouts, evaluation) the features' linear layer takes the packed kernel: same bits.
+    auto f = torch::relu(linear_(*net_->linear, net_->cnn->forward(il::nn::images_to_float(obs, channels_last_))));
     return {net_->action_net(f), net_->log_std, net_->value_net(f).squeeze(-1)};
   }
 
@@ -75,6 +77,7 @@ class CnnActorCritic final : public il::nn::ActorCritic {
  private:
   bool channels_last_;
   Net net_{nullptr};
+  il::nn::PackedLinear linear_;
 };
 
 void describe(il::Schema& s) { il::declare_fields<CnnActorCriticArgs>(s); }
