@@ -3,7 +3,9 @@
 # GLOBAL: the imported torch targets are linked by plugins and tests in other directories.
 find_package(Torch REQUIRED GLOBAL)
 
-add_library(il_nn SHARED src/nn.cpp src/ppo_math.cpp src/export.cpp src/packed_linear.cpp)
+add_library(il_nn SHARED src/nn.cpp src/ppo_math.cpp src/export.cpp src/packed_linear.cpp src/fused_adam.cpp)
+# Only the std::fma calls fuse (the bits of torch's Adam; fused_adam.h); sqrt vectorises.
+set_source_files_properties(src/fused_adam.cpp PROPERTIES COMPILE_OPTIONS "-O3;-ffp-contract=off;-fno-math-errno")
 add_library(il::nn ALIAS il_nn)
 set_target_properties(il_nn PROPERTIES OUTPUT_NAME il_nn VERSION ${PROJECT_VERSION} SOVERSION 0
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "il/nn/fused_adam.h"
 #include "il/nn/packed_linear.h"
 
 namespace {
@@ -90,6 +91,45 @@ TEST(PackedLinear, AutogradTakesTorchsPath) {
   ASSERT_TRUE(y.requires_grad());
   y.sum().backward();
   EXPECT_TRUE(layer->weight.grad().defined());
+}
+
+}  // namespace
+
+namespace {
+
+// il::nn::FusedAdam against torch::optim::Adam: the same parameters after training steps of the
+// `cnn` policy's shapes (channels_last conv weights, a 1 M-weight linear layer, a 3-element bias).
+TEST(FusedAdam, GivesTorchsAdamBits) {
+  Threads t(2);
+  auto make = [] {
+    torch::manual_seed(11);
+    torch::nn::Sequential net(torch::nn::Conv2d(torch::nn::Conv2dOptions(3, 32, 8).stride(4)), torch::nn::ReLU(),
+                              torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 64, 4).stride(2)), torch::nn::ReLU(),
+                              torch::nn::Flatten(), torch::nn::Linear(64 * 10 * 10, 256), torch::nn::ReLU(),
+                              torch::nn::Linear(256, 3), torch::nn::Tanh());
+    torch::NoGradGuard ng;
+    for (auto& p : net->parameters())
+      if (p.dim() == 4) p.set_data(p.contiguous(at::MemoryFormat::ChannelsLast));
+    return net;
+  };
+  auto a = make(), b = make();
+  torch::optim::Adam ref(a->parameters(), torch::optim::AdamOptions(3e-4));
+  il::nn::FusedAdam fused(b->parameters(), 3e-4);
+  EXPECT_GT(fused.fused_parameters(), 0);
+  torch::manual_seed(12);
+  for (int step = 0; step < 4; ++step) {
+    const auto x = torch::rand({16, 3, 96, 96}).contiguous(at::MemoryFormat::ChannelsLast);
+    const auto y = torch::rand({16, 3}) * 2 - 1;
+    ref.zero_grad();
+    torch::mse_loss(a->forward(x), y).backward();
+    ref.step();
+    fused.zero_grad();
+    torch::mse_loss(b->forward(x), y).backward();
+    fused.step();
+  }
+  const auto pa = a->parameters(), pb = b->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_TRUE(same_bits(pa[i], pb[i])) << "parameter " << i;
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <random>
 
+#include "il/nn/fused_adam.h"
 #include "il/rollout.h"
 #include "il/stage.h"
 
@@ -158,7 +159,7 @@ TrainResult train_regressor(nn::ActionRegressor& policy, const torch::Tensor& ob
   TrainResult res;
   if (train_rows.empty()) throw Error("behaviour cloning needs at least one training transition");
   torch::nn::Module& m = policy.module();
-  torch::optim::Adam adam(m.parameters(), torch::optim::AdamOptions(opt.lr));
+  nn::FusedAdam adam(m.parameters(), opt.lr);  // torch::optim::Adam's bits in one pass a parameter
   auto gen = at::make_generator<at::CPUGeneratorImpl>(opt.seed);
   auto train_idx = rows_tensor(train_rows).clone();
   const int64_t n = train_idx.size(0);
@@ -227,7 +228,7 @@ Throughput bench_throughput(nn::ActionRegressor& policy, const torch::Tensor& ob
   torch::nn::Module& m = policy.module();
   auto saved = snapshot(m);
   m.train();
-  torch::optim::Adam adam(m.parameters(), torch::optim::AdamOptions(lr));
+  nn::FusedAdam adam(m.parameters(), lr);
   auto gen = at::make_generator<at::CPUGeneratorImpl>(seed);
   auto idx = rows_tensor(rows).clone();
   const int64_t n = idx.size(0);
