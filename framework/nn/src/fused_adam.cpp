@@ -22,18 +22,15 @@ struct Scalars {
 };
 Scalars scalars(double lr, double beta1, double beta2, double eps, int64_t step) {
   const double bc1 = 1 - std::pow(beta1, double(step)), bc2 = 1 - std::pow(beta2, double(step));
-  return {float(beta1), float(1 - beta1), float(beta2), float(1 - beta2), float(std::sqrt(bc2)), float(eps),
-          float(-(lr / bc1))};
+  return {float(beta1),          float(1 - beta1), float(beta2),      float(1 - beta2),
+          float(std::sqrt(bc2)), float(eps),       float(-(lr / bc1))};
 }
 
 // exp_avg.mul_(b1).add_(g, 1 - b1); exp_avg_sq.mul_(b2).addcmul_(g, g, 1 - b2);
 // denom = (exp_avg_sq.sqrt() / sqrt(bc2)).add_(eps); p.addcdiv_(exp_avg, denom, -lr / bc1)
 template <bool FusedAddcmul>
-__attribute__((target_clones("avx512f", "avx2,fma", "default"))) void adam_loop(float* __restrict p,
-                                                                                 const float* __restrict g,
-                                                                                 float* __restrict m,
-                                                                                 float* __restrict v, int64_t n,
-                                                                                 Scalars s) {
+__attribute__((target_clones("avx512f", "avx2,fma", "default"))) void adam_loop(
+    float* __restrict p, const float* __restrict g, float* __restrict m, float* __restrict v, int64_t n, Scalars s) {
 #pragma GCC ivdep
   for (int64_t i = 0; i < n; ++i) {
     const float gi = g[i];
@@ -80,15 +77,16 @@ int check_variant(int64_t n, double lr, double beta1, double beta2, double eps,
   std::vector<torch::Tensor> grads;
   for (int k = 0; k < 3; ++k) grads.push_back(random(k == 0 ? 1e-3f : 1.0f));
   auto want_p = p0.clone(), want_m = torch::zeros({n}), want_v = torch::zeros({n});
-  for (int k = 0; k < 3; ++k) ops(want_p, grads[size_t(k)], want_m, want_v, scalars(lr, beta1, beta2, eps, k + 1), beta1, beta2);
+  for (int k = 0; k < 3; ++k)
+    ops(want_p, grads[size_t(k)], want_m, want_v, scalars(lr, beta1, beta2, eps, k + 1), beta1, beta2);
   auto same = [](const torch::Tensor& a, const torch::Tensor& b) {
     return std::memcmp(a.data_ptr<float>(), b.data_ptr<float>(), size_t(a.numel()) * sizeof(float)) == 0;
   };
   for (int variant : {1, 0}) {
     auto p = p0.clone(), m = torch::zeros({n}), v = torch::zeros({n});
     for (int k = 0; k < 3; ++k)
-      run(variant, p.data_ptr<float>(), grads[size_t(k)].data_ptr<float>(), m.data_ptr<float>(), v.data_ptr<float>(),
-          n, scalars(lr, beta1, beta2, eps, k + 1));
+      run(variant, p.data_ptr<float>(), grads[size_t(k)].data_ptr<float>(), m.data_ptr<float>(), v.data_ptr<float>(), n,
+          scalars(lr, beta1, beta2, eps, k + 1));
     if (same(p, want_p) && same(m, want_m) && same(v, want_v)) return variant;
   }
   return -1;
@@ -115,7 +113,8 @@ FusedAdam::FusedAdam(std::vector<torch::Tensor> params, double lr, double beta1,
     const auto key = std::make_tuple(p.numel(), lr, beta1, beta2, eps, at::get_num_threads());
     std::lock_guard<std::mutex> lock(mu);
     auto it = verdicts.find(key);
-    if (it == verdicts.end()) it = verdicts.emplace(key, check_variant(p.numel(), lr, beta1, beta2, eps, torch_ops)).first;
+    if (it == verdicts.end())
+      it = verdicts.emplace(key, check_variant(p.numel(), lr, beta1, beta2, eps, torch_ops)).first;
     state_[i].variant = it->second;
   }
 }
