@@ -360,15 +360,9 @@ Dataset Dataset::load(const std::filesystem::path& path, const std::vector<std::
       d.transitions_.reserve(rows);
       ObservationBatch one(d.obs_, 1);
       Observation view = one.at(0);
-      std::vector<float> label(static_cast<std::size_t>(dim));
       for (std::size_t k = 0; k < stored.size(); ++k) {
-        for (int64_t r = 0; r < d.episodes_[k].length; ++r) {
-          const auto at = static_cast<std::size_t>(r);
-          for (std::size_t i = 0; i < names.size(); ++i)
-            std::memcpy(view.bytes(view.index(names[i])), stored[k].parts[i] + at * row_bytes[i], row_bytes[i]);
-          std::memcpy(label.data(), stored[k].labels + at * label_bytes, label_bytes);  // not aligned: memcpy
-          d.transitions_.add(view, label);
-        }
+        detail::append_rows(d.transitions_, view, names, stored[k].parts, row_bytes, stored[k].labels, dim,
+                            d.episodes_[k].length);
         release_before(stored[k].labels + static_cast<std::size_t>(d.episodes_[k].length) * label_bytes);
       }
       return d;

@@ -304,6 +304,20 @@ void for_each_episode(DatasetSource& src, const std::function<void(const StoredE
   src.finish();
 }
 
+void append_rows(Transitions& t, Observation& view, const std::vector<std::string>& names,
+                 const std::vector<const char*>& parts, const std::vector<std::size_t>& row_bytes, const char* labels,
+                 int64_t dim, int64_t length) {
+  const auto label_bytes = sizeof(float) * static_cast<std::size_t>(dim);
+  std::vector<float> label(static_cast<std::size_t>(dim));
+  for (int64_t r = 0; r < length; ++r) {
+    const auto at = static_cast<std::size_t>(r);
+    for (std::size_t i = 0; i < names.size(); ++i)
+      std::memcpy(view.bytes(view.index(names[i])), parts[i] + at * row_bytes[i], row_bytes[i]);
+    std::memcpy(label.data(), labels + at * label_bytes, label_bytes);
+    t.add(view, label);
+  }
+}
+
 }  // namespace il::detail
 
 namespace il {
@@ -326,16 +340,15 @@ Dataset Dataset::load_in_process(const std::filesystem::path& path, const std::v
   }
   ObservationBatch one(d.obs_, 1);
   Observation view = one.at(0);
+  std::vector<std::size_t> row_bytes;
+  for (const auto& p : parts) row_bytes.push_back(d.obs_.at(p).box.bytes());
   detail::for_each_episode(src, [&](const detail::StoredEpisode& ep, const DatasetEpisode& info) {
     const std::vector<float>& labels = ep.labels.empty() ? ep.actions : ep.labels;
     const int64_t begin = d.transitions_.size();
-    for (int64_t t = 0; t < ep.length; ++t) {
-      for (std::size_t i = 0; i < parts.size(); ++i) {
-        const std::size_t b = d.obs_.at(parts[i]).box.bytes();
-        std::memcpy(view.bytes(view.index(parts[i])), ep.obs[i].data() + static_cast<std::size_t>(t) * b, b);
-      }
-      d.transitions_.add(view, std::span<const float>(labels.data() + t * dim, static_cast<std::size_t>(dim)));
-    }
+    std::vector<const char*> rows_of;
+    for (const auto& o : ep.obs) rows_of.push_back(reinterpret_cast<const char*>(o.data()));
+    detail::append_rows(d.transitions_, view, parts, rows_of, row_bytes, reinterpret_cast<const char*>(labels.data()),
+                        dim, ep.length);
     d.rows_.emplace_back(begin, d.transitions_.size());
     d.meta_.seeds.push_back(info.seed);
     d.episodes_.push_back(info);

@@ -54,4 +54,10 @@ class DatasetSource {
 // summary (seed, length, return, how it ended); then src.finish().
 void for_each_episode(DatasetSource& src, const std::function<void(const StoredEpisode&, const DatasetEpisode&)>& fn);
 
+// Appends an episode's `length` rows to t through the one-row view: part i's row r is at
+// parts[i] + r row_bytes[i], the labels' row r at labels + r dim floats (any alignment).
+void append_rows(Transitions& t, Observation& view, const std::vector<std::string>& names,
+                 const std::vector<const char*>& parts, const std::vector<std::size_t>& row_bytes, const char* labels,
+                 int64_t dim, int64_t length);
+
 }  // namespace il::detail
