@@ -1,5 +1,6 @@
-// il::nn::PackedLinear: the bits of torch's linear on every path (packed where verified, torch's
-// own elsewhere), re-packing after the weight changes, and torch's path whenever autograd is on.
+// The torch fast paths that must keep torch's bits: il::nn::PackedLinear (packed where verified,
+// torch's own elsewhere, re-packing after the weight changes, torch's path whenever autograd is on)
+// and il::nn::FusedAdam against torch::optim::Adam.
 #include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 
