@@ -29,8 +29,9 @@ Scalars scalars(double lr, double beta1, double beta2, double eps, int64_t step)
 // exp_avg.mul_(b1).add_(g, 1 - b1); exp_avg_sq.mul_(b2).addcmul_(g, g, 1 - b2);
 // denom = (exp_avg_sq.sqrt() / sqrt(bc2)).add_(eps); p.addcdiv_(exp_avg, denom, -lr / bc1)
 template <bool FusedAddcmul>
-__attribute__((target_clones("avx512f", "avx2,fma", "default"))) void adam_loop(
-    float* __restrict p, const float* __restrict g, float* __restrict m, float* __restrict v, int64_t n, Scalars s) {
+__attribute__((always_inline)) inline void adam_loop(float* __restrict p, const float* __restrict g,
+                                                     float* __restrict m, float* __restrict v, int64_t n,
+                                                     const Scalars& s) {
 #pragma GCC ivdep
   for (int64_t i = 0; i < n; ++i) {
     const float gi = g[i];
@@ -43,14 +44,35 @@ __attribute__((target_clones("avx512f", "avx2,fma", "default"))) void adam_loop(
     v[i] = vi;
   }
 }
+// The loop compiled for each ISA (inlined into each: the same operations, wider vectors); chosen
+// at run time. Without FMA, std::fma is libm's (exact, slow).
+using LoopFn = void (*)(float*, const float*, float*, float*, int64_t, const Scalars&);
+template <bool F>
+__attribute__((target("avx512f"))) void loop_avx512(float* p, const float* g, float* m, float* v, int64_t n,
+                                                    const Scalars& s) {
+  adam_loop<F>(p, g, m, v, n, s);
+}
+template <bool F>
+__attribute__((target("avx2,fma"))) void loop_avx2(float* p, const float* g, float* m, float* v, int64_t n,
+                                                   const Scalars& s) {
+  adam_loop<F>(p, g, m, v, n, s);
+}
+template <bool F>
+void loop_plain(float* p, const float* g, float* m, float* v, int64_t n, const Scalars& s) {
+  adam_loop<F>(p, g, m, v, n, s);
+}
+template <bool F>
+LoopFn loop_for_cpu() {
+  if (__builtin_cpu_supports("avx512f")) return &loop_avx512<F>;
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return &loop_avx2<F>;
+  return &loop_plain<F>;
+}
 
 void run(int variant, float* p, const float* g, float* m, float* v, int64_t n, const Scalars& s) {
-  at::parallel_for(0, n, at::internal::GRAIN_SIZE, [&](int64_t b, int64_t e) {
-    if (variant == 1)
-      adam_loop<true>(p + b, g + b, m + b, v + b, e - b, s);
-    else
-      adam_loop<false>(p + b, g + b, m + b, v + b, e - b, s);
-  });
+  static const LoopFn fused = loop_for_cpu<true>(), unfused = loop_for_cpu<false>();
+  const LoopFn loop = variant == 1 ? fused : unfused;
+  at::parallel_for(0, n, at::internal::GRAIN_SIZE,
+                   [&](int64_t b, int64_t e) { loop(p + b, g + b, m + b, v + b, e - b, s); });
 }
 
 bool dense_alike(const torch::Tensor& a, const torch::Tensor& b) {
