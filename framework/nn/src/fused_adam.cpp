@@ -81,11 +81,21 @@ bool dense_alike(const torch::Tensor& a, const torch::Tensor& b) {
          a.sizes() == b.sizes();
 }
 
+// torch::optim::Adam::step's ops for one parameter at step `step`, as libtorch 1.13 writes them (no
+// weight decay, no amsgrad).
+void torch_ops(torch::Tensor& p, const torch::Tensor& grad, torch::Tensor& exp_avg, torch::Tensor& exp_avg_sq,
+               double lr, double beta1, double beta2, double eps, int64_t step) {
+  const double bias_correction1 = 1 - std::pow(beta1, double(step));
+  const double bias_correction2 = 1 - std::pow(beta2, double(step));
+  exp_avg.mul_(beta1).add_(grad, 1 - beta1);
+  exp_avg_sq.mul_(beta2).addcmul_(grad, grad, 1 - beta2);
+  auto denom = (exp_avg_sq.sqrt() / std::sqrt(bias_correction2)).add_(eps);
+  p.addcdiv_(exp_avg, denom, -(lr / bias_correction1));
+}
+
 // The variant (0 or 1) whose loop gives torch's op sequence's bits for tensors of n elements over
 // a few steps of random gradients, or -1.
-int check_variant(int64_t n, double lr, double beta1, double beta2, double eps,
-                  void (*ops)(torch::Tensor&, const torch::Tensor&, torch::Tensor&, torch::Tensor&, const Scalars&,
-                              double, double)) {
+int check_variant(int64_t n, double lr, double beta1, double beta2, double eps) {
   torch::NoGradGuard no_grad;
   std::mt19937 gen(777);
   std::normal_distribution<float> u(0.0f, 1.0f);
@@ -99,8 +109,7 @@ int check_variant(int64_t n, double lr, double beta1, double beta2, double eps,
   std::vector<torch::Tensor> grads;
   for (int k = 0; k < 3; ++k) grads.push_back(random(k == 0 ? 1e-3f : 1.0f));
   auto want_p = p0.clone(), want_m = torch::zeros({n}), want_v = torch::zeros({n});
-  for (int k = 0; k < 3; ++k)
-    ops(want_p, grads[size_t(k)], want_m, want_v, scalars(lr, beta1, beta2, eps, k + 1), beta1, beta2);
+  for (int k = 0; k < 3; ++k) torch_ops(want_p, grads[size_t(k)], want_m, want_v, lr, beta1, beta2, eps, k + 1);
   auto same = [](const torch::Tensor& a, const torch::Tensor& b) {
     return std::memcmp(a.data_ptr<float>(), b.data_ptr<float>(), size_t(a.numel()) * sizeof(float)) == 0;
   };
@@ -113,11 +122,6 @@ int check_variant(int64_t n, double lr, double beta1, double beta2, double eps,
   }
   return -1;
 }
-
-// torch::optim::Adam::step's ops for one parameter, verbatim (libtorch 1.13, no weight decay, no
-// amsgrad); s carries the step's bias corrections.
-void torch_ops(torch::Tensor& p, const torch::Tensor& grad, torch::Tensor& exp_avg, torch::Tensor& exp_avg_sq,
-               const Scalars&, double, double);
 
 }  // namespace
 
@@ -135,8 +139,7 @@ FusedAdam::FusedAdam(std::vector<torch::Tensor> params, double lr, double beta1,
     const auto key = std::make_tuple(p.numel(), lr, beta1, beta2, eps, at::get_num_threads());
     std::lock_guard<std::mutex> lock(mu);
     auto it = verdicts.find(key);
-    if (it == verdicts.end())
-      it = verdicts.emplace(key, check_variant(p.numel(), lr, beta1, beta2, eps, torch_ops)).first;
+    if (it == verdicts.end()) it = verdicts.emplace(key, check_variant(p.numel(), lr, beta1, beta2, eps)).first;
     state_[i].variant = it->second;
   }
 }
@@ -150,7 +153,7 @@ void FusedAdam::zero_grad() {
 }
 
 void FusedAdam::step_ops(torch::Tensor& p, const torch::Tensor& grad, State& s) const {
-  torch_ops(p, grad, s.exp_avg, s.exp_avg_sq, scalars(lr_, beta1_, beta2_, eps_, s.step), beta1_, beta2_);
+  torch_ops(p, grad, s.exp_avg, s.exp_avg_sq, lr_, beta1_, beta2_, eps_, s.step);
 }
 
 void FusedAdam::step() {
@@ -178,20 +181,5 @@ int FusedAdam::fused_parameters() const {
   for (const auto& s : state_) n += s.variant >= 0;
   return n;
 }
-
-namespace {
-
-void torch_ops(torch::Tensor& p, const torch::Tensor& grad, torch::Tensor& exp_avg, torch::Tensor& exp_avg_sq,
-               const Scalars& s, double beta1, double beta2) {
-  // s.s2 and s.ss came from the double bias corrections; torch passes the doubles themselves,
-  // which ATen casts to the same floats.
-  const double bc2_sqrt = double(s.s2), step_size = -double(s.ss);
-  exp_avg.mul_(beta1).add_(grad, 1 - beta1);
-  exp_avg_sq.mul_(beta2).addcmul_(grad, grad, 1 - beta2);
-  auto denom = (exp_avg_sq.sqrt() / bc2_sqrt).add_(double(s.eps));
-  p.addcdiv_(exp_avg, denom, -step_size);
-}
-
-}  // namespace
 
 }  // namespace il::nn

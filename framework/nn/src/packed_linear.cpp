@@ -151,8 +151,8 @@ std::vector<float> padded_bias(const torch::Tensor& bias, int64_t out) {
   return b;
 }
 
-// The packed kernel against at::linear on random data of this shape: the sums' order does not
-// depend on the values, so equal bits here mean equal bits for every input of the shape.
+// The packed kernel against at::linear on random data of this shape. The sums' order does not
+// depend on the values, but two orders can round alike on one draw, so two draws must both match.
 bool check(Isa isa, int64_t batch, int64_t in, int64_t out, bool has_bias) {
   torch::NoGradGuard no_grad;
   std::mt19937 gen(12345);
@@ -162,16 +162,19 @@ bool check(Isa isa, int64_t batch, int64_t in, int64_t out, bool has_bias) {
     for (int64_t i = 0; i < t.numel(); ++i) p[i] = scale * u(gen);
     return t;
   };
-  auto x = fill(torch::empty({batch, in}), 1.0f);
-  auto w = fill(torch::empty({out, in}), 0.05f);
-  auto b = has_bias ? fill(torch::empty({out}), 0.5f) : torch::Tensor();
-  const auto want = at::linear(x, w, b);
-  std::vector<float> packed;
-  pack(w.data_ptr<float>(), out, in, packed);
-  const auto bias = padded_bias(b, out);
-  std::vector<float> got(size_t(batch * out));
-  compute(isa, x.data_ptr<float>(), batch, in, packed.data(), out, bias.data(), got.data());
-  return std::memcmp(got.data(), want.contiguous().data_ptr<float>(), got.size() * sizeof(float)) == 0;
+  for (int draw = 0; draw < 2; ++draw) {
+    auto x = fill(torch::empty({batch, in}), 1.0f);
+    auto w = fill(torch::empty({out, in}), 0.05f);
+    auto b = has_bias ? fill(torch::empty({out}), 0.5f) : torch::Tensor();
+    const auto want = at::linear(x, w, b);
+    std::vector<float> packed;
+    pack(w.data_ptr<float>(), out, in, packed);
+    const auto bias = padded_bias(b, out);
+    std::vector<float> got(size_t(batch * out));
+    compute(isa, x.data_ptr<float>(), batch, in, packed.data(), out, bias.data(), got.data());
+    if (std::memcmp(got.data(), want.contiguous().data_ptr<float>(), got.size() * sizeof(float)) != 0) return false;
+  }
+  return true;
 }
 
 }  // namespace
