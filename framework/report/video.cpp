@@ -1,9 +1,9 @@
 // The report's video: one evaluation episode per chosen policy on the same seed,
 // from the env's human rgb_array view, side by side, with the step and the reward overlaid.
-// Episodes run in lockstep and frames are written as they come, so memory stays small; a policy
-// whose episode ended holds its last frame, marked "done". The file is H.264 when libavcodec has an
-// H.264 encoder (Debian's has libx264), since browsers play nothing older in MP4; MPEG-4 Part 2
-// otherwise.
+// Episodes run in lockstep and frames are encoded kChunk at a time, so memory stays small (~70 MB
+// for three 600x400 views); a policy whose episode ended holds its last frame, marked "done". The
+// file is H.264 when libavcodec has an H.264 encoder (Debian's has libx264), since browsers play
+// nothing older in MP4; MPEG-4 Part 2 otherwise.
 #include <algorithm>
 #include <exception>
 #include <mutex>
@@ -112,10 +112,8 @@ struct Writer {
 };
 
 // One frame's step of every player: all act first (a torch policy computes on the thread's OpenMP
-// team), then the envs step and render on that team. The team is then released: the rest of the
-// frame (overlay, H.264 encoding) is serial or on x264's threads, and libtorch's OpenMP workers
-// would spin through it (measured: a third of the report's CPU time). Results are unchanged: each
-// player's episode depends on its own policy and env only.
+// team), then the envs step and render on that team. Results are unchanged by how steps and
+// encoding interleave: each player's episode depends on its own policy and env only.
 void step_players(std::vector<Player>& players, int64_t cap) {
   std::vector<std::span<const float>> acts(players.size());
   for (std::size_t i = 0; i < players.size(); ++i)
@@ -140,11 +138,14 @@ void step_players(std::vector<Player>& players, int64_t cap) {
       if (!error) error = std::current_exception();
     }
   }
-#ifdef _OPENMP
-  omp_pause_resource_all(omp_pause_soft);
-#endif
   if (error) std::rethrow_exception(error);
 }
+
+// Frames are stepped kChunk at a time on the OpenMP team, then encoded with the team released.
+// Interleaved frame by frame, x264's threads ran beside libtorch's OpenMP workers, which spin
+// between regions: on 2 cores the tutorial's 1000-frame video took `runner report` 12.9 s, in
+// chunks 9.1 s, with the same file byte for byte.
+constexpr std::size_t kChunk = 32;
 
 }  // namespace
 
@@ -207,6 +208,16 @@ VideoOutcome write_video(const RunData& run, const std::vector<const EvalInfo*>&
   cv::Mat canvas(size, CV_8UC3, cv::Scalar(0, 0, 0));
   bool poster_written = false;
   const int64_t cap = options.video_max_steps > 0 ? options.video_max_steps : 1000;
+  std::vector<cv::Mat> pending;  // composed frames not yet encoded
+  auto flush = [&]() -> std::string {
+#ifdef _OPENMP
+    omp_pause_resource_all(omp_pause_soft);  // no OpenMP worker spins beside x264's threads
+#endif
+    for (const cv::Mat& f : pending)
+      if (std::string e = vw.write(f); !e.empty()) return e;
+    pending.clear();
+    return "";
+  };
   for (int64_t t = 0;; ++t) {
     for (std::size_t i = 0; i < players.size(); ++i) {
       auto& p = players[i];
@@ -219,13 +230,16 @@ VideoOutcome write_video(const RunData& run, const std::vector<const EvalInfo*>&
                   cv::format("reward %.1f", p.reward) + (p.done ? "  (done)" : "")});
       f.copyTo(canvas(cv::Rect(static_cast<int>(i) * w, 0, w, h)));
     }
-    if (std::string e = vw.write(canvas); !e.empty()) return fail(mp4.string() + ": " + e);
+    pending.push_back(canvas.clone());
     if (!poster_written && (t == 100 || t == cap)) poster_written = cv::imwrite(poster.string(), canvas);
     bool all_done = true;
     for (const auto& p : players) all_done = all_done && p.done;
     if (all_done || t >= cap) break;
+    if (pending.size() >= kChunk)
+      if (std::string e = flush(); !e.empty()) return fail(mp4.string() + ": " + e);
     step_players(players, cap);
   }
+  if (std::string e = flush(); !e.empty()) return fail(mp4.string() + ": " + e);
   if (std::string e = vw.close(); !e.empty()) return fail(mp4.string() + ": " + e);
   if (!poster_written && !cv::imwrite(poster.string(), canvas)) return fail("cannot write " + poster.string());
   mp4_faststart(mp4);                // OpenCV's mp4v file; the H.264 one is written moov first
