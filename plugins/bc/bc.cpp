@@ -123,6 +123,10 @@ class Bc final : public il::Algorithm {
       progress.update(e.epoch);
     });
     progress.finish();
+    if (il::StageContext::stop_requested()) {  // a part-trained policy is no output: resume re-runs bc
+      ctx.log().info("{}: stopped; resume runs the stage again", ctx.name());
+      return;
+    }
     il::save_policy(*policy, ctx.output_path("policy"), ds.observation_space(), ds.action_space());
 
     auto& s = ctx.summary();

@@ -334,7 +334,7 @@ class Dagger final : public il::Algorithm {
         throw il::Error(ctx.name() + ": without a 'checkpoint', a 'dataset' of demonstrations is needed");
       bc_result = train(a.bc_epochs, a.bc_learning_rate, 0);
     }
-    if (a.evaluate_initial) report(0, 1.0, warm ? nullptr : &bc_result, nullptr);
+    if (a.evaluate_initial && !il::StageContext::stop_requested()) report(0, 1.0, warm ? nullptr : &bc_result, nullptr);
 
     for (int64_t i = 1; i <= rounds && !il::StageContext::stop_requested(); ++i) {
       const double beta = im::beta_for_round(schedule, i, rounds, a.beta, a.beta_p);
@@ -347,6 +347,7 @@ class Dagger final : public il::Algorithm {
       auto t0 = Clock::now();
       auto roll = im::rollout_labelled(*learner, *expert, envs, round_seeds, o);
       rollout_s += since(t0);
+      if (il::StageContext::stop_requested()) break;
       const int64_t begin = agg.size();
       agg.append(roll.data);
       for (int64_t r = begin; r < agg.size(); ++r) train_rows.push_back(r);
@@ -360,10 +361,15 @@ class Dagger final : public il::Algorithm {
         learner->seed(il::mix_seed(ctx.seed(), "init/" + std::to_string(i)));
       }
       auto tr = train(a.epochs, a.learning_rate * std::pow(a.lr_decay, static_cast<double>(i - 1)), i);
+      if (il::StageContext::stop_requested()) break;  // a part-trained round is not evaluated
       report(i, beta, &tr, &roll);
       if (a.save_rounds)
         il::save_policy(*learner, ctx.output_path("rounds") / ("round_" + std::to_string(i)), space, aspace);
       if (a.average_from > 0 && i >= a.average_from) average.add(net->module());
+    }
+    if (il::StageContext::stop_requested()) {  // no outputs from a part run: resume re-runs dagger
+      ctx.log().info("{}: stopped; resume runs the stage again", ctx.name());
+      return;
     }
     if (writer) writer->commit();
     const int64_t last_round = curve.empty() ? -1 : curve.back()["round"].get<int64_t>();

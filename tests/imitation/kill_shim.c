@@ -4,6 +4,7 @@
 //   IL_KILL_AT=write:N   the N-th write to a regular file writes half its bytes, then SIGKILL
 //                        (a torn write inside metrics, checkpoints, datasets, state files)
 //   IL_KILL_COUNT=FILE   at exit, appends "rename R\nwrite W\n" (the totals of a whole run)
+//   IL_KILL_SIGNAL=INT   at the point, a Ctrl-C instead: SIGINT, and the call completes in full
 // It intercepts libc's entry points, so the runner needs no test hooks of its own.
 #define _GNU_SOURCE
 #include <dlfcn.h>
@@ -18,12 +19,15 @@
 
 static atomic_long renames, writes;
 static long kill_rename = -1, kill_write = -1;
+static int interrupt_only;  // IL_KILL_SIGNAL=INT
 
 __attribute__((constructor)) static void init(void) {
   const char* at = getenv("IL_KILL_AT");
   if (!at) return;
   if (strncmp(at, "rename:", 7) == 0) kill_rename = atol(at + 7);
   if (strncmp(at, "write:", 6) == 0) kill_write = atol(at + 6);
+  const char* sig = getenv("IL_KILL_SIGNAL");
+  interrupt_only = sig && strcmp(sig, "INT") == 0;
 }
 
 __attribute__((destructor)) static void report(void) {
@@ -40,8 +44,18 @@ static void die(void) {
   _exit(137);  // not reached
 }
 
+static ssize_t interrupted(ssize_t r) {
+  raise(SIGINT);
+  return r;
+}
+
 static void before_rename(void) {
-  if (atomic_fetch_add(&renames, 1) + 1 == kill_rename) die();
+  if (atomic_fetch_add(&renames, 1) + 1 != kill_rename) return;
+  if (interrupt_only) {
+    raise(SIGINT);
+    return;
+  }
+  die();
 }
 
 int rename(const char* from, const char* to) {
@@ -75,6 +89,10 @@ static size_t before_write(int fd, size_t n, int* kill_after) {
   *kill_after = 0;
   if (!is_regular(fd)) return n;
   if (atomic_fetch_add(&writes, 1) + 1 != kill_write) return n;
+  if (interrupt_only) {  // the write completes, then the Ctrl-C arrives
+    *kill_after = 2;
+    return n;
+  }
   *kill_after = 1;
   return n / 2;
 }
@@ -84,6 +102,7 @@ ssize_t write(int fd, const void* buf, size_t n) {
   if (!real) real = (ssize_t(*)(int, const void*, size_t))dlsym(RTLD_NEXT, "write");
   int kill_after;
   size_t m = before_write(fd, n, &kill_after);
+  if (kill_after == 2) return interrupted(real(fd, buf, n));
   if (kill_after) {
     if (m > 0) real(fd, buf, m);
     die();
@@ -96,6 +115,7 @@ ssize_t pwrite(int fd, const void* buf, size_t n, off_t off) {
   if (!real) real = (ssize_t(*)(int, const void*, size_t, off_t))dlsym(RTLD_NEXT, "pwrite");
   int kill_after;
   size_t m = before_write(fd, n, &kill_after);
+  if (kill_after == 2) return interrupted(real(fd, buf, n, off));
   if (kill_after) {
     if (m > 0) real(fd, buf, m, off);
     die();
@@ -112,6 +132,7 @@ ssize_t writev(int fd, const struct iovec* iov, int n) {
   for (int i = 0; i < n; ++i) total += iov[i].iov_len;
   int kill_after;
   size_t m = before_write(fd, total, &kill_after);
+  if (kill_after == 2) return interrupted(real(fd, iov, n));
   if (kill_after) {
     for (int i = 0; i < n && m > 0; ++i) {
       size_t k = iov[i].iov_len < m ? iov[i].iov_len : m;

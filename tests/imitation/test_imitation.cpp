@@ -22,6 +22,7 @@
 #include "il/metrics.h"
 #include "il/registry.h"
 #include "il/spec.h"
+#include "il/stage.h"
 #include "il_test/support.h"
 
 namespace fs = std::filesystem;
@@ -228,6 +229,30 @@ TEST(Imitation, BcStopsEarlyWhenTheValidationLossStopsImproving) {
                                 data.split.train, data.split.val, o);
   EXPECT_TRUE(r2.stopped_early);
   EXPECT_LT(r2.epochs.size(), 50u);
+}
+
+// Ctrl-C: training stops before the next batch and records no part epoch (the stage is re-run).
+TEST(Imitation, BcStopsAtTheNextBatchAfterACtrlC) {
+  il::nn::configure_torch(1);
+  il::PluginRegistry reg({il::test::plugin_dir()});
+  const BcData data;
+  auto p = make(reg, "{plugin: mlp, layers: [8]}", data.obs_space, data.act_space);
+  auto* net = dynamic_cast<il::nn::ActionRegressor*>(p.get());
+  im::TrainOptions o;
+  o.epochs = 5, o.batch_size = 16, o.seed = 5;
+  struct Reset {
+    ~Reset() { il::StageContext::set_stop_requested(false); }
+  } reset;
+  auto r = im::train_regressor(*net, data.obs, data.labels, data.split.train, {}, o, [](const im::EpochStats& e) {
+    if (e.epoch == 2) il::StageContext::set_stop_requested(true);
+  });
+  EXPECT_EQ(r.epochs.size(), 2u);
+  std::vector<torch::Tensor> before;
+  for (const auto& t : net->module().parameters()) before.push_back(t.detach().clone());
+  r = im::train_regressor(*net, data.obs, data.labels, data.split.train, {}, o);  // still requested
+  EXPECT_TRUE(r.epochs.empty());
+  const auto after = net->module().parameters();
+  for (std::size_t i = 0; i < before.size(); ++i) EXPECT_TRUE(torch::equal(before[i], after[i])) << i;
 }
 
 // Same seed, same data: the same result (seeded shuffling).

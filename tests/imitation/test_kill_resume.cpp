@@ -116,7 +116,11 @@ CommandResult finish(const fs::path& spec, const fs::path& run) {
   return run_runner("resume " + shell_quote(run.string()));
 }
 
-void kill_everywhere_and_resume(const std::string& spec_text, int rename_points, int write_points) {
+// interrupt: a Ctrl-C (SIGINT) at each point instead of SIGKILL. The run must stop with its clear
+// "interrupted" error (an exit status below 128) and resume to the same numbers: a stage stopped
+// part way writes no output of its own (bc, dagger) or resumes from its checkpoint (ppo).
+void kill_everywhere_and_resume(const std::string& spec_text, int rename_points, int write_points,
+                                bool interrupt = false) {
   TempDir d("il_kill");
   const fs::path spec = d / "spec.yaml";
   write_text(spec, spec_text);
@@ -150,9 +154,17 @@ void kill_everywhere_and_resume(const std::string& spec_text, int rename_points,
     SCOPED_TRACE("killed at " + at + " of " + std::to_string(renames) + " renames / " + std::to_string(writes) +
                  " writes");
     const fs::path run = d / ("killed_" + kind + "_" + std::to_string(k));
-    r = run_command(with_shim("IL_KILL_AT=" + at, args + shell_quote(run.string())));
-    if (r.status == 0) continue;  // the point lay past the end of this run (counts vary a little)
-    ASSERT_TRUE(r.status == -1 || r.status == 128 + 9) << "expected death by SIGKILL:\n" << r.output;
+    r = run_command(with_shim(std::string(interrupt ? "IL_KILL_SIGNAL=INT " : "") + "IL_KILL_AT=" + at,
+                              args + shell_quote(run.string())));
+    if (r.status == 0) continue;             // the point lay past the end of this run (counts vary a little)
+    if (interrupt && r.status != 128 + 2) {  // 130: the Ctrl-C came before the run's handler was set
+      ASSERT_GT(r.status, 0) << r.output;
+      ASSERT_LT(r.status, 128) << r.output;
+      ASSERT_NE(r.output.find("interrupted (Ctrl-C)"), std::string::npos) << r.output;
+      ASSERT_EQ(r.output.find("terminate called"), std::string::npos) << r.output;
+    } else if (!interrupt) {
+      ASSERT_TRUE(r.status == -1 || r.status == 128 + 9) << "expected death by SIGKILL:\n" << r.output;
+    }
     ++killed;
     r = finish(spec, run);
     ASSERT_EQ(r.status, 0) << r.output;
@@ -169,6 +181,10 @@ TEST(KillResume, PointMassStudyKilledAt24PointsResumesToTheUninterruptedNumbers)
 
 TEST(KillResume, CarRacingStudyKilledAt6PointsResumesToTheUninterruptedNumbers) {
   kill_everywhere_and_resume(kCarRacingStudy, 3, 3);
+}
+
+TEST(KillResume, PointMassStudyInterruptedAt10PointsResumesToTheUninterruptedNumbers) {
+  kill_everywhere_and_resume(kPointMassStudy, 4, 6, true);
 }
 
 // Full disk: the study on a tmpfs of a fraction of what it needs, in a private mount namespace

@@ -175,6 +175,7 @@ TrainResult train_regressor(nn::ActionRegressor& policy, const torch::Tensor& ob
     auto perm = train_idx.index_select(0, torch::randperm(n, gen, torch::kInt64));
     double loss_sum = 0;
     for (int64_t b = 0; b < n; b += opt.batch_size) {
+      if (StageContext::stop_requested()) break;  // Ctrl-C: within a batch, not an epoch (BC's are ~8 s)
       auto i = perm.slice(0, b, std::min(n, b + opt.batch_size));
       auto x = obs.index_select(0, i);
       auto y = policy.to_network(labels.index_select(0, i));
@@ -184,6 +185,7 @@ TrainResult train_regressor(nn::ActionRegressor& policy, const torch::Tensor& ob
       adam.step();
       loss_sum += loss.item<double>() * static_cast<double>(i.size(0));
     }
+    if (StageContext::stop_requested()) break;  // no record of a part epoch: the stage is re-run
     EpochStats st;
     st.epoch = epoch;
     const double train_s = seconds_since(t0);
