@@ -52,10 +52,17 @@ bc:
   keep_best: false      # the tutorial keeps the last epoch
   bench_batches: 60     # raw libtorch loop vs data pipeline throughput (summary: bc.bench)
 
+# Evaluations step 10 env copies instead of the default 8: 10 episodes (each DAgger round's
+# evaluation) then run in one wave instead of 8 + 2, and 50 in five. Their numbers are batch 8's:
+# on 2 threads the cnn policy gives each row the same bits at any batch of 2-12 (oneDNN's
+# convolutions, OpenBLAS's Haswell sgemm; `runner evaluate --parallel 8|10|12` writes the same
+# JSON), and an evaluation's results are kept by seed. The collections keep 8: they store episodes
+# in the order they end, which the number of copies changes.
 eval_bc:
   plugin: evaluator
   checkpoint: "@bc/policy"
   seeds: "1000000:1000050"
+  parallel_envs: 10
 
 # Imitation loss of BC on the held-out expert states vs on the states BC itself visits.
 shift_bc:
@@ -89,11 +96,13 @@ dagger:
   eval_seeds: "1000000:1000010"
   evaluate_initial: false   # round 0 is BC: eval_bc and shift_bc report it on all 50 seeds
   shift_seeds: "3000000:3000005"
+  eval_parallel_envs: 10
 
 eval_dagger:
   plugin: evaluator
   checkpoint: "@dagger/policy"
   seeds: "1000000:1000050"
+  parallel_envs: 10
 
 # report.md, report.html and report/ (plots, tables, expert | BC | DAgger video) in the run directory;
 # re-made any time with `runner report RUN_DIR` (docs/report.md).
