@@ -24,6 +24,22 @@ TEST(ThreadPool, RunsEveryIndexOncePerCall) {
   for (int h : hits) EXPECT_EQ(h, 20);
 }
 
+// Many short calls of changing sizes (the vector env's case: a call per step): the caller takes
+// indices from the front and the workers from the back, and no call leaks into the next.
+TEST(ThreadPool, ManyShortCallsOfChangingSizesRunEveryIndexOnce) {
+  for (int threads : {2, 3}) {
+    il::ThreadPool pool(threads);
+    std::vector<int> hits(16);
+    std::vector<int> want(16);
+    for (int rep = 0; rep < 20000; ++rep) {
+      const int n = 2 + rep % 14;
+      pool.parallel_for(n, [&](int64_t i) { hits[static_cast<std::size_t>(i)]++; });
+      for (int i = 0; i < n; ++i) want[static_cast<std::size_t>(i)]++;
+    }
+    EXPECT_EQ(hits, want) << threads << " threads";
+  }
+}
+
 TEST(ThreadPool, ParallelForRethrowsATaskException) {
   il::ThreadPool pool(3);
   EXPECT_THROW(throw_at_index_5(pool), std::runtime_error);

@@ -13,6 +13,25 @@ inline void cpu_relax() {
 }
 constexpr auto kSpin = std::chrono::microseconds(50);
 std::atomic<int> g_compute_threads{1};
+
+// The claim counter (ThreadPool::next_): the caller takes items from the front, the workers from
+// the back, so from call to call an index (a vector env's copy) tends to stay on one thread and
+// its state in that core's caches, while the split point still follows the work (measured, 2
+// CarRacing copies on 2 threads, pixels: 6,258 steps/s with any thread taking any index, 6,943
+// with each copy kept on one). Packed: front count (bits 0-19), back count (20-39), and the
+// call's generation (40-63), so that a worker still on an earlier call claims nothing of a later
+// one (unless it stalled between reading the counter and taking from it for 2^24 calls).
+constexpr int kCountBits = 20;
+constexpr int64_t kMaxItems = (int64_t(1) << kCountBits) - 1;
+constexpr uint64_t kCount = (uint64_t(1) << kCountBits) - 1;
+uint64_t claim_word(uint64_t generation) { return generation << (2 * kCountBits); }
+
+// The pool a thread works for and its place there (workers 1.., the caller 0).
+struct Seat {
+  const void* pool = nullptr;
+  int index = 0;
+};
+thread_local Seat t_seat;
 std::atomic<uint64_t> g_compute_scope{0};
 }  // namespace
 
@@ -29,7 +48,11 @@ int hardware_threads() {
 }
 
 ThreadPool::ThreadPool(int threads) {
-  for (int i = 1; i < threads; ++i) workers_.emplace_back([this] { worker(); });
+  for (int i = 1; i < threads; ++i)
+    workers_.emplace_back([this, i] {
+      t_seat = {this, i};
+      worker();
+    });
 }
 
 ThreadPool::~ThreadPool() {
@@ -40,9 +63,23 @@ ThreadPool::~ThreadPool() {
 }
 
 void ThreadPool::run_items() {
+  const bool front = !(t_seat.pool == this && t_seat.index > 0);
+  const uint64_t tag = claim_word(generation_.load(std::memory_order_acquire));
   for (;;) {
-    int64_t i = next_.fetch_add(1, std::memory_order_acq_rel);
-    if (i >= n_.load(std::memory_order_acquire)) return;
+    int64_t i = -1;
+    int64_t cur = next_.load(std::memory_order_acquire);
+    for (;;) {
+      const auto u = static_cast<uint64_t>(cur);
+      if ((u >> (2 * kCountBits)) != (tag >> (2 * kCountBits))) return;  // another call's counter
+      const int64_t n = n_.load(std::memory_order_acquire), f = static_cast<int64_t>(u & kCount),
+                    b = static_cast<int64_t>(u >> kCountBits & kCount);
+      if (f + b >= n) return;
+      const auto taken = static_cast<int64_t>(front ? u + 1 : u + (uint64_t(1) << kCountBits));
+      if (next_.compare_exchange_weak(cur, taken, std::memory_order_acq_rel, std::memory_order_acquire)) {
+        i = front ? f : n - 1 - b;
+        break;
+      }
+    }
     const auto* job = job_.load(std::memory_order_acquire);
     try {
       (*job)(i);
@@ -77,13 +114,19 @@ void ThreadPool::parallel_for(int64_t n, const std::function<void(int64_t)>& fn)
     for (int64_t i = 0; i < n; ++i) fn(i);
     return;
   }
-  // Publish the job before resetting the index counter: a late worker of the previous call that
-  // draws an index from the new counter then also reads the new job.
+  if (n > kMaxItems) {  // more than the claim counter holds: in parts
+    for (int64_t a = 0; a < n; a += kMaxItems)
+      parallel_for(std::min(kMaxItems, n - a), [&](int64_t i) { fn(a + i); });
+    return;
+  }
+  // Order: the job, then the counter with this call's generation, then n (a worker that sees the
+  // new counter before n sees no item to take), then the generation that wakes the workers.
+  const uint64_t generation = generation_.load(std::memory_order_relaxed) + 1;  // only callers write it
   job_.store(&fn, std::memory_order_release);
-  n_.store(n, std::memory_order_release);
   done_.store(0, std::memory_order_release);
-  next_.store(0, std::memory_order_release);
-  generation_.fetch_add(1, std::memory_order_acq_rel);
+  next_.store(static_cast<int64_t>(claim_word(generation)), std::memory_order_release);
+  n_.store(n, std::memory_order_release);
+  generation_.store(generation, std::memory_order_release);
   {
     std::lock_guard<std::mutex> lock(mu_);  // no lost wake-up between a worker's check and wait
   }
