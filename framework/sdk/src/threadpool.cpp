@@ -115,8 +115,7 @@ void ThreadPool::parallel_for(int64_t n, const std::function<void(int64_t)>& fn)
     return;
   }
   if (n > kMaxItems) {  // more than the claim counter holds: in parts
-    for (int64_t a = 0; a < n; a += kMaxItems)
-      parallel_for(std::min(kMaxItems, n - a), [&](int64_t i) { fn(a + i); });
+    for (int64_t a = 0; a < n; a += kMaxItems) parallel_for(std::min(kMaxItems, n - a), [&](int64_t i) { fn(a + i); });
     return;
   }
   // Order: the job, then the counter with this call's generation, then n (a worker that sees the
