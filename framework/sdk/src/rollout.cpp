@@ -1,6 +1,7 @@
 #include "il/rollout.h"
 
 #include <algorithm>
+#include <atomic>
 #include <exception>
 #include <map>
 #include <mutex>
@@ -8,6 +9,10 @@
 
 #include "il/stats.h"
 #include "il/threadpool.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace il {
 
@@ -33,13 +38,29 @@ class Stepper {
     if (threads_ > 1 && n > 1) {
       std::exception_ptr error;
       std::mutex mu;
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1)
-      for (int i = 0; i < n; ++i) {
-        try {
-          fn(i);
-        } catch (...) {
-          std::lock_guard<std::mutex> lock(mu);
-          if (!error) error = std::current_exception();
+      // As il::ThreadPool does: thread 0 takes copies from the front, the others from the back
+      // (low and high halves of one counter), so a copy is stepped by the same thread from step to
+      // step while the split still follows the work.
+      std::atomic<uint64_t> taken{0};
+#pragma omp parallel num_threads(threads_)
+      {
+        const bool front = omp_get_thread_num() == 0;
+        for (;;) {
+          uint64_t cur = taken.load(std::memory_order_relaxed);
+          int i = -1;
+          while (int(cur & 0xffffffffu) + int(cur >> 32) < n) {
+            if (taken.compare_exchange_weak(cur, cur + (front ? 1 : uint64_t(1) << 32), std::memory_order_relaxed)) {
+              i = front ? int(cur & 0xffffffffu) : n - 1 - int(cur >> 32);
+              break;
+            }
+          }
+          if (i < 0) break;
+          try {
+            fn(i);
+          } catch (...) {
+            std::lock_guard<std::mutex> lock(mu);
+            if (!error) error = std::current_exception();
+          }
         }
       }
       if (error) std::rethrow_exception(error);
