@@ -7,6 +7,7 @@
 #include <mutex>
 #include <optional>
 
+#include "claim.h"
 #include "il/stats.h"
 #include "il/threadpool.h"
 
@@ -38,25 +39,16 @@ class Stepper {
     if (threads_ > 1 && n > 1) {
       std::exception_ptr error;
       std::mutex mu;
-      // As il::ThreadPool does: thread 0 takes copies from the front, the others from the back
-      // (low and high halves of one counter), so a copy is stepped by the same thread from step to
-      // step while the split still follows the work.
-      std::atomic<uint64_t> taken{0};
+      // Copies claimed from both ends (claim.h), as il::ThreadPool does: a copy is stepped by the
+      // same thread from step to step.
+      std::atomic<int64_t> word{0};
+      const std::atomic<int64_t> count{n};
 #pragma omp parallel num_threads(threads_)
       {
         const bool front = omp_get_thread_num() == 0;
-        for (;;) {
-          uint64_t cur = taken.load(std::memory_order_relaxed);
-          int i = -1;
-          while (int(cur & 0xffffffffu) + int(cur >> 32) < n) {
-            if (taken.compare_exchange_weak(cur, cur + (front ? 1 : uint64_t(1) << 32), std::memory_order_relaxed)) {
-              i = front ? int(cur & 0xffffffffu) : n - 1 - int(cur >> 32);
-              break;
-            }
-          }
-          if (i < 0) break;
+        for (int64_t i; (i = detail::claim_index(word, 0, count, front)) >= 0;) {
           try {
-            fn(i);
+            fn(static_cast<int>(i));
           } catch (...) {
             std::lock_guard<std::mutex> lock(mu);
             if (!error) error = std::current_exception();

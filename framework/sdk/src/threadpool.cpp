@@ -1,5 +1,7 @@
 #include "il/threadpool.h"
 
+#include "claim.h"
+
 #include <algorithm>
 #include <chrono>
 
@@ -14,19 +16,10 @@ inline void cpu_relax() {
 constexpr auto kSpin = std::chrono::microseconds(50);
 std::atomic<int> g_compute_threads{1};
 
-// The claim counter (ThreadPool::next_): the caller takes items from the front, the workers from
-// the back, so from call to call an index (a vector env's copy) tends to stay on one thread and
-// its state in that core's caches, while the split point still follows the work (measured, 2
-// CarRacing copies on 2 threads, pixels: 6,258 steps/s with any thread taking any index, 6,943
-// with each copy kept on one). Packed: front count (bits 0-19), back count (20-39), and the
-// call's generation (40-63), so that a worker still on an earlier call claims nothing of a later
-// one (unless it stalled between reading the counter and taking from it for 2^24 calls).
-constexpr int kCountBits = 20;
-constexpr int64_t kMaxItems = (int64_t(1) << kCountBits) - 1;
-constexpr uint64_t kCount = (uint64_t(1) << kCountBits) - 1;
-uint64_t claim_word(uint64_t generation) { return generation << (2 * kCountBits); }
-
-// The pool a thread works for and its place there (workers 1.., the caller 0).
+// The pool a thread works for and its place there (workers 1.., the caller 0): a call's indices
+// are claimed from both ends (claim.h), the caller's from the front, the workers' from the back
+// (measured, 2 CarRacing copies on 2 threads, pixels: 6,258 steps/s with any thread taking any
+// index, 6,943 with each copy kept on one).
 struct Seat {
   const void* pool = nullptr;
   int index = 0;
@@ -64,22 +57,10 @@ ThreadPool::~ThreadPool() {
 
 void ThreadPool::run_items() {
   const bool front = !(t_seat.pool == this && t_seat.index > 0);
-  const uint64_t tag = claim_word(generation_.load(std::memory_order_acquire));
+  const uint64_t generation = generation_.load(std::memory_order_acquire);
   for (;;) {
-    int64_t i = -1;
-    int64_t cur = next_.load(std::memory_order_acquire);
-    for (;;) {
-      const auto u = static_cast<uint64_t>(cur);
-      if ((u >> (2 * kCountBits)) != (tag >> (2 * kCountBits))) return;  // another call's counter
-      const int64_t n = n_.load(std::memory_order_acquire), f = static_cast<int64_t>(u & kCount),
-                    b = static_cast<int64_t>(u >> kCountBits & kCount);
-      if (f + b >= n) return;
-      const auto taken = static_cast<int64_t>(front ? u + 1 : u + (uint64_t(1) << kCountBits));
-      if (next_.compare_exchange_weak(cur, taken, std::memory_order_acq_rel, std::memory_order_acquire)) {
-        i = front ? f : n - 1 - b;
-        break;
-      }
-    }
+    const int64_t i = detail::claim_index(next_, generation, n_, front);
+    if (i < 0) return;
     const auto* job = job_.load(std::memory_order_acquire);
     try {
       (*job)(i);
@@ -114,8 +95,9 @@ void ThreadPool::parallel_for(int64_t n, const std::function<void(int64_t)>& fn)
     for (int64_t i = 0; i < n; ++i) fn(i);
     return;
   }
-  if (n > kMaxItems) {  // more than the claim counter holds: in parts
-    for (int64_t a = 0; a < n; a += kMaxItems) parallel_for(std::min(kMaxItems, n - a), [&](int64_t i) { fn(a + i); });
+  if (n > detail::kClaimMax) {  // more than the claim counter holds: in parts
+    for (int64_t a = 0; a < n; a += detail::kClaimMax)
+      parallel_for(std::min(detail::kClaimMax, n - a), [&](int64_t i) { fn(a + i); });
     return;
   }
   // Order: the job, then the counter with this call's generation, then n (a worker that sees the
@@ -123,7 +105,7 @@ void ThreadPool::parallel_for(int64_t n, const std::function<void(int64_t)>& fn)
   const uint64_t generation = generation_.load(std::memory_order_relaxed) + 1;  // only callers write it
   job_.store(&fn, std::memory_order_release);
   done_.store(0, std::memory_order_release);
-  next_.store(static_cast<int64_t>(claim_word(generation)), std::memory_order_release);
+  next_.store(detail::claim_start(generation), std::memory_order_release);
   n_.store(n, std::memory_order_release);
   generation_.store(generation, std::memory_order_release);
   {
