@@ -71,6 +71,7 @@ struct DaggerArgs {
   double val_fraction = 0.1;
   int64_t patience = 0;
   bool keep_best = false;
+  bool validate_every_epoch = false;
   std::string evaluator = "evaluator";
   int64_t eval_parallel_envs = 8;
   bool evaluate_initial = true;
@@ -106,6 +107,9 @@ struct DaggerArgs {
         .range(0, 0.9);
     f("patience", patience, "Early stopping within a round's training (0: off)").range(0, 100000);
     f("keep_best", keep_best, "End each round's training with its best-validation weights");
+    f("validate_every_epoch", validate_every_epoch,
+      "Validate after every epoch of a round (false: after its last epoch only, the loss the round reports; "
+      "keep_best and patience validate every epoch anyway)");
     f("evaluator", evaluator, "Evaluator plugin scoring the learner after each round (deterministic actions)");
     f("eval_parallel_envs", eval_parallel_envs, "The evaluator's parallel_envs").range(1, 1024);
     f("evaluate_initial", evaluate_initial, "Evaluate and diagnose the initial learner too (round 0)");
@@ -235,12 +239,17 @@ class Dagger final : public il::Algorithm {
       o.lr = lr;
       o.patience = a.patience;
       o.keep_best = a.keep_best;
+      o.validate_every_epoch = a.validate_every_epoch;
       o.seed = il::mix_seed(ctx.seed(), "shuffle/" + std::to_string(round));
       auto obs = im::obs_tensor(agg, part);
       auto labels = im::label_tensor(agg);
       auto res = im::train_regressor(*net, obs, labels, train_rows, val_rows, o, [&](const im::EpochStats& e) {
-        ctx.log().info("{}: round {} epoch {}/{} train loss {:.5f} val loss {:.5f} ({:.0f} samples/s)", ctx.name(),
-                       round, e.epoch, epochs, e.train_loss, e.val_loss, e.samples_per_s);
+        if (std::isnan(e.val_loss))
+          ctx.log().info("{}: round {} epoch {}/{} train loss {:.5f} ({:.0f} samples/s)", ctx.name(), round, e.epoch,
+                         epochs, e.train_loss, e.samples_per_s);
+        else
+          ctx.log().info("{}: round {} epoch {}/{} train loss {:.5f} val loss {:.5f} ({:.0f} samples/s)", ctx.name(),
+                         round, e.epoch, epochs, e.train_loss, e.val_loss, e.samples_per_s);
       });
       train_s += res.train_seconds;
       val_s += res.val_seconds;
@@ -294,11 +303,14 @@ class Dagger final : public il::Algorithm {
       }
       if (a.shift) {
         auto t0 = Clock::now();
-        auto obs = im::obs_tensor(agg, part);
-        auto labels = im::label_tensor(agg);
         im::MixtureOptions o = mix;
         o.seed = il::mix_seed(ctx.seed(), "shift/" + std::to_string(round));
-        auto s = im::shift_diagnostic(*net, *expert, envs, obs, labels, val_rows, shift_seeds, o);
+        // The round's last validation pass gave the expert-state loss of these weights already.
+        auto s = tr && !std::isnan(tr->final_val_action_mse)
+                     ? im::shift_diagnostic(*net, *expert, envs, tr->final_val_action_mse,
+                                            static_cast<int64_t>(val_rows.size()), shift_seeds, o)
+                     : im::shift_diagnostic(*net, *expert, envs, im::obs_tensor(agg, part), im::label_tensor(agg),
+                                            val_rows, shift_seeds, o);
         shift_s += since(t0);
         auto sm = im::shift_metrics(s);
         m.insert(m.end(), sm.begin(), sm.end());

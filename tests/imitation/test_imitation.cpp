@@ -213,6 +213,44 @@ TEST(Imitation, BcReducesItsLossAndKeepsTheBestEpochsWeights) {
   EXPECT_LE(im::action_mse(*net, obs, labels, split.val), r.best_val_loss + 1e-6);
 }
 
+// Validating only after the last epoch (DAgger's rounds) trains the same weights and reports the
+// same final losses as validating every epoch; the one pass's action_mse is the separate pass's
+// bits, so the shift diagnostic can take it instead of running the rows again.
+TEST(Imitation, BcValidatedOnlyAfterItsLastEpochEndsWithTheSameWeightsAndLosses) {
+  il::nn::configure_torch(1);
+  il::PluginRegistry reg({il::test::plugin_dir()});
+  const BcData data;
+  auto train = [&](bool every, std::vector<double>& val) {
+    auto p = make(reg, "{plugin: mlp, layers: [16]}", data.obs_space, data.act_space);
+    p->seed(3);
+    auto* net = dynamic_cast<il::nn::ActionRegressor*>(p.get());
+    im::TrainOptions o;
+    o.epochs = 4, o.batch_size = 32, o.lr = 3e-3, o.seed = 2, o.keep_best = false;
+    o.validate_every_epoch = every;
+    auto r = im::train_regressor(*net, data.obs, data.labels, data.split.train, data.split.val, o,
+                                 [&](const im::EpochStats& e) { val.push_back(e.val_loss); });
+    EXPECT_EQ(r.final_val_action_mse, im::action_mse(*net, data.obs, data.labels, data.split.val));
+    EXPECT_EQ(r.epochs.back().val_loss, im::regression_loss(*net, data.obs, data.labels, data.split.val));
+    return std::make_pair(std::move(p), r);
+  };
+  std::vector<double> every_val, last_val;
+  auto [pa, ra] = train(true, every_val);
+  auto [pb, rb] = train(false, last_val);
+  ASSERT_EQ(every_val.size(), 4u);
+  ASSERT_EQ(last_val.size(), 4u);
+  for (int e = 0; e < 3; ++e) {
+    EXPECT_FALSE(std::isnan(every_val[e])) << e;
+    EXPECT_TRUE(std::isnan(last_val[e])) << e;
+  }
+  EXPECT_EQ(every_val[3], last_val[3]);
+  EXPECT_EQ(ra.final_val_action_mse, rb.final_val_action_mse);
+  EXPECT_EQ(rb.best_epoch, 4);
+  const auto wa = dynamic_cast<il::nn::ActionRegressor*>(pa.get())->module().parameters();
+  const auto wb = dynamic_cast<il::nn::ActionRegressor*>(pb.get())->module().parameters();
+  ASSERT_EQ(wa.size(), wb.size());
+  for (std::size_t i = 0; i < wa.size(); ++i) EXPECT_TRUE(torch::equal(wa[i], wb[i])) << i;
+}
+
 // Early stopping: with patience 1 and a huge learning rate the val loss stops improving soon.
 TEST(Imitation, BcStopsEarlyWhenTheValidationLossStopsImproving) {
   il::nn::configure_torch(1);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <tuple>
+#include <utility>
 
 #include "il/nn/fused_adam.h"
 #include "il/rollout.h"
@@ -153,6 +155,23 @@ double action_mse(nn::ActionRegressor& policy, const torch::Tensor& obs, const t
   });
 }
 
+namespace {
+// regression_loss and action_mse from one forward pass over the rows: the same batches, so the same
+// bits as the two calls.
+std::pair<double, double> validation_losses(nn::ActionRegressor& policy, const torch::Tensor& obs,
+                                            const torch::Tensor& labels, const std::vector<int64_t>& rows,
+                                            int64_t batch = 256) {
+  double action_sum = 0;
+  const double loss = batched_mean(rows, batch, [&](const torch::Tensor& i) {
+    auto out = policy.forward(obs.index_select(0, i));
+    auto y = labels.index_select(0, i);
+    action_sum += torch::mse_loss(policy.to_env(out), y).item<double>() * static_cast<double>(i.size(0));
+    return torch::mse_loss(out, policy.to_network(y)).item<double>();
+  });
+  return {loss, rows.empty() ? loss : action_sum / static_cast<double>(rows.size())};
+}
+}  // namespace
+
 TrainResult train_regressor(nn::ActionRegressor& policy, const torch::Tensor& obs, const torch::Tensor& labels,
                             const std::vector<int64_t>& train_rows, const std::vector<int64_t>& val_rows,
                             const TrainOptions& opt, const std::function<void(const EpochStats&)>& on_epoch) {
@@ -195,11 +214,13 @@ TrainResult train_regressor(nn::ActionRegressor& policy, const torch::Tensor& ob
     st.train_loss = loss_sum / static_cast<double>(n);
     st.samples_per_s = static_cast<double>(n) / train_s;
     m.eval();
-    if (has_val) st.val_loss = regression_loss(policy, obs, labels, val_rows);
+    const bool validate =
+        has_val && (opt.validate_every_epoch || opt.keep_best || opt.patience > 0 || epoch == opt.epochs);
+    if (validate) std::tie(st.val_loss, st.val_action_mse) = validation_losses(policy, obs, labels, val_rows);
     st.seconds = seconds_since(t0);
     res.val_seconds += st.seconds - train_s;
     res.epochs.push_back(st);
-    if (has_val) {
+    if (validate) {
       if (res.best_epoch == 0 || st.val_loss < res.best_val_loss) {
         res.best_epoch = epoch, res.best_val_loss = st.val_loss, since_best = 0;
         if (opt.keep_best || opt.patience > 0) best = snapshot(m);
@@ -214,7 +235,11 @@ TrainResult train_regressor(nn::ActionRegressor& policy, const torch::Tensor& ob
     }
   }
   m.eval();
-  if (has_val && !best.empty() && (opt.keep_best || opt.patience > 0)) restore(m, best);
+  const bool restored = has_val && !best.empty() && (opt.keep_best || opt.patience > 0);
+  if (restored) restore(m, best);
+  if (!res.epochs.empty())
+    res.final_val_action_mse = restored ? res.epochs[static_cast<std::size_t>(res.best_epoch - 1)].val_action_mse
+                                        : res.epochs.back().val_action_mse;
   res.samples_per_s = total_train_s > 0 ? static_cast<double>(total_samples) / total_train_s : 0;
   res.train_seconds = total_train_s;
   res.samples = total_samples;
@@ -372,10 +397,18 @@ ShiftResult shift_diagnostic(nn::ActionRegressor& learner, Policy& expert, const
                              const torch::Tensor& expert_obs, const torch::Tensor& expert_labels,
                              const std::vector<int64_t>& expert_rows, const std::vector<int64_t>& learner_seeds,
                              const MixtureOptions& options) {
+  learner.module().eval();
+  return shift_diagnostic(learner, expert, envs, action_mse(learner, expert_obs, expert_labels, expert_rows),
+                          static_cast<int64_t>(expert_rows.size()), learner_seeds, options);
+}
+
+ShiftResult shift_diagnostic(nn::ActionRegressor& learner, Policy& expert, const EnvFactory& envs,
+                             double expert_states_loss, int64_t expert_states,
+                             const std::vector<int64_t>& learner_seeds, const MixtureOptions& options) {
   ShiftResult r;
   learner.module().eval();
-  r.expert_states = static_cast<int64_t>(expert_rows.size());
-  r.expert_states_loss = action_mse(learner, expert_obs, expert_labels, expert_rows);
+  r.expert_states = expert_states;
+  r.expert_states_loss = expert_states_loss;
   if (learner_seeds.empty()) return r;
   MixtureOptions o = options;
   o.beta = 0;

@@ -47,6 +47,9 @@ struct TrainOptions {
   int64_t patience = 0;   // early stopping after this many epochs without a better val loss (0: off)
   bool keep_best = true;  // with a validation set: end with the parameters of the best val epoch
   uint64_t seed = 0;      // shuffling
+  // Validate after every epoch (a per-epoch curve), or only after the last one (one pass where the
+  // caller reads only the final loss). keep_best and patience need every epoch's loss and imply it.
+  bool validate_every_epoch = true;
 };
 struct EpochStats {
   int64_t epoch = 0;  // 1-based
@@ -55,6 +58,9 @@ struct EpochStats {
   double samples_per_s = 0;                                    // training samples / training seconds
   double seconds = 0;                                          // training + validation
   int64_t samples = 0;
+  // The same validation pass's imitation loss in env action space (action_mse); NaN when the epoch
+  // was not validated.
+  double val_action_mse = std::numeric_limits<double>::quiet_NaN();
 };
 struct TrainResult {
   std::vector<EpochStats> epochs;
@@ -65,6 +71,9 @@ struct TrainResult {
   // Where the time went: the optimizer loop and the validation passes (a stage's time_split).
   double train_seconds = 0, val_seconds = 0;
   int64_t samples = 0;  // samples through the optimizer, all epochs
+  // action_mse of the returned weights on the validation rows (the expert-state half of the shift
+  // diagnostic, so that it needs no second pass); NaN when unknown.
+  double final_val_action_mse = std::numeric_limits<double>::quiet_NaN();
 };
 
 // A copy of a module's parameters and buffers, and putting one back (keep_best, DAgger's round
@@ -159,6 +168,11 @@ ShiftResult shift_diagnostic(nn::ActionRegressor& learner, Policy& expert, const
                              const torch::Tensor& expert_obs, const torch::Tensor& expert_labels,
                              const std::vector<int64_t>& expert_rows, const std::vector<int64_t>& learner_seeds,
                              const MixtureOptions& options);
+// The same with the expert-state loss already known (TrainResult::final_val_action_mse for the
+// same weights and rows): the held-out states are not run through the learner again.
+ShiftResult shift_diagnostic(nn::ActionRegressor& learner, Policy& expert, const EnvFactory& envs,
+                             double expert_states_loss, int64_t expert_states,
+                             const std::vector<int64_t>& learner_seeds, const MixtureOptions& options);
 MetricList shift_metrics(const ShiftResult& r);  // shift/expert_states_loss, shift/learner_states_loss, ...
 
 // Thread count for libtorch: `param` if > 0, else the stage's threads.
