@@ -7,6 +7,7 @@
 #include <hdf5.h>
 
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -393,4 +394,67 @@ TEST(DatasetMinari, FolderThatIsNotADatasetIsAnErrorNamingIt) {
   fs::create_directories(d.path / "empty");
   const std::string e = load_error(d.path / "empty");
   EXPECT_NE(e.find("empty: cannot read: it is a directory, but not a Minari dataset"), std::string::npos) << e;
+}
+
+// Frames in many chunks (16 a chunk, the last one part-full) are inflated in parallel from the raw
+// chunks: they read back byte for byte, in the child and in process, and a damaged chunk is an
+// error naming the file, not frames made of whatever inflated.
+TEST(DatasetMinari, FramesInManyChunksReadBackExactlyAndADamagedChunkIsAnError) {
+  TempDir d;
+  const int steps = 40;  // 41 frames: chunks of 16, 16 and 9
+  auto byte = [](int t, int k) { return static_cast<uint8_t>((t * 7 + k * 13 + (t * k) % 5) % 251); };
+  {
+    il::ObservationBatch obs(il::test::sample_space(), 1);
+    il::Observation o = obs.at(0);
+    il::DatasetWriter w(d.path / "ds", il::test::sample_space(), il::test::sample_actions(), meta());
+    const int e = w.begin_episode(3);
+    for (int t = 0; t <= steps; ++t) {
+      for (int k = 0; k < 60; ++k) o.bytes(0)[k] = byte(t, k);
+      const float a[3] = {0, 0, 0};
+      if (t < steps)
+        w.add_step(e, o, a, 1.0, false, t == steps - 1);
+      else
+        w.end_episode(e, o);
+    }
+    w.commit();
+  }
+  for (const auto& ds : {il::Dataset::load(d.path / "ds"), il::Dataset::load_in_process(d.path / "ds")}) {
+    ASSERT_EQ(ds.transitions().size(), steps);
+    const uint8_t* px = ds.transitions().part("pixels");
+    int wrong = 0;
+    for (int t = 0; t < steps; ++t)
+      for (int k = 0; k < 60; ++k) wrong += px[t * 60 + k] != byte(t, k);
+    EXPECT_EQ(wrong, 0);
+  }
+  // Where the second chunk lies in the file, then garbage in its middle.
+  const fs::path file = d.path / "ds/data/main_data.hdf5";
+  haddr_t addr = 0;
+  hsize_t size = 0;
+  {
+    hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    hid_t ds = H5Dopen2(f, "episode_0/observations/pixels", H5P_DEFAULT);
+    ASSERT_GE(ds, 0);
+    hsize_t nchunks = 0;
+    hid_t space = H5Dget_space(ds);
+    H5Dget_num_chunks(ds, space, &nchunks);
+    EXPECT_EQ(nchunks, 3u);
+    hsize_t offset[4];
+    unsigned mask = 0;
+    EXPECT_GE(H5Dget_chunk_info(ds, space, 1, offset, &mask, &addr, &size), 0);
+    H5Sclose(space), H5Dclose(ds), H5Fclose(f);
+  }
+  ASSERT_GT(size, 16u);
+  {
+    std::fstream io(file, std::ios::in | std::ios::out | std::ios::binary);
+    io.seekp(static_cast<std::streamoff>(addr + size / 2));
+    const char junk[8] = {'\xff', '\x00', '\x13', '\x37', '\xff', '\xee', '\x01', '\x99'};
+    io.write(junk, sizeof junk);
+  }
+  try {
+    il::Dataset::load(d.path / "ds");
+    ADD_FAILURE() << "a damaged chunk loaded";
+  } catch (const il::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("main_data.hdf5"), std::string::npos) << e.what();
+  }
 }

@@ -287,10 +287,87 @@ H5 Reader::open_checked(hid_t loc, const char* name, hid_t mem_type, const std::
   return ds;
 }
 
+namespace {
+// Byte datasets stored as write_byte_chunks stores them (chunks of whole rows, shuffle and/or
+// deflate only): the chunks are read raw and inflated on `threads` threads, as they were deflated.
+// libhdf5 inflates one chunk after another on the calling thread, and that was ~40 % of loading
+// the tutorial's demos. false, having written nothing that matters, whenever the dataset is stored
+// any other way or a chunk does not inflate to exactly its size: the caller reads it with H5Dread,
+// which reports what is wrong with it.
+bool read_byte_chunks(hid_t ds, const std::vector<hsize_t>& dims, uint8_t* out, int threads) {
+  H5 dcpl(H5Dget_create_plist(ds), H5Pclose);
+  if (dcpl < 0 || H5Pget_layout(dcpl) != H5D_CHUNKED) return false;
+  const int rank = static_cast<int>(dims.size());
+  std::vector<hsize_t> chunk(dims.size());
+  if (H5Pget_chunk(dcpl, rank, chunk.data()) != rank || chunk[0] == 0) return false;
+  std::size_t row = 1;
+  for (int i = 1; i < rank; ++i) {
+    if (chunk[static_cast<std::size_t>(i)] != dims[static_cast<std::size_t>(i)]) return false;
+    row *= static_cast<std::size_t>(dims[static_cast<std::size_t>(i)]);
+  }
+  const int nf = H5Pget_nfilters(dcpl);
+  bool deflate = false;
+  for (int f = 0; f < nf; ++f) {
+    unsigned flags = 0, conf = 0;
+    std::size_t nv = 0;
+    const H5Z_filter_t id = H5Pget_filter2(dcpl, static_cast<unsigned>(f), &flags, &nv, nullptr, 0, nullptr, &conf);
+    if (id == H5Z_FILTER_DEFLATE && !deflate && f == nf - 1) {
+      deflate = true;
+    } else if (id != H5Z_FILTER_SHUFFLE) {  // shuffling 1-byte elements leaves them as they are
+      return false;
+    }
+  }
+  if (!deflate) return false;
+  const std::size_t chunk_rows = static_cast<std::size_t>(chunk[0]), total = static_cast<std::size_t>(dims[0]);
+  const std::size_t chunk_bytes = chunk_rows * row;
+  if (chunk_bytes == 0 || chunk_bytes > (std::size_t{1} << 30)) return false;
+  const std::size_t n = (total + chunk_rows - 1) / chunk_rows;
+  // A deflate stream of this much data is at most compressBound of it; a larger one is not ours.
+  const hsize_t max_raw = compressBound(static_cast<uLong>(chunk_bytes)) + 64;
+  constexpr std::size_t kBatch = 64;  // raw chunks held at a time (~30 MB of the tutorial's frames)
+  std::vector<std::vector<uint8_t>> raw(std::min(n, kBatch));
+  std::vector<uint8_t> ok(raw.size());
+  ThreadPool pool(n > 1 ? threads : 1);
+  std::vector<hsize_t> offset(dims.size(), 0);
+  for (std::size_t first = 0; first < n; first += kBatch) {
+    const std::size_t m = std::min(kBatch, n - first);
+    for (std::size_t k = 0; k < m; ++k) {  // libhdf5 is not thread-safe: its reads stay here
+      offset[0] = static_cast<hsize_t>((first + k) * chunk_rows);
+      hsize_t size = 0;
+      uint32_t mask = 0;
+      if (H5Dget_chunk_storage_size(ds, offset.data(), &size) < 0 || size == 0 || size > max_raw) return false;
+      raw[k].resize(static_cast<std::size_t>(size));
+      if (H5Dread_chunk(ds, H5P_DEFAULT, offset.data(), &mask, raw[k].data()) < 0 || mask != 0) return false;
+    }
+    pool.parallel_for(static_cast<int64_t>(m), [&](int64_t i) {
+      const auto k = static_cast<std::size_t>(i);
+      const std::size_t c = first + k, rows = std::min(chunk_rows, total - c * chunk_rows);
+      uint8_t* dst = out + c * chunk_rows * row;
+      uLongf len = static_cast<uLongf>(chunk_bytes);
+      int z = Z_OK;
+      if (rows == chunk_rows) {
+        z = uncompress(dst, &len, raw[k].data(), static_cast<uLong>(raw[k].size()));
+      } else {  // the last chunk is padded to its full size in the file
+        std::vector<uint8_t> whole(chunk_bytes);
+        z = uncompress(whole.data(), &len, raw[k].data(), static_cast<uLong>(raw[k].size()));
+        if (z == Z_OK) std::memcpy(dst, whole.data(), rows * row);
+      }
+      ok[k] = z == Z_OK && len == chunk_bytes;
+    });
+    for (std::size_t k = 0; k < m; ++k)
+      if (!ok[k]) return false;
+  }
+  return true;
+}
+}  // namespace
+
 void Reader::read_into(hid_t ds, const char* name, hid_t mem_type, const std::vector<hsize_t>& dims, void* out,
                        const std::string& where) const {
   if (dims.empty() || dims[0] == 0) return;
   H5 ftype(H5Dget_type(ds), H5Tclose);
+  if (H5Tget_class(ftype) == H5T_INTEGER && H5Tget_size(ftype) == 1 && H5Tequal(mem_type, ftype) > 0 &&
+      read_byte_chunks(ds, dims, static_cast<uint8_t*>(out), compute_threads()))
+    return;
   H5 mem;
   hid_t m = mem_type;
   if (H5Tget_class(ftype) == H5T_ENUM) {  // h5py booleans: converted by member name
