@@ -144,7 +144,11 @@ int DatasetWriter::begin_episode(int64_t seed) {
   auto& m = w.pending[h];
   m.open = true;
   m.seed = seed;
-  m.obs.assign(w.parts.size(), {});
+  // A slot's buffers keep their capacity from its earlier episodes: growing a pixel episode's
+  // buffer from empty re-copied it about ten times and touched fresh pages each time (collecting
+  // the tutorial's demos: ~1 s of memmove and page faults on the thread the other one waits for).
+  m.obs.resize(w.parts.size());
+  for (auto& o : m.obs) o.clear();
   m.labels.clear(), m.taken.clear(), m.rewards.clear(), m.term.clear(), m.trunc.clear();
   return h;
 }
@@ -192,7 +196,7 @@ void DatasetWriter::end_episode(int episode, const Observation& final_obs) {
   w.seeds.push_back(m.seed);
   w.total += static_cast<int64_t>(T);
   ++w.episodes;
-  m = Impl::Pending{};  // frees the episode's buffers
+  m.open = false;  // the buffers stay for the slot's next episode (begin_episode)
 }
 
 void DatasetWriter::Impl::write_old(Pending& m, const char* name, hsize_t T) {
