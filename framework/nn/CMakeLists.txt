@@ -13,6 +13,15 @@ target_include_directories(il_nn PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(il_nn PUBLIC il_sdk ${TORCH_LIBRARIES})
 target_link_libraries(il_nn PRIVATE il::warnings)
+# OpenMP (GCC's libgomp, libtorch's runtime): ATen's at::parallel_for is a header template that runs
+# serially in a file compiled without it (ATen/ParallelOpenMP.h), and the packed linear layer and
+# the fused Adam step split their work with it. Without OpenMP they compute on one thread.
+find_package(OpenMP COMPONENTS CXX)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(il_nn PRIVATE OpenMP::OpenMP_CXX)
+else()
+  message(WARNING "il_nn: no OpenMP; the packed linear layer and the fused Adam step run on one thread")
+endif()
 
 # Exports a policy checkpoint to a TorchScript file that Python's torch.jit.load runs.
 add_executable(torchscript_export tools/torchscript_export.cpp)

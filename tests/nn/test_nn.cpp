@@ -271,6 +271,16 @@ TEST(Policies, ATorchPolicyRunsWithItsStagesThreadsNotAnEarlierStages) {
   il::nn::configure_torch(1);  // as the other tests expect
 }
 
+// il_nn's own at::parallel_for loops (the packed linear layer at inference, the fused Adam step)
+// spread over torch's threads: ATen's header runs them serially in a library built without
+// OpenMP, which left one of two cores spinning through them.
+TEST(Runtime, IlNnParallelLoopsUseEveryTorchThread) {
+  il::nn::configure_torch(2);
+  EXPECT_EQ(il::nn::parallel_for_threads(), 2);
+  il::nn::configure_torch(1);  // as the other tests expect
+  EXPECT_EQ(il::nn::parallel_for_threads(), 1);
+}
+
 // Actions are in the bounds; clip mapping: gas/brake = max(tanh, 0).
 TEST(Policies, CnnClipMappingKeepsActionsInTheBox) {
   auto p = make_policy("plugin: cnn", pixel_spaces());

@@ -4,7 +4,10 @@
 #include <malloc.h>
 
 #include <cmath>
+#include <mutex>
+#include <set>
 #include <sstream>
+#include <thread>
 
 #include "il/error.h"
 #include "il/files.h"
@@ -44,6 +47,16 @@ void configure_torch(int threads) {
   g_scope = il::compute_scope();
 }
 int configured_threads() { return g_threads; }
+int parallel_for_threads() {
+  const int64_t n = std::max(1, at::get_num_threads());
+  std::mutex mu;
+  std::set<std::thread::id> ids;
+  at::parallel_for(0, n, 1, [&](int64_t, int64_t) {
+    std::lock_guard<std::mutex> lock(mu);
+    ids.insert(std::this_thread::get_id());
+  });
+  return int(ids.size());
+}
 void configure_torch_default() {
   if (g_scope != il::compute_scope()) configure_torch(il::compute_threads());  // also when never configured
 }

@@ -112,10 +112,13 @@ void compute(Isa isa, const float* x, int64_t batch, int64_t in, const float* pa
   static constexpr auto t1 = avx512_table<1>(std::make_integer_sequence<int, 8>{});
   static constexpr auto t2 = avx512_table<2>(std::make_integer_sequence<int, 8>{});
   static constexpr auto ta = avx2_table(std::make_integer_sequence<int, 4>{});
+  // Tiles ordered panel group first: a thread's share of the tiles reads its share of the weights
+  // (the weights, 4 MB for Linear(4096, 256), are what a small batch's time goes to), and the row
+  // tiles of a group reuse its panels from cache.
   at::parallel_for(0, row_tiles * groups, 1, [&](int64_t begin, int64_t end) {
     alignas(64) float c[8 * 2 * kPanel];
     for (int64_t u = begin; u < end; ++u) {
-      const int64_t g = u % groups, r0 = (u / groups) * rows;
+      const int64_t g = u / row_tiles, r0 = (u % row_tiles) * rows;
       const int64_t p0 = g * group, np = std::min(group, panels - p0);
       const int mr = int(std::min<int64_t>(rows, batch - r0));
       const int64_t width = np * kPanel;

@@ -23,6 +23,10 @@ IL_NN_API int configured_threads();
 // so an evaluation runs with its own stage's thread count, not with whatever an earlier stage of
 // the process left (results differ in their last bits between thread counts).
 IL_NN_API void configure_torch_default();
+// The threads that il_nn's own at::parallel_for loops (the packed linear layer, the fused Adam step)
+// run on at the current thread count: 1 when il_nn was built without OpenMP, where ATen runs them
+// serially. For tests and diagnostics.
+IL_NN_API int parallel_for_threads();
 
 // Part `part` of a batch as a tensor [N, *shape] (uint8 or float32) that aliases the batch's
 // buffer: no copy. The batch must outlive the tensor and not be written meanwhile.
